@@ -1,0 +1,87 @@
+"""From the workflow config to typed specs, and the semantic checks a JSON schema cannot make.
+
+The Snakefile validates the config against `workflow/schemas/config.schema.yaml` and then
+calls `check_config`, so that a missing arena file or an impossible range stops the run
+before any job starts, with a message naming the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from vpce.arena import ArenaError, load_arena
+from vpce.exploration import ExplorationSpec
+from vpce.probes import ProbeSetError, check_probes_fit, load_probe_set
+from vpce.simulation import CameraSpec, LidarSpec
+
+
+class ConfigError(ValueError):
+    """A config value that cannot work; the message names the key."""
+
+
+def arena_path(config: dict, name: str) -> Path:
+    return Path(config["arena_dir"]) / f"{name}.yaml"
+
+
+def probe_path(config: dict, name: str) -> Path:
+    return Path(config["probe_dir"]) / f"{name}.yaml"
+
+
+def camera_spec(config: dict) -> CameraSpec:
+    return CameraSpec(**config["camera"])
+
+
+def lidar_spec(config: dict) -> LidarSpec:
+    return LidarSpec(**config["lidar"])
+
+
+def exploration_spec(config: dict) -> ExplorationSpec:
+    section = config["exploration"]
+    return ExplorationSpec(
+        iterations=section["iterations"],
+        step=section["step"],
+        clearance=config["robot"]["collision_radius"],
+        sector_half_width_deg=section["sector_half_width_deg"],
+        bias_weights=tuple(section["bias_weights"]),
+    )
+
+
+def probe_renders(config: dict) -> list[tuple[str, str]]:
+    """(arena, probe set) pairs to render, in config order."""
+    return [(arena, probe) for probe, arenas in config["probes"].items() for arena in arenas]
+
+
+def check_config(config: dict) -> None:
+    """Raise ConfigError naming the key of the first value that cannot work."""
+    camera, lidar = config["camera"], config["lidar"]
+    if camera["near"] >= camera["far"]:
+        raise ConfigError(f"camera.near ({camera['near']}) must be smaller than camera.far ({camera['far']})")
+    if lidar["min_range"] >= lidar["max_range"]:
+        raise ConfigError(
+            f"lidar.min_range ({lidar['min_range']}) must be smaller than lidar.max_range ({lidar['max_range']})"
+        )
+    if config["exploration"]["step"] + config["robot"]["collision_radius"] >= lidar["max_range"]:
+        raise ConfigError("exploration.step + robot.collision_radius must be below lidar.max_range")
+    arena_names = list(config["arenas"]) + [arena for arena, _ in probe_renders(config)]
+    arenas = {}
+    for name in dict.fromkeys(arena_names):
+        key = "arenas" if name in config["arenas"] else "probes"
+        path = arena_path(config, name)
+        if not path.is_file():
+            raise ConfigError(f"{key}: arena {name!r}: file {path} does not exist (arena_dir: {config['arena_dir']})")
+        try:
+            arenas[name] = load_arena(path)
+        except ArenaError as error:
+            raise ConfigError(f"{key}: arena {name!r}: {error}") from error
+        if arenas[name].name != name:
+            raise ConfigError(f"{key}: arena file {path} declares name {arenas[name].name!r}, expected {name!r}")
+    for probe_name, render_in in config["probes"].items():
+        path = probe_path(config, probe_name)
+        if not path.is_file():
+            raise ConfigError(f"probes.{probe_name}: file {path} does not exist (probe_dir: {config['probe_dir']})")
+        try:
+            probe_set = load_probe_set(path)
+            for arena in render_in:
+                check_probes_fit(probe_set, arenas[arena], str(path))
+        except ProbeSetError as error:
+            raise ConfigError(f"probes.{probe_name}: {error}") from error

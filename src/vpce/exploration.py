@@ -1,0 +1,144 @@
+"""Random exploration (paper Algorithm 1) and the formation/evaluation split.
+
+The policy is a pure function of a LiDAR scan function and a random generator, so it can
+be tested without a renderer. Reading of Algorithm 1 used here (documented in the README):
+
+- 8 actions at headings 0, pi/4, ..., 7pi/4; each moves `step` metres.
+- The choice is biased towards the previous action: weight `bias_weights[c]` for an
+  action c steps (circularly) away from the previous one, softmax over the candidates.
+- The chosen action is checked with the LiDAR. An infeasible choice uses up its
+  iteration ("select a new action in the next iteration") and, from then on at the same
+  stop, has probability 0: it is dropped from the candidates the next choice is drawn
+  from (the authors' code let infeasible actions keep weight; we do not copy that).
+- A move is feasible when the smallest range in the move's +-sector exceeds
+  step + clearance (authors' rule) and every LiDAR return stays further than clearance
+  from the straight path, so the robot never ends up closer than its collision radius
+  to an obstacle that the sector test does not look at.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+N_ACTIONS = 8
+ACTION_HEADINGS = 2 * np.pi * np.arange(N_ACTIONS) / N_ACTIONS
+
+
+@dataclass(frozen=True)
+class ExplorationSpec:
+    iterations: int = 1000
+    step: float = 0.3
+    clearance: float = 0.25
+    sector_half_width_deg: float = 22.5
+    bias_weights: tuple[float, ...] = (3.0, 2.0, 1.0, 0.0, 0.0)
+    max_start_attempts: int = 10000
+
+
+@dataclass(frozen=True)
+class ExplorationTrace:
+    """Stops visited (in order, start excluded) and what happened at every iteration."""
+
+    start: tuple[float, float]
+    stops: np.ndarray  # (n_stops, 2)
+    actions: np.ndarray  # (n_stops,), action that led to each stop
+    chosen: np.ndarray  # (iterations,), action drawn at each iteration (-1: no candidate)
+    feasible: np.ndarray  # (iterations,), whether that draw was feasible
+
+
+def action_probabilities(previous: int, excluded: set[int], bias_weights) -> np.ndarray:
+    """Softmax of the bias weights over the actions not excluded; zeros if none remain."""
+    offsets = np.abs((np.arange(N_ACTIONS) - previous + N_ACTIONS // 2) % N_ACTIONS - N_ACTIONS // 2)
+    weights = np.asarray(bias_weights, dtype=float)[offsets]
+    allowed = np.array([a not in excluded for a in range(N_ACTIONS)])
+    if not allowed.any():
+        return np.zeros(N_ACTIONS)
+    logits = np.where(allowed, weights, -np.inf)
+    expd = np.exp(logits - logits[allowed].max())
+    return expd / expd.sum()
+
+
+def move_is_feasible(ranges: np.ndarray, action: int, spec: ExplorationSpec) -> bool:
+    """LiDAR test of one move from the current position (ranges in the world frame, beam 0 on +x)."""
+    beams = len(ranges)
+    angles = 2 * np.pi * np.arange(beams) / beams
+    heading = ACTION_HEADINGS[action]
+    off = np.abs(np.angle(np.exp(1j * (angles - heading))))
+    sector = off <= np.radians(spec.sector_half_width_deg) + 1e-9
+    if ranges[sector].min() <= spec.step + spec.clearance:
+        return False
+    points = ranges[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
+    direction = np.array([np.cos(heading), np.sin(heading)])
+    along = np.clip(points @ direction, 0.0, spec.step)
+    gaps = np.linalg.norm(points - along[:, None] * direction, axis=1)
+    return bool(gaps.min() > spec.clearance)
+
+
+def sample_start(clearance_at: Callable[[float, float], float], radius: float, clearance: float, rng, attempts: int):
+    """A uniform random position with at least `clearance` to every obstacle."""
+    for _ in range(attempts):
+        x, y = rng.uniform(-radius, radius, size=2)
+        if clearance_at(x, y) >= clearance:
+            return float(x), float(y)
+    raise RuntimeError(f"no start position with clearance {clearance} m found in {attempts} attempts")
+
+
+def explore(scan: Callable[[float, float], np.ndarray], start, spec: ExplorationSpec, rng) -> ExplorationTrace:
+    """Run Algorithm 1 from `start`; `scan(x, y)` returns the LiDAR ranges at a position."""
+    position = np.asarray(start, dtype=float)
+    previous = int(rng.integers(N_ACTIONS))
+    excluded: set[int] = set()
+    ranges = scan(*position)
+    stops, actions, chosen, feasible = [], [], [], []
+    for _ in range(spec.iterations):
+        probabilities = action_probabilities(previous, excluded, spec.bias_weights)
+        if probabilities.sum() == 0:
+            chosen.append(-1)
+            feasible.append(False)
+            continue
+        action = int(rng.choice(N_ACTIONS, p=probabilities))
+        chosen.append(action)
+        if not move_is_feasible(ranges, action, spec):
+            feasible.append(False)
+            excluded.add(action)
+            continue
+        feasible.append(True)
+        heading = ACTION_HEADINGS[action]
+        position = position + spec.step * np.array([np.cos(heading), np.sin(heading)])
+        stops.append(position.copy())
+        actions.append(action)
+        previous, excluded = action, set()
+        ranges = scan(*position)
+    return ExplorationTrace(
+        start=(float(start[0]), float(start[1])),
+        stops=np.array(stops).reshape(-1, 2),
+        actions=np.array(actions, dtype=np.int64),
+        chosen=np.array(chosen, dtype=np.int64),
+        feasible=np.array(feasible, dtype=bool),
+    )
+
+
+def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.DataFrame:
+    """One row per (stop, heading) in capture order, with a shuffled formation/evaluation split."""
+    n_stops = len(stops)
+    stop = np.repeat(np.arange(n_stops), N_ACTIONS)
+    heading = np.tile(np.arange(N_ACTIONS), n_stops)
+    n = len(stop)
+    order = rng.permutation(n)
+    n_formation = int(round(formation_fraction * n))
+    split = np.full(n, "evaluation", dtype=object)
+    split[order[:n_formation]] = "formation"
+    return pd.DataFrame(
+        {
+            "obs_id": np.arange(n, dtype=np.int64),
+            "stop": stop.astype(np.int64),
+            "x": stops[stop, 0] if n else np.zeros(0),
+            "y": stops[stop, 1] if n else np.zeros(0),
+            "theta": ACTION_HEADINGS[heading],
+            "heading": heading.astype(np.int64),
+            "split": split,
+        }
+    )

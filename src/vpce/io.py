@@ -1,0 +1,127 @@
+"""File edges: PNG codecs for the image columns, atomic Parquet writing, batched image reading.
+
+Every writer goes to a temporary name in the target folder and is renamed into place
+only when complete, so an interrupted job never leaves a truncated file that looks done.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Iterator
+import logging
+from contextlib import contextmanager
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+METADATA_KEY = b"vpce"
+PNG_COMPRESSION = 3
+
+
+class ImageDecodeError(ValueError):
+    """An image cell that is missing or not a decodable PNG; the message names obs_id and file."""
+
+
+def encode_rgb_png(rgb: np.ndarray) -> bytes:
+    ok, buffer = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, PNG_COMPRESSION])
+    if not ok:
+        raise ValueError("PNG encoding of an RGB image failed")
+    return buffer.tobytes()
+
+
+def encode_depth_png(depth_m: np.ndarray) -> bytes:
+    """Depth as 16-bit PNG in millimetres (saturating at 65.535 m)."""
+    millimetres = np.clip(np.round(depth_m * 1000.0), 0, np.iinfo(np.uint16).max).astype(np.uint16)
+    ok, buffer = cv2.imencode(".png", millimetres, [cv2.IMWRITE_PNG_COMPRESSION, PNG_COMPRESSION])
+    if not ok:
+        raise ValueError("PNG encoding of a depth image failed")
+    return buffer.tobytes()
+
+
+def decode_rgb_png(data: bytes | None, obs_id: int = -1, source: str = "<memory>") -> np.ndarray:
+    """RGB uint8 (H, W, 3); grey images are expanded and an alpha channel is dropped."""
+    if data is None or len(data) == 0:
+        raise ImageDecodeError(f"{source}: obs_id {obs_id}: image is missing")
+    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
+    if image is None:
+        raise ImageDecodeError(f"{source}: obs_id {obs_id}: image bytes are not a decodable PNG")
+    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+
+
+def decode_depth_png(data: bytes) -> np.ndarray:
+    """Depth in metres (float32) from a 16-bit millimetre PNG."""
+    millimetres = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    return millimetres.astype(np.float32) / 1000.0
+
+
+@contextmanager
+def atomic_output(path: str | Path):
+    """Yield a temporary path beside `path`; rename it to `path` only if the block succeeds."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        yield temporary
+        os.replace(temporary, path)
+    finally:
+        if temporary.exists():
+            temporary.unlink()
+
+
+def with_metadata(schema: pa.Schema, metadata: dict) -> pa.Schema:
+    """Attach the project's JSON metadata (sorted keys: deterministic bytes) to a schema."""
+    return schema.with_metadata({METADATA_KEY: json.dumps(metadata, sort_keys=True).encode()})
+
+
+def read_metadata(path: str | Path) -> dict:
+    """The project's JSON metadata of a Parquet file written by this package."""
+    schema = pq.read_schema(path)
+    raw = (schema.metadata or {}).get(METADATA_KEY)
+    if raw is None:
+        raise ValueError(f"{path}: no '{METADATA_KEY.decode()}' metadata: not written by vpce")
+    return json.loads(raw)
+
+
+def write_parquet_batches(path: str | Path, schema: pa.Schema, batches: Iterable[pa.RecordBatch]) -> None:
+    """Stream record batches into one Parquet file (a row group each), atomically."""
+    with atomic_output(path) as temporary:
+        with pq.ParquetWriter(temporary, schema, compression="zstd") as writer:
+            for batch in batches:
+                writer.write_batch(batch)
+
+
+def write_table(path: str | Path, table: pa.Table) -> None:
+    with atomic_output(path) as temporary:
+        pq.write_table(table, temporary, compression="zstd")
+
+
+def write_csv(path: str | Path, frame) -> None:
+    with atomic_output(path) as temporary:
+        frame.to_csv(temporary, index=False, float_format="%.6g")
+
+
+def iter_rgb_batches(path: str | Path, batch_size: int) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """Yield (obs_ids, images (N, H, W, 3) uint8) from an observations file, batch by batch."""
+    parquet = pq.ParquetFile(path)
+    for batch in parquet.iter_batches(batch_size=batch_size, columns=["obs_id", "rgb_png"]):
+        obs_ids = batch.column("obs_id").to_numpy()
+        images = [
+            decode_rgb_png(data, int(obs_id), str(path))
+            for obs_id, data in zip(obs_ids, batch.column("rgb_png").to_pylist())
+        ]
+        yield obs_ids, np.stack(images)
+
+
+def log_to_file(path: str | Path) -> None:
+    """Send the package's log records (progress, choices made) to a rule's log file."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(path, mode="w")
+    handler.setFormatter(logging.Formatter("%(asctime)s %(name)s %(levelname)s %(message)s"))
+    root = logging.getLogger()
+    root.handlers[:] = [handler]
+    root.setLevel(logging.INFO)
+    logging.captureWarnings(True)

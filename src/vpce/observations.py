@@ -1,0 +1,52 @@
+"""Turning a table of poses into rendered RGB-D observations, as Arrow record batches."""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Iterator
+
+import pandas as pd
+import pyarrow as pa
+
+from vpce.io import encode_depth_png, encode_rgb_png
+from vpce.simulation import Simulator
+
+log = logging.getLogger("vpce.observations")
+
+POSE_FIELDS = [
+    pa.field("obs_id", pa.int64()),
+    pa.field("stop", pa.int64()),
+    pa.field("x", pa.float64()),
+    pa.field("y", pa.float64()),
+    pa.field("theta", pa.float64()),
+    pa.field("heading", pa.int64()),
+    pa.field("split", pa.string()),
+]
+IMAGE_FIELDS = [pa.field("rgb_png", pa.binary()), pa.field("depth_png", pa.binary())]
+
+
+def observation_schema(extra_fields: list[pa.Field] = ()) -> pa.Schema:
+    return pa.schema(POSE_FIELDS + list(extra_fields) + IMAGE_FIELDS)
+
+
+def render_batches(
+    simulator: Simulator, poses: pd.DataFrame, schema: pa.Schema, batch_size: int = 256
+) -> Iterator[pa.RecordBatch]:
+    """Render every pose (x, y, theta) and yield batches with PNG-encoded images, logging progress."""
+    total = len(poses)
+    started = time.perf_counter()
+    pose_columns = [f.name for f in schema if f.name not in ("rgb_png", "depth_png")]
+    for first in range(0, total, batch_size):
+        chunk = poses.iloc[first : first + batch_size]
+        rgb_png, depth_png = [], []
+        for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"]):
+            rgb, depth = simulator.render(x, y, theta)
+            rgb_png.append(encode_rgb_png(rgb))
+            depth_png.append(encode_depth_png(depth))
+        done = first + len(chunk)
+        elapsed = time.perf_counter() - started
+        log.info("rendered %d/%d images (%.1f img/s)", done, total, done / elapsed if elapsed else 0.0)
+        columns = {name: chunk[name].to_numpy() for name in pose_columns}
+        columns.update(rgb_png=rgb_png, depth_png=depth_png)
+        yield pa.RecordBatch.from_pydict(columns, schema=schema)

@@ -1,0 +1,295 @@
+"""Visual place cells: k-means centroids that fire as Gaussian RBFs (paper sections 3.1.2-3.2).
+
+Formation (``fit``) clusters appearance features with k-means; each centroid ``c_i`` is a
+place cell whose width ``alpha_i`` is the largest member distance to it (eq. 3). Deployment
+(``transform``) computes ``A_i(f) = exp(-||f - c_i||^2 / (2 alpha_i^2))`` (eq. 4) and
+min-max normalises it across the ensemble for each observation (eq. 5).
+
+The paper leaves two cases undefined; this module defines them as follows.
+
+* ``alpha_i == 0`` (a singleton cluster, or members that all coincide): the RBF is taken
+  at its limit as ``alpha -> 0``: 1 where the distance to ``c_i`` is exactly 0, else 0.
+* An observation whose activations are all equal (min-max would be 0/0, e.g. always when
+  ``n_cells == 1``): every normalised activation is 1 when the common raw value is
+  positive (all cells tie for the strongest response), and 0 when no cell fires at all
+  (only possible when every cell has ``alpha == 0`` and the observation matches none).
+"""
+
+import json
+
+import numpy as np
+import pyarrow as pa
+from sklearn.base import BaseEstimator, TransformerMixin
+from sklearn.cluster import KMeans
+from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+from sklearn.utils import gen_batches
+from sklearn.utils.validation import check_is_fitted, validate_data
+
+_ALPHAS = ("max", "mean")
+_NORMALIZERS = ("minmax", "none")
+# Rows per chunk are chosen so a float64 copy of a chunk stays near 64 MiB, which bounds
+# memory for the 100352-d flattened CNN features as well as for the 2048-d default.
+_CHUNK_ELEMENTS = 2**23
+_METADATA_KEY = b"vpce"
+
+
+def _row_batches(n_rows, n_features):
+    return gen_batches(n_rows, max(1, _CHUNK_ELEMENTS // max(1, n_features)))
+
+
+class VisualPlaceCells(TransformerMixin, BaseEstimator):
+    """Ensemble of visual place cells formed by k-means on appearance features.
+
+    Parameters
+    ----------
+    n_cells : int, default=100
+        Number of place cells (k-means clusters); must not exceed the number of samples.
+    alpha : {"max", "mean"}, default="max"
+        Cell width: the largest member distance to the centroid (paper eq. 3), or the
+        mean member distance (used at one point by the authors' code).
+    normalize : {"minmax", "none"}, default="minmax"
+        ``"minmax"`` applies eq. 5 per observation; ``"none"`` returns eq. 4 as is.
+    n_init, max_iter, tol, random_state
+        Passed to :class:`sklearn.cluster.KMeans` (Lloyd's algorithm).
+
+    Attributes
+    ----------
+    cluster_centers_ : ndarray of shape (n_cells, n_features)
+        Centroids, in the dtype of the training data (float32 stays float32).
+    labels_ : ndarray of shape (n_samples,)
+        Cell of each formation sample (absent on estimators rebuilt by ``cells_from_table``).
+    counts_ : ndarray of shape (n_cells,)
+        Members per cell.
+    alpha_ : ndarray of shape (n_cells,)
+        Cell widths in float64; 0 for cells whose members coincide with the centroid
+        (and, as a guard, for a cell left without members).
+    inertia_, n_iter_ : float, int
+        From k-means.
+    n_features_in_ : int
+        Feature width seen in ``fit``.
+    """
+
+    def __init__(
+        self,
+        n_cells=100,
+        alpha="max",
+        normalize="minmax",
+        n_init=1,
+        max_iter=300,
+        tol=1e-4,
+        random_state=None,
+    ):
+        self.n_cells = n_cells
+        self.alpha = alpha
+        self.normalize = normalize
+        self.n_init = n_init
+        self.max_iter = max_iter
+        self.tol = tol
+        self.random_state = random_state
+
+    def fit(self, X, y=None):
+        """Form the place cells from formation features ``X`` (``y`` is ignored)."""
+        self._check_options()
+        X = validate_data(self, X, dtype=[np.float64, np.float32])
+        n_samples = X.shape[0]
+        if self.n_cells > n_samples:
+            raise ValueError(
+                f"n_cells={self.n_cells} must be <= the number of samples, "
+                f"but got n_samples={n_samples}."
+            )
+        kmeans = KMeans(
+            n_clusters=self.n_cells,
+            n_init=self.n_init,
+            max_iter=self.max_iter,
+            tol=self.tol,
+            random_state=self.random_state,
+            algorithm="lloyd",
+        ).fit(X)
+        self.cluster_centers_ = kmeans.cluster_centers_
+        self.labels_ = kmeans.labels_
+        self.inertia_ = kmeans.inertia_
+        self.n_iter_ = kmeans.n_iter_
+        self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
+        self.alpha_ = self._cell_widths(X)
+        return self
+
+    def _check_options(self):
+        if isinstance(self.n_cells, bool) or not isinstance(self.n_cells, (int, np.integer)):
+            raise TypeError(f"n_cells must be an int, got {self.n_cells!r}.")
+        if self.n_cells < 1:
+            raise ValueError(f"n_cells must be >= 1, got n_cells={self.n_cells}.")
+        if self.alpha not in _ALPHAS:
+            raise ValueError(f"alpha must be one of {_ALPHAS}, got {self.alpha!r}.")
+        if self.normalize not in _NORMALIZERS:
+            raise ValueError(f"normalize must be one of {_NORMALIZERS}, got {self.normalize!r}.")
+
+    def _cell_widths(self, X):
+        # Member distances come from explicit differences, not the ||f||^2 - 2f.c + ||c||^2
+        # expansion, so a member on its centroid gives exactly 0 and alpha is not inflated
+        # by cancellation.
+        distances = np.empty(X.shape[0])
+        centers = self.cluster_centers_.astype(np.float64)
+        for rows in _row_batches(*X.shape):
+            diff = X[rows].astype(np.float64) - centers[self.labels_[rows]]
+            distances[rows] = np.sqrt(np.einsum("ij,ij->i", diff, diff))
+        widths = np.zeros(self.n_cells)
+        if self.alpha == "max":
+            np.maximum.at(widths, self.labels_, distances)
+        else:
+            sums = np.bincount(self.labels_, weights=distances, minlength=self.n_cells)
+            np.divide(sums, self.counts_, out=widths, where=self.counts_ > 0)
+        return widths
+
+    def transform(self, X):
+        """Activation pattern of each observation: eq. 4, min-max normalised (eq. 5) by default.
+
+        The normalisation is evaluated from the RBF exponents: eq. 5 is unchanged when all
+        ``A_i`` are scaled by one positive factor, so rescaling by ``1 / max A`` lets a
+        row whose raw activations all underflow to 0 still get its true pattern. Wherever
+        the raw values are representable this equals eq. 5 applied to ``raw_activation``.
+        """
+        self._check_options()  # normalize may have been changed by set_params after fit
+        if self.normalize == "none":
+            return self.raw_activation(X)
+        out = []
+        for exponent in self._exponent_batches(X):
+            lowest = exponent.min(axis=1, keepdims=True)
+            # Rows where no cell fires (all exponents inf) are shifted by 0 so they stay 0.
+            shift = np.where(np.isfinite(lowest), lowest, 0.0)
+            span = np.expm1(-(exponent.max(axis=1, keepdims=True) - shift))
+            # (A - min A) / (max A - min A) with A / max A = exp(-(exponent - lowest));
+            # expm1 makes the top cell exactly 1 and the bottom cell exactly 0.
+            numerator = np.expm1(-(exponent - shift)) - span
+            normalized = np.ones_like(numerator)  # flat rows with a positive value
+            np.divide(numerator, -span, out=normalized, where=span < 0)
+            out.append(normalized)
+        return np.concatenate(out) if out else np.empty((0, self.n_cells))
+
+    def raw_activation(self, X):
+        """Unnormalised activations ``A_i(f)`` of eq. 4, shape (n_samples, n_cells), float64."""
+        out = [np.exp(-exponent) for exponent in self._exponent_batches(X)]
+        return np.concatenate(out) if out else np.empty((0, self.n_cells))
+
+    def _exponent_batches(self, X):
+        """Yield ``||f - c_i||^2 / (2 alpha_i^2)`` per row chunk; inf where the RBF is 0."""
+        check_is_fitted(self, ("cluster_centers_", "alpha_"))
+        X = validate_data(self, X, dtype=[np.float64, np.float32], reset=False)
+        centers = self.cluster_centers_.astype(np.float64)
+        scale = 2.0 * self.alpha_**2
+        degenerate = scale == 0
+        for rows in _row_batches(*X.shape):
+            squared = _squared_distances(X[rows].astype(np.float64), centers)
+            exponent = np.full_like(squared, np.inf)
+            with np.errstate(over="ignore"):  # overflow to inf is the RBF's limit value
+                np.divide(squared, scale, out=exponent, where=~degenerate)
+            exponent[:, degenerate] = np.where(squared[:, degenerate] == 0, 0.0, np.inf)
+            yield exponent
+
+
+def _squared_distances(X, centers):
+    """Squared Euclidean distances in float64, accurate near 0, exactly 0 for equal vectors.
+
+    The ||f||^2 - 2 f.c + ||c||^2 expansion uses one matrix product, but cancels badly for
+    large-magnitude features. Both sides are therefore centred on the mean centroid, and
+    entries small enough to lie within the expansion's rounding-error bound are recomputed
+    from explicit differences, which are exact for coincident vectors; every negative
+    result of the expansion falls under that bound, so none is returned.
+    """
+    origin = centers.mean(axis=0)
+    Xc = X - origin
+    Cc = centers - origin
+    x_sq = np.einsum("ij,ij->i", Xc, Xc)[:, None]
+    c_sq = np.einsum("ij,ij->i", Cc, Cc)[None, :]
+    squared = x_sq + c_sq - 2.0 * (Xc @ Cc.T)
+    # Worst-case rounding error of the expansion is about 2 d eps (||f||^2 + ||c||^2).
+    bound = 4.0 * (X.shape[1] + 2) * np.finfo(np.float64).eps * (x_sq + c_sq)
+    rows, cols = np.nonzero(squared <= bound)
+    diff = X[rows] - centers[cols]
+    squared[rows, cols] = np.einsum("ij,ij->i", diff, diff)
+    return squared
+
+
+def clustering_quality(X, labels, *, sample_size=None, random_state=None):
+    """Silhouette, Davies-Bouldin and Calinski-Harabasz scores of a labelling (paper 4.2).
+
+    All three are undefined unless 2 <= n_labels <= n_samples - 1 (a single cluster, or
+    every point its own cluster); scikit-learn raises there, this returns NaN for each so
+    that a sweep over k keeps going. ``sample_size`` and ``random_state`` go to
+    ``silhouette_score``, whose exact form is quadratic in the number of samples.
+    """
+    labels = np.asarray(labels)
+    n_labels = np.unique(labels).size
+    if not 2 <= n_labels <= labels.shape[0] - 1:
+        return {"silhouette": np.nan, "davies_bouldin": np.nan, "calinski_harabasz": np.nan}
+    return {
+        "silhouette": float(
+            silhouette_score(X, labels, sample_size=sample_size, random_state=random_state)
+        ),
+        "davies_bouldin": float(davies_bouldin_score(X, labels)),
+        "calinski_harabasz": float(calinski_harabasz_score(X, labels)),
+    }
+
+
+def _json_default(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable: {value!r}")
+
+
+def cells_to_table(model, metadata):
+    """One row per place cell, so that a cells file alone can encode new observations.
+
+    Columns: ``cell`` (int64), ``alpha`` (float64), ``count`` (int64) and ``centroid``
+    (fixed-size list of float32). Schema metadata key ``b"vpce"`` holds a JSON document
+    (sorted keys, so output is deterministic): ``metadata`` plus ``params`` (the
+    estimator's ``get_params()``) and ``n_features_in``.
+    """
+    check_is_fitted(model, ("cluster_centers_", "alpha_", "counts_"))
+    clash = {"params", "n_features_in"} & set(metadata)
+    if clash:
+        raise ValueError(f"metadata must not use the reserved keys {sorted(clash)}.")
+    n_cells, n_features = model.cluster_centers_.shape
+    document = {**metadata, "params": model.get_params(), "n_features_in": model.n_features_in_}
+    centroids = pa.FixedSizeListArray.from_arrays(
+        pa.array(model.cluster_centers_.astype(np.float32).ravel(), type=pa.float32()),
+        n_features,
+    )
+    return pa.table(
+        {
+            "cell": pa.array(np.arange(n_cells, dtype=np.int64)),
+            "alpha": pa.array(np.asarray(model.alpha_, dtype=np.float64)),
+            "count": pa.array(np.asarray(model.counts_, dtype=np.int64)),
+            "centroid": centroids,
+        },
+        metadata={_METADATA_KEY: json.dumps(document, sort_keys=True, default=_json_default)},
+    )
+
+
+def cells_from_table(table):
+    """Rebuild a fitted :class:`VisualPlaceCells` from a table made by ``cells_to_table``.
+
+    ``transform`` works; ``labels_``, ``inertia_`` and ``n_iter_`` are not stored and so
+    are absent. Centroids come back as float32, as stored.
+    """
+    document = json.loads(table.schema.metadata[_METADATA_KEY])
+    table = table.sort_by("cell")
+    n_features = document["n_features_in"]
+    if not pa.types.is_fixed_size_list(table.schema.field("centroid").type):
+        raise ValueError("column 'centroid' must be a fixed-size list.")
+    if table.schema.field("centroid").type.list_size != n_features:
+        raise ValueError(
+            f"centroid width {table.schema.field('centroid').type.list_size} does not match "
+            f"n_features_in={n_features}."
+        )
+    cells = table.column("cell").to_numpy()
+    if not np.array_equal(cells, np.arange(table.num_rows)):
+        raise ValueError("column 'cell' must number the cells 0 .. n_cells - 1.")
+    model = VisualPlaceCells(**document["params"])
+    if model.n_cells != table.num_rows:
+        raise ValueError(f"n_cells={model.n_cells} but the table has {table.num_rows} cells.")
+    flat = table.column("centroid").combine_chunks().flatten()
+    model.cluster_centers_ = flat.to_numpy().astype(np.float32).reshape(table.num_rows, n_features)
+    model.alpha_ = table.column("alpha").to_numpy().astype(np.float64)
+    model.counts_ = table.column("count").to_numpy().astype(np.int64)
+    model.n_features_in_ = n_features
+    return model

@@ -1,0 +1,82 @@
+"""Probe sets for the wall experiments: positions on each side of a named wall (paper 4.4-4.5)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from vpce.arena import Arena
+from vpce.exploration import ACTION_HEADINGS, N_ACTIONS
+from vpce.validation import load_schema, validate_document
+
+
+class ProbeSetError(ValueError):
+    """A probe set that cannot be used; the message names the file and the item."""
+
+
+@dataclass(frozen=True)
+class ProbeSet:
+    name: str
+    wall_name: str
+    wall_start: tuple[float, float]
+    wall_end: tuple[float, float]
+    sides: dict[str, tuple[tuple[float, float], ...]]
+    description: str = ""
+
+    def side_of(self, x: float, y: float) -> float:
+        """Signed area test: which side of the wall's line a point lies on."""
+        (ax, ay), (bx, by) = self.wall_start, self.wall_end
+        return (bx - ax) * (y - ay) - (by - ay) * (x - ax)
+
+
+def load_probe_set(path: str | Path) -> ProbeSet:
+    path = Path(path)
+    if not path.is_file():
+        raise ProbeSetError(f"probe set file {path} does not exist")
+    document = yaml.safe_load(path.read_text())
+    validate_document(document, load_schema("probes"), str(path), ProbeSetError)
+    probe_set = ProbeSet(
+        name=document["name"],
+        wall_name=document["wall"]["name"],
+        wall_start=tuple(document["wall"]["start"]),
+        wall_end=tuple(document["wall"]["end"]),
+        sides={side: tuple(tuple(p) for p in points) for side, points in document["sides"].items()},
+        description=document.get("description", ""),
+    )
+    signs = {side: {np.sign(probe_set.side_of(*p)) for p in points} for side, points in probe_set.sides.items()}
+    for side, found in signs.items():
+        if found != {1.0} and found != {-1.0}:
+            raise ProbeSetError(f"{path}: side {side!r} has positions on both sides of (or on) the wall line")
+    if len({next(iter(s)) for s in signs.values()}) != 2:
+        raise ProbeSetError(f"{path}: both sides lie on the same side of wall {probe_set.wall_name!r}")
+    return probe_set
+
+
+def check_probes_fit(probe_set: ProbeSet, arena: Arena, source: str = "") -> None:
+    """Every probe position must be free space in the arena it is rendered in."""
+    for side, points in probe_set.sides.items():
+        for x, y in points:
+            if arena.clearance(x, y) <= 0:
+                raise ProbeSetError(
+                    f"{source or probe_set.name}: probe ({x}, {y}) on side {side!r} is inside an "
+                    f"obstacle or outside the perimeter of arena {arena.name!r}"
+                )
+
+
+def probe_table(probe_set: ProbeSet) -> pd.DataFrame:
+    """One row per (position, heading); `stop` numbers the positions, split is 'probe'."""
+    rows = []
+    position = 0
+    for side, points in probe_set.sides.items():
+        for x, y in points:
+            for heading in range(N_ACTIONS):
+                rows.append((position, float(x), float(y), float(ACTION_HEADINGS[heading]), heading, side))
+            position += 1
+    frame = pd.DataFrame(rows, columns=["stop", "x", "y", "theta", "heading", "side"])
+    frame.insert(0, "obs_id", np.arange(len(frame), dtype=np.int64))
+    frame.insert(6, "split", "probe")
+    return frame

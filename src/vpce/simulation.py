@@ -1,0 +1,186 @@
+"""pybullet world of an arena: an RGB-D camera and a ray-cast LiDAR on a ROSbot-like robot.
+
+The robot itself is not a rendered body: its camera and LiDAR are virtual sensors placed
+at the robot's pose, which is all the paper's data collection needs (the camera never
+sees the robot). pybullet runs in DIRECT mode with the CPU TinyRenderer, so rendering
+needs no GUI or GPU and is deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pybullet
+
+from vpce.arena import Arena, Wall
+
+FLOOR_THICKNESS = 0.02
+TEXTURE_PIXELS = 1024
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    width: int = 224
+    height: int = 224
+    hfov_deg: float = 45.0
+    mount_height: float = 0.15
+    near: float = 0.02
+    far: float = 15.0
+
+    @property
+    def vfov_deg(self) -> float:
+        """pybullet takes the vertical field of view; derive it from the horizontal one."""
+        half = math.radians(self.hfov_deg) / 2
+        return math.degrees(2 * math.atan(math.tan(half) * self.height / self.width))
+
+
+@dataclass(frozen=True)
+class LidarSpec:
+    beams: int = 360
+    min_range: float = 0.05
+    max_range: float = 12.0
+    mount_height: float = 0.2
+
+    def angles(self) -> np.ndarray:
+        """Beam directions in the world frame, beam 0 along +x."""
+        return 2 * np.pi * np.arange(self.beams) / self.beams
+
+
+class Simulator:
+    """One arena loaded in its own pybullet DIRECT client; use as a context manager."""
+
+    def __init__(self, arena: Arena, camera: CameraSpec, lidar: LidarSpec):
+        self.arena, self.camera, self.lidar = arena, camera, lidar
+        self._client = pybullet.connect(pybullet.DIRECT)
+        self._texture_dir = tempfile.TemporaryDirectory(prefix="vpce-texture-")
+        self._projection = pybullet.computeProjectionMatrixFOV(
+            fov=camera.vfov_deg,
+            aspect=camera.width / camera.height,
+            nearVal=camera.near,
+            farVal=camera.far,
+            physicsClientId=self._client,
+        )
+        self._build()
+
+    def __enter__(self) -> Simulator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def close(self) -> None:
+        if self._client is not None:
+            pybullet.disconnect(self._client)
+            self._client = None
+            self._texture_dir.cleanup()
+
+    def render(self, x: float, y: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
+        """RGB (H, W, 3) uint8 and depth (H, W) float32 metres along the optical axis."""
+        cam = self.camera
+        eye = [x, y, cam.mount_height]
+        target = [x + math.cos(theta), y + math.sin(theta), cam.mount_height]
+        view = pybullet.computeViewMatrix(eye, target, [0, 0, 1], physicsClientId=self._client)
+        _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
+            cam.width,
+            cam.height,
+            viewMatrix=view,
+            projectionMatrix=self._projection,
+            renderer=pybullet.ER_TINY_RENDERER,
+            shadow=0,
+            lightDirection=[0.3, -0.4, 1.0],
+            flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self._client,
+        )
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[:, :, :3]
+        depth_buffer = np.asarray(depth_buffer, dtype=np.float64).reshape(cam.height, cam.width)
+        depth = cam.far * cam.near / (cam.far - (cam.far - cam.near) * depth_buffer)
+        return np.ascontiguousarray(rgb), depth.astype(np.float32)
+
+    def scan(self, x: float, y: float) -> np.ndarray:
+        """LiDAR ranges (metres) of every beam; max_range where a beam hits nothing."""
+        lid = self.lidar
+        directions = np.column_stack([np.cos(lid.angles()), np.sin(lid.angles())])
+        origin = np.array([x, y])
+        starts = origin + lid.min_range * directions
+        ends = origin + lid.max_range * directions
+        z = np.full((lid.beams, 1), lid.mount_height)
+        hits = pybullet.rayTestBatch(
+            np.hstack([starts, z]).tolist(),
+            np.hstack([ends, z]).tolist(),
+            physicsClientId=self._client,
+        )
+        fractions = np.array([1.0 if h[0] < 0 else h[2] for h in hits])
+        return lid.min_range + fractions * (lid.max_range - lid.min_range)
+
+    def _build(self) -> None:
+        arena = self.arena
+        for wall in arena.all_walls():
+            self._add_wall(wall)
+        for lm in arena.landmarks:
+            collision = pybullet.createCollisionShape(
+                pybullet.GEOM_CYLINDER, radius=lm.radius, height=lm.height, physicsClientId=self._client
+            )
+            visual = pybullet.createVisualShape(
+                pybullet.GEOM_CYLINDER,
+                radius=lm.radius,
+                length=lm.height,
+                rgbaColor=list(lm.rgba),
+                physicsClientId=self._client,
+            )
+            pybullet.createMultiBody(
+                0, collision, visual, [*lm.position, lm.height / 2], physicsClientId=self._client
+            )
+        self._add_floor()
+
+    def _add_wall(self, wall: Wall) -> None:
+        half = [wall.length / 2, wall.thickness / 2, wall.height / 2]
+        collision = pybullet.createCollisionShape(
+            pybullet.GEOM_BOX, halfExtents=half, physicsClientId=self._client
+        )
+        visual = pybullet.createVisualShape(
+            pybullet.GEOM_BOX, halfExtents=half, rgbaColor=list(wall.rgba), physicsClientId=self._client
+        )
+        orientation = pybullet.getQuaternionFromEuler([0, 0, wall.yaw])
+        pybullet.createMultiBody(
+            0,
+            collision,
+            visual,
+            [*wall.midpoint, wall.height / 2],
+            orientation,
+            physicsClientId=self._client,
+        )
+
+    def _add_floor(self) -> None:
+        floor = self.arena.floor
+        size = 2 * self.arena.perimeter.circumradius + 1.0
+        half = [size / 2, size / 2, FLOOR_THICKNESS / 2]
+        visual = pybullet.createVisualShape(
+            pybullet.GEOM_BOX,
+            halfExtents=half,
+            rgbaColor=[1, 1, 1, 1] if floor.texture else list(floor.rgba),
+            physicsClientId=self._client,
+        )
+        body = pybullet.createMultiBody(
+            0, -1, visual, [0, 0, -FLOOR_THICKNESS / 2], physicsClientId=self._client
+        )
+        if floor.texture is not None:
+            path = Path(self._texture_dir.name) / "floor.png"
+            image = floor_texture(floor.rgba, floor.texture, size)
+            cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+            texture = pybullet.loadTexture(str(path), physicsClientId=self._client)
+            pybullet.changeVisualShape(body, -1, textureUniqueId=texture, physicsClientId=self._client)
+
+
+def floor_texture(rgba, texture, size_m: float) -> np.ndarray:
+    """A seeded checkerboard with pixel noise, so the floor's look changes with distance."""
+    coords = (np.arange(TEXTURE_PIXELS) + 0.5) * size_m / TEXTURE_PIXELS
+    tiles = (np.floor(coords / texture.tile).astype(int)[:, None] + np.floor(coords / texture.tile).astype(int)[None, :]) % 2
+    shade = 1.0 + texture.contrast * (tiles - 0.5)
+    noise = np.random.default_rng(texture.seed).uniform(-1, 1, shade.shape) * texture.noise
+    image = np.clip(np.asarray(rgba[:3])[None, None, :] * (shade + noise)[..., None], 0, 1)
+    return (image * 255).round().astype(np.uint8)

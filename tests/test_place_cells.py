@@ -1,0 +1,232 @@
+"""Tests for vpce.place_cells: eqs. 3-5 of the paper and the cases the paper leaves open."""
+
+import json
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+from sklearn.utils.estimator_checks import parametrize_with_checks
+
+from vpce.place_cells import (
+    VisualPlaceCells,
+    _squared_distances,
+    cells_from_table,
+    cells_to_table,
+    clustering_quality,
+)
+
+BLOB_CENTRES = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
+
+
+def blobs(n_per_blob=15, centres=BLOB_CENTRES, offset=0.0, dtype=np.float64, seed=0):
+    rng = np.random.default_rng(seed)
+    points = [c + rng.normal(scale=1.0, size=(n_per_blob, centres.shape[1])) for c in centres]
+    return (np.concatenate(points) + offset).astype(dtype)
+
+
+def hand_alpha(X, centers, labels, reduce):
+    return np.array(
+        [reduce(np.linalg.norm(X[labels == i] - centers[i], axis=1)) for i in range(len(centers))]
+    )
+
+
+def hand_raw(Q, centers, alpha):
+    d2 = ((Q[:, None, :] - centers[None, :, :]) ** 2).sum(axis=2)
+    return np.exp(-d2 / (2.0 * alpha**2))
+
+
+@pytest.mark.filterwarnings("error")
+def test_activation_matches_paper_formulas_on_toy_blobs():
+    X = blobs()
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(X)
+    centers = model.cluster_centers_
+    # The three well-separated blobs each become one cell.
+    assert sorted(np.bincount(model.labels_).tolist()) == [15, 15, 15]
+    np.testing.assert_array_equal(model.counts_, np.bincount(model.labels_, minlength=3))
+    alpha = hand_alpha(X, centers, model.labels_, np.max)
+    np.testing.assert_allclose(model.alpha_, alpha, rtol=1e-12)
+
+    queries = np.vstack([X[:7], [[5.0, 5.0], [-3.0, 2.0]], centers[1:2]])
+    raw = model.raw_activation(queries)
+    np.testing.assert_allclose(raw, hand_raw(queries, centers, alpha), rtol=1e-12)
+    assert raw[-1, 1] == 1.0  # a point on a centroid fires that cell fully
+
+    normalized = model.transform(queries)
+    expected = (raw - raw.min(axis=1, keepdims=True)) / np.ptp(raw, axis=1, keepdims=True)
+    np.testing.assert_allclose(normalized, expected, rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(normalized.max(axis=1), 1.0)
+    np.testing.assert_array_equal(normalized.min(axis=1), 0.0)
+
+    unnormalized = VisualPlaceCells(n_cells=3, normalize="none", random_state=0).fit(X)
+    np.testing.assert_array_equal(unnormalized.transform(queries), raw)
+
+
+def test_alpha_mean_is_mean_member_distance():
+    X = blobs()
+    model = VisualPlaceCells(n_cells=3, alpha="mean", random_state=0).fit(X)
+    expected = hand_alpha(X, model.cluster_centers_, model.labels_, np.mean)
+    np.testing.assert_allclose(model.alpha_, expected, rtol=1e-12)
+    assert np.all(model.alpha_ < VisualPlaceCells(n_cells=3, random_state=0).fit(X).alpha_)
+
+
+@pytest.mark.filterwarnings("error")
+def test_singleton_and_coincident_cells_fire_only_on_their_centroid():
+    cloud = blobs(n_per_blob=12, centres=BLOB_CENTRES[:1])
+    X = np.vstack([cloud, [[100.0, 100.0]], np.repeat([[-100.0, 50.0]], 3, axis=0)])
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(X)
+    singleton, coincident = model.labels_[12], model.labels_[13]
+    assert model.counts_[singleton] == 1 and model.counts_[coincident] == 3
+    assert model.alpha_[singleton] == 0.0 and model.alpha_[coincident] == 0.0
+
+    queries = np.array([[100.0, 100.0], [100.0, 100.0 + 1e-9], [-100.0, 50.0], [0.0, 0.0]])
+    raw = model.raw_activation(queries)
+    assert np.isfinite(raw).all()
+    np.testing.assert_array_equal(raw[:, singleton], [1.0, 0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(raw[:, coincident], [0.0, 0.0, 1.0, 0.0])
+    normalized = model.transform(queries)
+    assert np.isfinite(normalized).all()
+    np.testing.assert_array_equal(normalized[:, singleton], [1.0, 0.0, 0.0, 0.0])
+
+
+@pytest.mark.filterwarnings("error")
+def test_flat_rows_are_ones_when_cells_fire_and_zeros_when_none_does():
+    X = blobs()
+    single = VisualPlaceCells(n_cells=1, random_state=0).fit(X)
+    np.testing.assert_array_equal(single.transform(X[:5]), np.ones((5, 1)))
+
+    # Mirror-symmetric cells of equal width: points on the mirror line tie exactly.
+    mirror = np.array([[-10.0, 0.0], [-12.0, 0.0], [10.0, 0.0], [12.0, 0.0]])
+    model = VisualPlaceCells(n_cells=2, random_state=0).fit(mirror)
+    raw = model.raw_activation([[0.0, 0.0], [0.0, 1.0]])
+    assert raw[0, 0] == raw[0, 1] > 0
+    np.testing.assert_array_equal(model.transform([[0.0, 0.0], [0.0, 1.0]]), np.ones((2, 2)))
+
+    # Every cell degenerate (alpha = 0) and the observation on none of them: nothing fires.
+    points = np.repeat([[0.0, 0.0], [5.0, 5.0]], 3, axis=0)
+    degenerate = VisualPlaceCells(n_cells=2, random_state=0).fit(points)
+    np.testing.assert_array_equal(degenerate.alpha_, 0.0)
+    np.testing.assert_array_equal(degenerate.transform([[1.0, 1.0]]), [[0.0, 0.0]])
+    on_cell = degenerate.transform([[5.0, 5.0]])[0]
+    np.testing.assert_array_equal(on_cell, (degenerate.cluster_centers_[:, 0] == 5.0).astype(float))
+
+
+@pytest.mark.filterwarnings("error")
+def test_far_observation_keeps_its_pattern_when_raw_activations_underflow():
+    X = blobs()
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(X)
+    far = np.array([[300.0, 200.0]])
+    assert np.all(model.raw_activation(far) == 0.0)
+    pattern = model.transform(far)[0]
+    assert np.isfinite(pattern).all() and pattern.max() == 1.0 and pattern.min() == 0.0
+    exponent = ((far - model.cluster_centers_) ** 2).sum(axis=1) / (2 * model.alpha_**2)
+    assert np.argmax(pattern) == np.argmin(exponent)
+
+
+def test_more_cells_than_samples_is_a_clear_error():
+    with pytest.raises(ValueError, match=r"n_cells=5 .*n_samples=3"):
+        VisualPlaceCells(n_cells=5).fit(np.zeros((3, 2)))
+
+
+@pytest.mark.parametrize(
+    "params, message",
+    [({"n_cells": 0}, "n_cells"), ({"alpha": "median"}, "alpha"), ({"normalize": "l2"}, "normalize")],
+)
+def test_invalid_options_are_rejected(params, message):
+    with pytest.raises(ValueError, match=message):
+        VisualPlaceCells(**{"n_cells": 2, **params}).fit(blobs())
+
+
+def test_wrong_feature_width_at_transform_names_both_widths():
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(blobs())
+    with pytest.raises(ValueError, match="X has 3 features, but VisualPlaceCells is expecting 2"):
+        model.transform(np.zeros((4, 3)))
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_large_offset_does_not_cancel(dtype):
+    centres = np.random.default_rng(1).normal(scale=10.0, size=(3, 16))
+    X = blobs(centres=centres, offset=1e4, dtype=dtype)
+    X = np.vstack([X, np.full((1, 16), 2e4, dtype=dtype)])  # a singleton cell far out
+    model = VisualPlaceCells(n_cells=4, random_state=0).fit(X)
+    assert model.cluster_centers_.dtype == dtype
+    raw = model.raw_activation(model.cluster_centers_)
+    np.testing.assert_array_equal(np.diag(raw), 1.0)
+
+    X64 = X.astype(np.float64)
+    centers = model.cluster_centers_.astype(np.float64)
+    squared = _squared_distances(X64, centers)
+    exact = ((X64[:, None, :] - centers[None, :, :]) ** 2).sum(axis=2)
+    assert np.all(squared >= 0.0)
+    np.testing.assert_array_equal(squared[exact == 0], 0.0)
+    np.testing.assert_allclose(squared, exact, rtol=1e-9)
+
+
+def test_same_random_state_gives_identical_cells():
+    X = blobs(n_per_blob=40, seed=3)
+    first = VisualPlaceCells(n_cells=6, random_state=7).fit(X)
+    second = VisualPlaceCells(n_cells=6, random_state=7).fit(X)
+    np.testing.assert_array_equal(first.cluster_centers_, second.cluster_centers_)
+    np.testing.assert_array_equal(first.alpha_, second.alpha_)
+
+
+def test_clustering_quality_matches_sklearn_and_is_nan_when_undefined():
+    X = blobs(n_per_blob=30)
+    labels = VisualPlaceCells(n_cells=3, random_state=0).fit(X).labels_
+    quality = clustering_quality(X, labels)
+    assert quality == pytest.approx(
+        {
+            "silhouette": silhouette_score(X, labels),
+            "davies_bouldin": davies_bouldin_score(X, labels),
+            "calinski_harabasz": calinski_harabasz_score(X, labels),
+        },
+        rel=1e-12,
+    )
+    sampled = clustering_quality(X, labels, sample_size=40, random_state=1)
+    assert sampled["silhouette"] == pytest.approx(
+        silhouette_score(X, labels, sample_size=40, random_state=1), rel=1e-12
+    )
+    for undefined in (np.zeros(len(X), dtype=int), np.arange(len(X))):
+        assert all(np.isnan(v) for v in clustering_quality(X, undefined).values())
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_cells_table_round_trip(tmp_path, dtype):
+    X = blobs(n_per_blob=20, dtype=dtype)
+    model = VisualPlaceCells(n_cells=5, random_state=0).fit(X)
+    metadata = {"features": "cnn", "arena": "open"}
+    table = cells_to_table(model, metadata)
+
+    assert table.schema.field("centroid").type == pa.list_(pa.float32(), 2)
+    assert table.schema.field("cell").type == pa.int64()
+    assert table.schema.field("count").type == pa.int64()
+    assert table.schema.field("alpha").type == pa.float64()
+    document = json.loads(table.schema.metadata[b"vpce"])
+    assert document == {**metadata, "params": model.get_params(), "n_features_in": 2}
+    assert table.schema.metadata == cells_to_table(model, dict(reversed(metadata.items()))).schema.metadata
+
+    pq.write_table(table, tmp_path / "cells.parquet")
+    restored = cells_from_table(pq.read_table(tmp_path / "cells.parquet"))
+    assert not hasattr(restored, "labels_")
+    assert restored.get_params() == model.get_params()
+    np.testing.assert_array_equal(restored.alpha_, model.alpha_)
+    np.testing.assert_array_equal(restored.counts_, model.counts_)
+    queries = blobs(n_per_blob=5, seed=9, dtype=dtype)
+    tolerance = 0 if dtype == np.float32 else 1e-5
+    np.testing.assert_allclose(restored.raw_activation(queries), model.raw_activation(queries),
+                               rtol=tolerance, atol=tolerance)
+    np.testing.assert_allclose(restored.transform(queries), model.transform(queries),
+                               rtol=tolerance, atol=tolerance)
+
+
+def test_cells_table_rejects_reserved_metadata_keys():
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(blobs())
+    with pytest.raises(ValueError, match="params"):
+        cells_to_table(model, {"params": {}})
+
+
+@parametrize_with_checks([VisualPlaceCells(n_cells=3)])
+def test_sklearn_estimator_checks(estimator, check):
+    check(estimator)

@@ -1,0 +1,67 @@
+rule simulate:
+    """Explore one arena (paper Algorithm 1) and render every stop at 8 headings."""
+    input:
+        arena=arena_file,
+    output:
+        f"{RESULTS}/{{arena}}/observations.parquet",
+    params:
+        seed=config["seed"],
+        camera=config["camera"],
+        lidar=config["lidar"],
+        robot=config["robot"],
+        exploration=config["exploration"],
+        batch_size=config["render"]["batch_size"],
+    log:
+        f"{LOGS}/simulate/{{arena}}.log",
+    benchmark:
+        f"{BENCHMARKS}/simulate/{{arena}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    script:
+        "../scripts/simulate.py"
+
+
+rule render_probes:
+    """Render a probe set's positions at 8 headings in one arena (paper 4.4-4.5)."""
+    input:
+        arena=arena_file,
+        probes=probe_file,
+    output:
+        f"{RESULTS}/{{arena}}/probes/{{probe_set}}.parquet",
+    params:
+        camera=config["camera"],
+        lidar=config["lidar"],
+        batch_size=config["render"]["batch_size"],
+    log:
+        f"{LOGS}/render_probes/{{arena}}.{{probe_set}}.log",
+    benchmark:
+        f"{BENCHMARKS}/render_probes/{{arena}}.{{probe_set}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    script:
+        "../scripts/render_probes.py"
+
+
+rule draw_arena:
+    """Top view of one arena: perimeter, walls and landmarks in their colours."""
+    input:
+        arena=arena_file,
+    output:
+        report(
+            f"{RESULTS}/figures/arenas/{{arena}}.png",
+            caption="../report/arena.rst",
+            category="Arenas",
+            labels={"arena": "{arena}"},
+        ),
+    log:
+        f"{LOGS}/draw_arena/{{arena}}.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/draw_arena.py"

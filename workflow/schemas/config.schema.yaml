@@ -1,0 +1,77 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: VPCE workflow configuration
+description: Keys are documented in config/README.md.
+type: object
+additionalProperties: false
+required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render]
+$defs:
+  name:
+    type: string
+    pattern: "^[A-Za-z0-9_-]+$"
+properties:
+  seed:
+    type: integer
+    minimum: 0
+    description: master seed of every random draw
+  arenas:
+    type: array
+    items: {$ref: "#/$defs/name"}
+    minItems: 1
+    uniqueItems: true
+    description: arenas to explore, by file stem in arena_dir
+  arena_dir: {type: string}
+  probe_dir: {type: string}
+  camera:
+    type: object
+    additionalProperties: false
+    required: [width, height, hfov_deg, mount_height, near, far]
+    properties:
+      width: {type: integer, minimum: 16, maximum: 4096}
+      height: {type: integer, minimum: 16, maximum: 4096}
+      hfov_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
+      mount_height: {type: number, exclusiveMinimum: 0}
+      near: {type: number, exclusiveMinimum: 0}
+      far: {type: number, exclusiveMinimum: 0}
+  lidar:
+    type: object
+    additionalProperties: false
+    required: [beams, min_range, max_range, mount_height]
+    properties:
+      beams: {type: integer, minimum: 8}
+      min_range: {type: number, minimum: 0}
+      max_range: {type: number, exclusiveMinimum: 0}
+      mount_height: {type: number, exclusiveMinimum: 0}
+  robot:
+    type: object
+    additionalProperties: false
+    required: [collision_radius]
+    properties:
+      collision_radius: {type: number, exclusiveMinimum: 0}
+  exploration:
+    type: object
+    additionalProperties: false
+    required: [iterations, step, sector_half_width_deg, bias_weights, formation_fraction]
+    properties:
+      iterations: {type: integer, minimum: 1}
+      step: {type: number, exclusiveMinimum: 0}
+      sector_half_width_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
+      bias_weights:
+        type: array
+        items: {type: number}
+        minItems: 5
+        maxItems: 5
+        description: softmax weight by circular distance 0..4 from the previous action
+      formation_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+  probes:
+    type: object
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      type: array
+      items: {$ref: "#/$defs/name"}
+      uniqueItems: true
+  render:
+    type: object
+    additionalProperties: false
+    required: [batch_size]
+    properties:
+      batch_size: {type: integer, minimum: 1}
