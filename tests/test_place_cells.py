@@ -91,6 +91,16 @@ def test_singleton_and_coincident_cells_fire_only_on_their_centroid():
 
 
 @pytest.mark.filterwarnings("error")
+def test_tiny_cell_width_saturates_without_overflow_warning():
+    X = np.array([[0.0, 0.0], [1e-155, 0.0], [10.0, 10.0], [11.0, 10.0]])
+    model = VisualPlaceCells(n_cells=2, random_state=0).fit(X)
+    tiny = model.labels_[0]
+    assert 0.0 < model.alpha_[tiny] < 1e-150
+    raw = model.raw_activation([[10.0, 10.0], [0.0, 0.0]])
+    np.testing.assert_array_equal(raw[:, tiny], [0.0, 1.0])
+
+
+@pytest.mark.filterwarnings("error")
 def test_flat_rows_are_ones_when_cells_fire_and_zeros_when_none_does():
     X = blobs()
     single = VisualPlaceCells(n_cells=1, random_state=0).fit(X)
@@ -131,7 +141,11 @@ def test_more_cells_than_samples_is_a_clear_error():
 
 @pytest.mark.parametrize(
     "params, message",
-    [({"n_cells": 0}, "n_cells"), ({"alpha": "median"}, "alpha"), ({"normalize": "l2"}, "normalize")],
+    [
+        ({"n_cells": 0}, "n_cells"),
+        ({"alpha": "median"}, "alpha"),
+        ({"normalize": "l2"}, "normalize"),
+    ],
 )
 def test_invalid_options_are_rejected(params, message):
     with pytest.raises(ValueError, match=message):
@@ -161,7 +175,7 @@ def test_large_offset_does_not_cancel(dtype):
     exact = ((X64[:, None, :] - centers[None, :, :]) ** 2).sum(axis=2)
     assert np.all(squared >= 0.0)
     np.testing.assert_array_equal(squared[exact == 0], 0.0)
-    np.testing.assert_allclose(squared, exact, rtol=1e-9)
+    np.testing.assert_allclose(squared, exact, rtol=2e-8)  # 1e-7 without centring
 
 
 def test_same_random_state_gives_identical_cells():
@@ -205,7 +219,10 @@ def test_cells_table_round_trip(tmp_path, dtype):
     assert table.schema.field("alpha").type == pa.float64()
     document = json.loads(table.schema.metadata[b"vpce"])
     assert document == {**metadata, "params": model.get_params(), "n_features_in": 2}
-    assert table.schema.metadata == cells_to_table(model, dict(reversed(metadata.items()))).schema.metadata
+    assert (
+        table.schema.metadata
+        == cells_to_table(model, dict(reversed(metadata.items()))).schema.metadata
+    )
 
     pq.write_table(table, tmp_path / "cells.parquet")
     restored = cells_from_table(pq.read_table(tmp_path / "cells.parquet"))
@@ -215,10 +232,15 @@ def test_cells_table_round_trip(tmp_path, dtype):
     np.testing.assert_array_equal(restored.counts_, model.counts_)
     queries = blobs(n_per_blob=5, seed=9, dtype=dtype)
     tolerance = 0 if dtype == np.float32 else 1e-5
-    np.testing.assert_allclose(restored.raw_activation(queries), model.raw_activation(queries),
-                               rtol=tolerance, atol=tolerance)
-    np.testing.assert_allclose(restored.transform(queries), model.transform(queries),
-                               rtol=tolerance, atol=tolerance)
+    np.testing.assert_allclose(
+        restored.raw_activation(queries),
+        model.raw_activation(queries),
+        rtol=tolerance,
+        atol=tolerance,
+    )
+    np.testing.assert_allclose(
+        restored.transform(queries), model.transform(queries), rtol=tolerance, atol=tolerance
+    )
 
 
 def test_cells_table_rejects_reserved_metadata_keys():

@@ -163,12 +163,11 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             normalized = np.ones_like(numerator)  # flat rows with a positive value
             np.divide(numerator, -span, out=normalized, where=span < 0)
             out.append(normalized)
-        return np.concatenate(out) if out else np.empty((0, self.n_cells))
+        return np.concatenate(out)
 
     def raw_activation(self, X):
         """Unnormalised activations ``A_i(f)`` of eq. 4, shape (n_samples, n_cells), float64."""
-        out = [np.exp(-exponent) for exponent in self._exponent_batches(X)]
-        return np.concatenate(out) if out else np.empty((0, self.n_cells))
+        return np.concatenate([np.exp(-exponent) for exponent in self._exponent_batches(X)])
 
     def _exponent_batches(self, X):
         """Yield ``||f - c_i||^2 / (2 alpha_i^2)`` per row chunk; inf where the RBF is 0."""

@@ -1,0 +1,90 @@
+"""Config validation: schema errors and semantic errors name the key before any job runs."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import yaml
+from snakemake.utils import validate
+from snakemake_interface_common.exceptions import WorkflowError
+
+from vpce.config import ConfigError, check_config
+
+from conftest import REPO, run_snakemake
+
+
+@pytest.fixture
+def config(monkeypatch):
+    monkeypatch.chdir(REPO)
+    return copy.deepcopy(yaml.safe_load((REPO / "config/config.yaml").read_text()))
+
+
+def _schema_error(config) -> str:
+    with pytest.raises(WorkflowError) as info:
+        validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    return str(info.value)
+
+
+def test_shipped_configs_are_valid(config, smoke_config):
+    for document in (config, smoke_config):
+        validate(document, str(REPO / "workflow/schemas/config.schema.yaml"))
+        check_config(document)
+
+
+def test_negative_count_names_the_key(config):
+    config["exploration"]["iterations"] = -5
+    message = _schema_error(config)
+    assert "iterations" in message and "-5" in message
+
+
+def test_unknown_key_is_rejected(config):
+    config["camera"]["fov"] = 60
+    assert "fov" in _schema_error(config)
+
+
+def test_fraction_out_of_range(config):
+    config["exploration"]["formation_fraction"] = 1.0
+    assert "formation_fraction" in _schema_error(config)
+
+
+def test_missing_arena_file_names_the_key(config):
+    config["arenas"] = ["open", "atlantis"]
+    with pytest.raises(ConfigError, match=r"arenas: arena 'atlantis': file resources/arenas/atlantis.yaml does not exist"):
+        check_config(config)
+
+
+def test_missing_probe_file(config):
+    config["probes"] = {"nowhere": ["open"]}
+    with pytest.raises(ConfigError, match="probes.nowhere"):
+        check_config(config)
+
+
+def test_probe_inside_obstacle(config, tmp_path):
+    probe = yaml.safe_load((REPO / "resources/probes/wall1.yaml").read_text())
+    probe["name"] = "bad"
+    probe["sides"]["north"][0] = [0.0, -1.24]  # inside wall1 (thickness 0.05)
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(probe))
+    config["probe_dir"] = str(tmp_path)
+    config["probes"] = {"bad": ["open", "walls"]}
+    with pytest.raises(ConfigError, match=r"probes.bad: .*inside an obstacle .* arena 'walls'"):
+        check_config(config)
+
+
+def test_impossible_ranges(config):
+    bad = copy.deepcopy(config)
+    bad["camera"]["near"] = 20.0
+    with pytest.raises(ConfigError, match="camera.near"):
+        check_config(bad)
+    config["lidar"]["min_range"] = 13.0
+    with pytest.raises(ConfigError, match="lidar.min_range"):
+        check_config(config)
+
+
+def test_bad_config_stops_snakemake_before_any_job(workdir_factory, smoke_config):
+    smoke_config["exploration"]["iterations"] = -1
+    workdir = workdir_factory(smoke_config)
+    result = run_snakemake(workdir, check=False)
+    assert result.returncode != 0
+    assert "iterations" in result.stdout + result.stderr
+    assert not (workdir / "results").exists()

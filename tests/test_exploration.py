@@ -1,0 +1,149 @@
+"""Algorithm 1: the biased policy, LiDAR feasibility, invariants of a run, split and determinism."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+import pytest
+
+from vpce.arena import load_arena
+from vpce.exploration import (
+    ACTION_HEADINGS,
+    ExplorationSpec,
+    action_probabilities,
+    explore,
+    observation_table,
+    sample_start,
+)
+from vpce.io import read_metadata, write_parquet_batches
+from vpce.pipeline import simulate_observations
+from vpce.seeds import stream
+from vpce.simulation import CameraSpec, LidarSpec, Simulator
+
+WEIGHTS = (3.0, 2.0, 1.0, 0.0, 0.0)
+
+
+def test_bias_towards_previous_action():
+    p = action_probabilities(2, set(), WEIGHTS)
+    assert p.sum() == pytest.approx(1.0)
+    assert p.argmax() == 2
+    assert p[1] == pytest.approx(p[3]) and p[0] == pytest.approx(p[4])
+    assert p[2] > p[3] > p[4] > 0 and p[5] == pytest.approx(p[6]) == pytest.approx(p[7])
+    expected = np.exp([1, 2, 3, 2, 1, 0, 0, 0]) / np.exp([1, 2, 3, 2, 1, 0, 0, 0]).sum()
+    np.testing.assert_allclose(p, expected)
+
+
+def test_infeasible_actions_get_probability_zero():
+    p = action_probabilities(2, {2, 3}, WEIGHTS)
+    assert p[2] == 0 and p[3] == 0
+    assert p.sum() == pytest.approx(1.0)
+    assert action_probabilities(0, set(range(8)), WEIGHTS).sum() == 0
+
+
+@pytest.fixture(scope="module")
+def walled_run(repo):
+    arena = load_arena(repo / "resources/arenas/walls.yaml")
+    spec = ExplorationSpec(iterations=300)
+    rng = np.random.default_rng(3)
+    with Simulator(arena, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        start = sample_start(arena.clearance, arena.perimeter.circumradius, spec.clearance, rng, 1000)
+        trace = explore(sim.scan, start, spec, rng)
+    return arena, spec, trace
+
+
+def test_every_stop_inside_with_clearance(walled_run):
+    arena, spec, trace = walled_run
+    assert len(trace.stops) > 50
+    for x, y in trace.stops:
+        assert arena.contains(x, y)
+        assert arena.clearance(x, y) >= spec.clearance - 1e-6, (x, y, arena.clearance(x, y))
+
+
+def test_consecutive_stops_one_step_along_a_heading(walled_run):
+    _, spec, trace = walled_run
+    path = np.vstack([trace.start, trace.stops])
+    moves = np.diff(path, axis=0)
+    np.testing.assert_allclose(np.linalg.norm(moves, axis=1), spec.step, atol=1e-9)
+    expected = spec.step * np.column_stack([np.cos(ACTION_HEADINGS[trace.actions]), np.sin(ACTION_HEADINGS[trace.actions])])
+    np.testing.assert_allclose(moves, expected, atol=1e-9)
+
+
+def test_no_move_crosses_a_wall(walled_run):
+    arena, _, trace = walled_run
+    path = np.vstack([trace.start, trace.stops])
+    assert not any(arena.move_crosses_wall(a, b) for a, b in zip(path[:-1], path[1:]))
+
+
+def test_infeasible_choice_uses_up_its_iteration(walled_run):
+    _, spec, trace = walled_run
+    assert len(trace.chosen) == spec.iterations
+    assert trace.feasible.sum() == len(trace.stops)
+    assert (~trace.feasible).sum() > 0, "the walled arena must reject some moves"
+    # Between two moves, an action found infeasible is never drawn again.
+    rejected: set[int] = set()
+    for action, feasible in zip(trace.chosen, trace.feasible):
+        if feasible:
+            rejected = set()
+        else:
+            assert action not in rejected
+            rejected.add(int(action))
+
+
+def test_eight_images_per_stop_and_split(walled_run):
+    _, _, trace = walled_run
+    table = observation_table(trace.stops, 0.8, np.random.default_rng(0))
+    assert len(table) == 8 * len(trace.stops)
+    assert (table.groupby("stop")["heading"].apply(sorted) == pd.Series([list(range(8))] * len(trace.stops))).all()
+    n_formation = (table["split"] == "formation").sum()
+    assert abs(n_formation - 0.8 * len(table)) <= 1
+    assert set(table["split"]) == {"formation", "evaluation"}
+    assert table["obs_id"].is_unique
+
+
+def test_split_is_shuffled_not_a_prefix():
+    table = observation_table(np.zeros((50, 2)), 0.8, np.random.default_rng(0))
+    assert (table["split"].iloc[-80:] == "formation").any()
+
+
+def _params(seed):
+    return {
+        "seed": seed,
+        "camera": {"width": 32, "height": 32, "hfov_deg": 45.0, "mount_height": 0.15, "near": 0.02, "far": 15.0},
+        "lidar": {"beams": 360, "min_range": 0.05, "max_range": 12.0, "mount_height": 0.2},
+        "robot": {"collision_radius": 0.25},
+        "exploration": {
+            "iterations": 25,
+            "step": 0.3,
+            "sector_half_width_deg": 22.5,
+            "bias_weights": list(WEIGHTS),
+            "formation_fraction": 0.8,
+        },
+        "batch_size": 50,
+    }
+
+
+def _simulate(repo, tmp_path, seed, name):
+    path = tmp_path / f"{name}.parquet"
+    schema, batches = simulate_observations(str(repo / "resources/arenas/open.yaml"), _params(seed))
+    write_parquet_batches(path, schema, batches)
+    return path
+
+
+def test_same_seed_same_parquet_other_seed_other_path(repo, tmp_path):
+    first = _simulate(repo, tmp_path, 11, "a")
+    again = _simulate(repo, tmp_path, 11, "b")
+    other = _simulate(repo, tmp_path, 12, "c")
+    assert first.read_bytes() == again.read_bytes()
+    a, c = pq.read_table(first).to_pandas(), pq.read_table(other).to_pandas()
+    assert not (len(a) == len(c) and np.allclose(a[["x", "y"]], c[["x", "y"]]))
+    assert list(a.columns) == ["obs_id", "stop", "x", "y", "theta", "heading", "split", "rgb_png", "depth_png"]
+    meta = read_metadata(first)
+    assert meta["arena"] == "open" and meta["seed"] == 11 and meta["n_stops"] == a["stop"].nunique()
+
+
+def test_named_streams_are_independent():
+    a = stream(1, "exploration", "open").random(3)
+    assert np.array_equal(a, stream(1, "exploration", "open").random(3))
+    assert not np.array_equal(a, stream(1, "split", "open").random(3))
+    assert not np.array_equal(a, stream(2, "exploration", "open").random(3))

@@ -1,0 +1,85 @@
+"""The pybullet world: LiDAR ranges, wall blocking, and camera images that show the scene."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from vpce.arena import load_arena
+from vpce.exploration import ExplorationSpec, move_is_feasible
+from vpce.simulation import CameraSpec, LidarSpec, Simulator
+
+
+@pytest.fixture(scope="module")
+def walls(repo):
+    return load_arena(repo / "resources/arenas/walls.yaml")
+
+
+@pytest.fixture(scope="module")
+def open_arena(repo):
+    return load_arena(repo / "resources/arenas/open.yaml")
+
+
+def test_lidar_reads_wall_distance(walls):
+    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        ranges = sim.scan(0.0, -0.9)
+    # Beam 270 points along -y, at wall1's north face (y = -1.25 + 0.025).
+    assert ranges[270] == pytest.approx(0.325, abs=0.01)
+
+
+def test_lidar_reads_landmark_distance(open_arena):
+    red = next(lm for lm in open_arena.landmarks if lm.name == "red")
+    with Simulator(open_arena, CameraSpec(width=32, height=32), LidarSpec(beams=16)) as sim:
+        ranges = sim.scan(0.0, 0.0)
+    # Beam 1 of 16 points at 22.5 deg, straight at the red cylinder's centre.
+    assert ranges[1] == pytest.approx(math.hypot(*red.position) - red.radius, abs=0.01)
+
+
+def test_wall_between_two_points_blocks_the_move(walls, open_arena):
+    spec = ExplorationSpec()
+    south = 6  # heading 3 pi / 2
+    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        assert not move_is_feasible(sim.scan(0.0, -1.0), south, spec)
+        assert move_is_feasible(sim.scan(0.0, -0.9), 0, spec)  # east, open space
+    with Simulator(open_arena, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        assert move_is_feasible(sim.scan(0.0, -1.0), south, spec)
+    assert walls.move_crosses_wall((0.0, -1.0), (0.0, -1.3))
+
+
+def test_camera_sees_landmark_colour_and_depth(open_arena):
+    red = next(lm for lm in open_arena.landmarks if lm.name == "red")
+    bearing = math.atan2(red.position[1], red.position[0])
+    distance = 0.6  # camera to cylinder axis
+    x = red.position[0] - distance * math.cos(bearing)
+    y = red.position[1] - distance * math.sin(bearing)
+    camera = CameraSpec(width=96, height=96)
+    with Simulator(open_arena, camera, LidarSpec()) as sim:
+        rgb, depth = sim.render(x, y, bearing)
+    centre = rgb[48, 48].astype(int)
+    assert centre[0] > 120 and centre[1] < 60 and centre[2] < 60, centre
+    assert depth[48, 48] == pytest.approx(distance - red.radius, rel=0.02)
+
+
+def test_camera_away_from_landmark_does_not_see_red(open_arena):
+    with Simulator(open_arena, CameraSpec(width=96, height=96), LidarSpec()) as sim:
+        rgb, _ = sim.render(0.0, 0.0, math.radians(22.5 + 180))  # facing the purple-ish side, away from red
+    centre = rgb[48, 48].astype(int)
+    assert not (centre[0] > 120 and centre[1] < 60 and centre[2] < 60)
+
+
+def test_rendering_is_deterministic(walls):
+    camera = CameraSpec(width=48, height=48)
+    with Simulator(walls, camera, LidarSpec()) as first, Simulator(walls, camera, LidarSpec()) as second:
+        a = first.render(0.3, 0.9, 1.0)
+        b = second.render(0.3, 0.9, 1.0)
+        c = first.render(0.3, 0.9, 1.0)
+    for x, y in ((a, b), (a, c)):
+        np.testing.assert_array_equal(x[0], y[0])
+        np.testing.assert_array_equal(x[1], y[1])
+
+
+def test_horizontal_field_of_view():
+    assert CameraSpec(width=224, height=224, hfov_deg=45).vfov_deg == pytest.approx(45)
+    assert CameraSpec(width=200, height=100, hfov_deg=90).vfov_deg == pytest.approx(2 * math.degrees(math.atan(0.5)))
