@@ -1,0 +1,77 @@
+"""Benchmark: images/s of the simulate rule's code path against bare pybullet getCameraImage.
+
+Usage: .venv/bin/python benchmarks/bench_simulation.py [--arena walls] [--config config/config.yaml]
+
+Runs, in one process: (1) bare `getCameraImage` at the configured resolution on the
+arena's scene, (2) the full simulate step (exploration, rendering, PNG encoding, Parquet)
+at the configured (paper) scale. Prints both rates, their ratio (target >= 0.8) and the
+wall time of (2) (target: under 3 minutes per arena at paper scale).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+import time
+from pathlib import Path
+
+import pybullet
+import pyarrow.parquet as pq
+import yaml
+
+from vpce.arena import load_arena
+from vpce.config import arena_path, camera_spec, lidar_spec
+from vpce.io import write_parquet_batches
+from vpce.pipeline import simulate_observations
+from vpce.simulation import Simulator
+
+
+def bare_camera_rate(arena, camera, lidar, poses) -> float:
+    """getCameraImage alone, at the same poses the rule rendered (cost depends on the view)."""
+    with Simulator(arena, camera, lidar) as sim:
+        projection = sim._projection
+        started = time.perf_counter()
+        for x, y, theta in poses:
+            eye = [x, y, camera.mount_height]
+            view = pybullet.computeViewMatrix(eye, [x + math.cos(theta), y + math.sin(theta), camera.mount_height], [0, 0, 1])
+            pybullet.getCameraImage(
+                camera.width, camera.height, viewMatrix=view, projectionMatrix=projection,
+                renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            )
+        return len(poses) / (time.perf_counter() - started)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--config", default="config/config.yaml")
+    parser.add_argument("--arena", default="walls")
+    parser.add_argument("--bare-images", type=int, default=500)
+    args = parser.parse_args()
+    config = yaml.safe_load(Path(args.config).read_text())
+    arena_file = arena_path(config, args.arena)
+    arena = load_arena(arena_file)
+    camera, lidar = camera_spec(config), lidar_spec(config)
+
+    params = {key: config[key] for key in ("seed", "camera", "lidar", "robot", "exploration")}
+    params["batch_size"] = config["render"]["batch_size"]
+    with tempfile.TemporaryDirectory() as tmp:
+        output = Path(tmp) / "observations.parquet"
+        started = time.perf_counter()
+        schema, batches = simulate_observations(str(arena_file), params)
+        write_parquet_batches(output, schema, batches)
+        elapsed = time.perf_counter() - started
+        n_images = pq.read_metadata(output).num_rows
+        poses = pq.read_table(output, columns=["x", "y", "theta"]).to_pandas().to_numpy()[: args.bare_images]
+        size_mb = output.stat().st_size / 1e6
+    bare = bare_camera_rate(arena, camera, lidar, poses)
+    rule_rate = n_images / elapsed
+    print(f"arena {args.arena}, {camera.width}x{camera.height}, iterations {config['exploration']['iterations']}")
+    print(f"bare getCameraImage      : {bare:8.1f} img/s ({len(poses)} of the same poses)")
+    print(f"simulate rule code path  : {rule_rate:8.1f} img/s ({n_images} images in {elapsed:.1f} s, {size_mb:.1f} MB)")
+    print(f"ratio rule / bare        : {rule_rate / bare:8.2f} (target >= 0.8)")
+    print(f"paper-scale wall time    : {elapsed:8.1f} s (target <= 180 s per arena)")
+
+
+if __name__ == "__main__":
+    main()
