@@ -40,3 +40,28 @@ probes:
 
 render:
   batch_size: 256
+
+features:
+  methods: [multimodal, cnn]
+  threads: 2
+  read_batch_size: 64
+  multimodal:
+    blocks: [hog, color, spatial]
+    block_scaling: none
+  cnn:
+    backbone: auto
+    weights: imagenet
+    weights_path: null
+    pool: avg
+    precision: auto
+    batch_size: 32
+
+cells:
+  arenas: [open, walls]
+  k: [10, 20, 100, 500]
+  alpha: max
+  normalize: minmax
+  n_init: 1
+  max_iter: 300
+  tol: 1.0e-4
+  threads: 2

@@ -62,6 +62,16 @@ def check_config(config: dict) -> None:
         )
     if config["exploration"]["step"] + config["robot"]["collision_radius"] >= lidar["max_range"]:
         raise ConfigError("exploration.step + robot.collision_radius must be below lidar.max_range")
+    missing = [a for a in config["cells"]["arenas"] if a not in config["arenas"]]
+    if missing:
+        raise ConfigError(f"cells.arenas: {missing} are not explored; add them to `arenas`")
+    most_formation = int(8 * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
+    too_many = [k for k in config["cells"]["k"] if k > most_formation]
+    if too_many:
+        raise ConfigError(
+            f"cells.k: {too_many} exceed the most formation observations "
+            f"exploration.iterations can give ({most_formation})"
+        )
     arena_names = list(config["arenas"]) + [arena for arena, _ in probe_renders(config)]
     arenas = {}
     for name in dict.fromkeys(arena_names):

@@ -48,3 +48,28 @@ def save_figure(fig, path: str | Path, dpi: int = 120) -> None:
     with atomic_output(path) as temporary:
         fig.savefig(temporary, format="png", dpi=dpi, bbox_inches="tight", metadata={"Software": None})
     plt.close(fig)
+
+
+QUALITY_METRICS = {
+    "silhouette": "silhouette (higher is better)",
+    "davies_bouldin": "Davies-Bouldin (lower is better)",
+    "calinski_harabasz": "Calinski-Harabasz (higher is better)",
+}
+
+
+def clustering_quality_figure(table):
+    """Table 1 as lines: each metric against k, one line per method, one row per arena."""
+    arenas = list(dict.fromkeys(table["arena"]))
+    fig, axes = plt.subplots(len(arenas), 3, figsize=(12, 3.2 * len(arenas)), squeeze=False)
+    for row, arena in enumerate(arenas):
+        subset = table[table["arena"] == arena]
+        for col, (metric, label) in enumerate(QUALITY_METRICS.items()):
+            ax = axes[row, col]
+            for method, group in subset.groupby("method"):
+                ax.plot(group["k"], group[metric], marker="o", label=method)
+            ax.set_xscale("log")
+            ax.set_xlabel("k (place cells)")
+            ax.set_title(f"{arena}: {label}", fontsize=9)
+            ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig

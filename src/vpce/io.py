@@ -128,3 +128,23 @@ def log_to_file(path: str | Path) -> None:
     root.handlers[:] = [handler]
     root.setLevel(logging.INFO)
     logging.captureWarnings(True)
+
+
+def matrix_column(matrix: np.ndarray, dtype=pa.float32()) -> pa.FixedSizeListArray:
+    """A 2-D array as an Arrow fixed-size-list column (one row per observation)."""
+    width = matrix.shape[1]
+    values = pa.array(np.ascontiguousarray(matrix).reshape(-1), type=dtype)
+    return pa.FixedSizeListArray.from_arrays(values, width)
+
+
+def column_matrix(table: pa.Table, column: str) -> np.ndarray:
+    """A fixed-size-list column back to a 2-D numpy array, without a Python loop."""
+    array = table.column(column).combine_chunks()
+    width = array.type.list_size
+    return array.flatten().to_numpy(zero_copy_only=False).reshape(-1, width)
+
+
+def read_vectors(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]:
+    """(obs_id, matrix) from a features or activations Parquet file."""
+    table = pq.read_table(path, columns=["obs_id", column])
+    return table.column("obs_id").to_numpy(), column_matrix(table, column)

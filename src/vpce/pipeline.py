@@ -3,16 +3,28 @@
 from __future__ import annotations
 
 import logging
+import time
 from importlib.metadata import version
 
+import numpy as np
+import pandas as pd
 import pyarrow as pa
+import pyarrow.parquet as pq
 
 import vpce
 from vpce.arena import load_arena
 from vpce.config import camera_spec, exploration_spec, lidar_spec
 from vpce.exploration import explore, observation_table, sample_start
-from vpce.io import with_metadata
+from vpce.io import (
+    column_matrix,
+    iter_rgb_batches,
+    matrix_column,
+    read_metadata,
+    read_vectors,
+    with_metadata,
+)
 from vpce.observations import observation_schema, render_batches
+from vpce.place_cells import VisualPlaceCells, cells_from_table, cells_to_table, clustering_quality
 from vpce.probes import check_probes_fit, load_probe_set, probe_table
 from vpce.seeds import stream
 from vpce.simulation import Simulator
@@ -84,3 +96,93 @@ def render_probe_observations(arena_file: str, probe_file: str, params: dict):
 def _closing(simulator: Simulator, batches):
     with simulator:
         yield from batches
+
+
+def extract_features(images_file: str, method: str, options: dict, threads: int, batch_size: int):
+    """Stream an observations/probes file through one feature extractor; return schema and batches."""
+    from vpce.features import make_extractor
+
+    extractor = make_extractor(method, options, threads=threads)
+    total = pq.ParquetFile(images_file).metadata.num_rows
+    log.info("features %s on %s: %d images, %s", method, images_file, total, extractor.metadata)
+    metadata = {"kind": "features", "method": method, "options": options, "extractor": extractor.metadata}
+    schema = with_metadata(
+        pa.schema([pa.field("obs_id", pa.int64()), pa.field("feature", pa.list_(pa.float32(), extractor.dim))]),
+        metadata,
+    )
+
+    def batches():
+        done, started = 0, time.perf_counter()
+        for obs_ids, images in iter_rgb_batches(images_file, batch_size):
+            features = extractor.transform(images)
+            done += len(obs_ids)
+            rate = done / (time.perf_counter() - started)
+            log.info("features %d/%d images (%.1f img/s)", done, total, rate)
+            yield pa.RecordBatch.from_arrays(
+                [pa.array(obs_ids, pa.int64()), matrix_column(features)], schema=schema
+            )
+
+    return schema, batches()
+
+
+def formation_features(features_file: str, observations_file: str) -> tuple[np.ndarray, np.ndarray]:
+    """(obs_id, X) of the formation split, checking that features and observations line up."""
+    obs_ids, features = read_vectors(features_file, "feature")
+    observations = pq.read_table(observations_file, columns=["obs_id", "split"]).to_pandas()
+    if not np.array_equal(obs_ids, observations["obs_id"].to_numpy()):
+        raise ValueError(f"{features_file}: obs_id column does not match {observations_file}")
+    mask = (observations["split"] == "formation").to_numpy()
+    return obs_ids[mask], features[mask]
+
+
+def fit_cells(features_file: str, observations_file: str, k: int, options: dict, random_state: int):
+    """Form the place cells on the formation split; return the cells table and the Table 1 metrics."""
+    _, X = formation_features(features_file, observations_file)
+    log.info("k-means: %d formation observations x %d features, k = %d", *X.shape, k)
+    started = time.perf_counter()
+    model = VisualPlaceCells(n_cells=k, random_state=random_state, **options).fit(X)
+    log.info("k-means done in %.1f s (%d iterations)", time.perf_counter() - started, model.n_iter_)
+    feature_metadata = read_metadata(features_file)
+    metadata = {
+        "kind": "cells",
+        "features": feature_metadata,
+        "n_formation": int(X.shape[0]),
+        "inertia": float(model.inertia_),
+        "n_iter": int(model.n_iter_),
+        "observations": read_metadata(observations_file).get("camera", {}),
+    }
+    quality = clustering_quality(X, model.labels_)
+    quality["n_formation"] = int(X.shape[0])
+    return cells_to_table(model, metadata), quality
+
+
+def encode(cells_file: str, features_file: str, keep_obs_ids=None) -> pa.Table:
+    """Activations of the observations in a features file (optionally only `keep_obs_ids`)."""
+    cells_table = pq.read_table(cells_file)
+    model = cells_from_table(cells_table)
+    obs_ids, features = read_vectors(features_file, "feature")
+    if keep_obs_ids is not None:
+        mask = np.isin(obs_ids, keep_obs_ids)
+        obs_ids, features = obs_ids[mask], features[mask]
+    activations = model.transform(features)
+    metadata = {
+        "kind": "activations",
+        "cells_file": str(cells_file),
+        "features_file": str(features_file),
+        "n_cells": int(model.n_cells),
+    }
+    schema = with_metadata(
+        pa.schema([pa.field("obs_id", pa.int64()), pa.field("activation", pa.list_(pa.float32(), model.n_cells))]),
+        metadata,
+    )
+    return pa.Table.from_arrays([pa.array(obs_ids, pa.int64()), matrix_column(activations)], schema=schema)
+
+
+def evaluation_obs_ids(observations_file: str) -> np.ndarray:
+    frame = pq.read_table(observations_file, columns=["obs_id", "split"]).to_pandas()
+    return frame.loc[frame["split"] == "evaluation", "obs_id"].to_numpy()
+
+
+def quality_table(rows: list[dict]) -> pd.DataFrame:
+    columns = ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
+    return pd.DataFrame(rows)[columns].sort_values(["arena", "method", "k"]).reset_index(drop=True)

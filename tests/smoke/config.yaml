@@ -16,3 +16,18 @@ exploration:
 probes:
   wall1: [walls, walls_wall1_removed, open, open_wall_added]
 render: {batch_size: 64}
+features:
+  methods: [multimodal, cnn]
+  threads: 2
+  read_batch_size: 32
+  multimodal: {blocks: [hog, color, spatial], block_scaling: none}
+  cnn: {backbone: efficientnet_lite0, weights: imagenet, weights_path: null, pool: avg, precision: auto, batch_size: 32}
+cells:
+  arenas: [open, walls]
+  k: [3, 5]
+  alpha: max
+  normalize: minmax
+  n_init: 1
+  max_iter: 300
+  tol: 1.0e-4
+  threads: 2

@@ -3,7 +3,7 @@ title: VPCE workflow configuration
 description: Keys are documented in config/README.md.
 type: object
 additionalProperties: false
-required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render]
+required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells]
 $defs:
   name:
     type: string
@@ -75,3 +75,62 @@ properties:
     required: [batch_size]
     properties:
       batch_size: {type: integer, minimum: 1}
+  features:
+    type: object
+    additionalProperties: false
+    required: [methods, threads, read_batch_size, multimodal, cnn]
+    properties:
+      methods:
+        type: array
+        items: {enum: [multimodal, cnn]}
+        minItems: 1
+        uniqueItems: true
+      threads: {type: integer, minimum: 1}
+      read_batch_size: {type: integer, minimum: 1}
+      multimodal:
+        type: object
+        additionalProperties: false
+        properties:
+          blocks:
+            type: array
+            items: {enum: [hog, color, spatial]}
+            minItems: 1
+            uniqueItems: true
+          block_scaling: {enum: [none, unit]}
+      cnn:
+        type: object
+        additionalProperties: false
+        properties:
+          backbone: {enum: [auto, resnet50, efficientnet_lite0]}
+          weights: {enum: [imagenet, random]}
+          weights_path: {type: [string, "null"]}
+          download: {type: boolean}
+          download_timeout: {type: number, exclusiveMinimum: 0}
+          seed: {type: integer, minimum: 0}
+          pool: {enum: [avg, none]}
+          input_size: {type: integer, minimum: 32}
+          precision: {enum: [auto, fp32, bf16]}
+          batch_size: {type: integer, minimum: 1}
+          device: {type: [string, "null"]}
+  cells:
+    type: object
+    additionalProperties: false
+    required: [arenas, k, alpha, normalize, n_init, max_iter, tol, threads]
+    properties:
+      arenas:
+        type: array
+        items: {$ref: "#/$defs/name"}
+        minItems: 1
+        uniqueItems: true
+        description: arenas whose exploration forms place cells (must be in `arenas`)
+      k:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 1
+        uniqueItems: true
+      alpha: {enum: [max, mean]}
+      normalize: {enum: [minmax, none]}
+      n_init: {type: integer, minimum: 1}
+      max_iter: {type: integer, minimum: 1}
+      tol: {type: number, minimum: 0}
+      threads: {type: integer, minimum: 1}

@@ -1,0 +1,261 @@
+"""Tests for the CNN features (paper eq. 1): weights really loaded, options, determinism.
+
+Kept small for a 2-core machine: every model is built once per module and the ResNet50
+checks run at a small input size.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import socket
+import time
+
+import cv2
+import numpy as np
+import pytest
+import skimage.data
+import torch
+import torchvision
+
+from vpce.features import make_extractor
+from vpce.features.cnn import (
+    CNNExtractor,
+    WeightsUnavailableError,
+    bf16_supported,
+    efficientnet_lite0_classifier,
+    resnet50_cache_path,
+)
+
+THREADS = 2
+NATURAL = ("astronaut", "chelsea", "coffee", "rocket")
+
+
+def _natural(size=224, names=NATURAL):
+    return np.stack([cv2.resize(getattr(skimage.data, n)(), (size, size), interpolation=cv2.INTER_AREA) for n in names])
+
+
+@pytest.fixture(scope="module")
+def natural():
+    return _natural()
+
+
+@pytest.fixture(scope="module")
+def effnet_fp32():
+    return CNNExtractor(backbone="efficientnet_lite0", precision="fp32", device="cpu", threads=THREADS)
+
+
+@pytest.fixture(scope="module")
+def effnet_classifier():
+    return efficientnet_lite0_classifier()
+
+
+@pytest.fixture()
+def empty_torch_home(tmp_path, monkeypatch):
+    home = tmp_path / "torch_home"
+    home.mkdir()
+    monkeypatch.setenv("TORCH_HOME", str(home))
+    assert str(resnet50_cache_path()).startswith(str(home))
+    return home
+
+
+# --------------------------------------------------------------------------------------
+# EfficientNet-Lite0: real ImageNet weights
+
+
+def test_efficientnet_lite0_pretrained_classifies_cat_and_espresso(effnet_fp32, effnet_classifier):
+    # Not 224x224, so that preprocess resizes.
+    imgs = [skimage.data.chelsea(), skimage.data.coffee()]
+    imgs = np.stack([cv2.resize(i, (300, 240), interpolation=cv2.INTER_AREA) for i in imgs])
+    with torch.inference_mode():
+        logits = effnet_classifier(effnet_fp32.preprocess(imgs))
+    top = logits.argmax(1).tolist()
+    assert 281 <= top[0] <= 285, top  # tabby / tiger / Persian / Siamese / Egyptian cat
+    assert top[1] == 967, top  # espresso
+
+
+def test_efficientnet_features_are_the_pooled_trunk_without_head(effnet_fp32, effnet_classifier, natural):
+    feats = effnet_fp32.transform(natural)
+    assert feats.shape == (len(natural), 1280) and feats.dtype == np.float32
+    assert effnet_fp32.dim == 1280
+    # The removed FC applied to the features gives the full classifier's logits.
+    with torch.inference_mode():
+        logits = effnet_classifier(effnet_fp32.preprocess(natural))
+        from_feats = effnet_classifier._fc(torch.from_numpy(feats))
+    assert torch.allclose(from_feats, logits, rtol=1e-3, atol=1e-3)
+    assert not any(isinstance(m, torch.nn.Linear) for m in effnet_fp32.model.modules())
+    assert not effnet_fp32.model.training
+    assert not any(p.requires_grad for p in effnet_fp32.model.parameters())
+
+
+def test_efficientnet_metadata(effnet_fp32):
+    md = effnet_fp32.metadata
+    assert json.loads(json.dumps(md)) == md
+    for key in ("method", "backbone", "weights", "weights_source", "precision", "pool", "input_size", "device",
+                "torch_version", "torchvision_version", "dim"):
+        assert key in md
+    assert md["method"] == "cnn" and md["backbone"] == "efficientnet_lite0"
+    assert md["weights"] == "imagenet" and md["weights_source"] == "package"
+    assert md["precision"] == "fp32" and md["pool"] == "avg" and md["input_size"] == 224
+    assert md["device"] == "cpu" and md["dim"] == 1280
+    assert md["torch_version"] == torch.__version__ and md["torchvision_version"] == torchvision.__version__
+
+
+def test_deterministic_output(effnet_fp32, natural):
+    a = effnet_fp32.transform(natural)
+    b = effnet_fp32.transform(natural.copy())
+    assert a.tobytes() == b.tobytes()
+
+
+def test_preprocess_resizes_and_normalises(effnet_fp32, natural):
+    x = effnet_fp32.preprocess(natural[:2])
+    assert x.shape == (2, 3, 224, 224) and x.dtype == torch.float32
+    assert x.is_contiguous(memory_format=torch.channels_last)
+    mean = np.array([0.485, 0.456, 0.406], np.float32)
+    std = np.array([0.229, 0.224, 0.225], np.float32)
+    ref = ((natural[:2].astype(np.float32) / 255 - mean) / std).transpose(0, 3, 1, 2)
+    assert np.allclose(x.numpy(), ref, atol=1e-5)  # 224x224 input: no resize
+    big = np.stack([cv2.resize(i, (320, 256), interpolation=cv2.INTER_LINEAR) for i in natural[:2]])
+    resized = np.stack([cv2.resize(i, (224, 224), interpolation=cv2.INTER_AREA) for i in big])
+    assert torch.equal(effnet_fp32.preprocess(big), effnet_fp32.preprocess(resized))
+    with pytest.raises(TypeError):
+        effnet_fp32.transform(natural.astype(np.float32))
+    assert effnet_fp32.transform(natural[:0]).shape == (0, 1280)
+
+
+@pytest.mark.skipif(not bf16_supported("cpu"), reason="no native bf16 on this CPU (amx_bf16 / avx512_bf16)")
+def test_bf16_close_to_fp32(effnet_fp32, natural):
+    ext = CNNExtractor(backbone="efficientnet_lite0", precision="bf16", device="cpu", threads=THREADS)
+    assert ext.metadata["precision"] == "bf16"
+    auto = CNNExtractor(backbone="efficientnet_lite0", precision="auto", device="cpu", threads=THREADS)
+    assert auto.metadata["precision"] == "bf16"
+    b = ext.transform(natural)
+    assert b.dtype == np.float32
+    assert b.tobytes() == ext.transform(natural).tobytes()  # deterministic in bf16 too
+    f = effnet_fp32.transform(natural)
+    cos = np.sum(f * b, axis=1) / (np.linalg.norm(f, axis=1) * np.linalg.norm(b, axis=1))
+    assert cos.min() > 0.99, cos
+    assert not np.array_equal(f, b)  # bf16 really ran
+
+
+# --------------------------------------------------------------------------------------
+# ResNet50
+
+
+def test_resnet50_weights_path_is_loaded(tmp_path, empty_torch_home, natural):
+    torch.manual_seed(1234)
+    ref_model = torchvision.models.resnet50(weights=None)
+    path = tmp_path / "resnet50_random.pth"
+    torch.save(ref_model.state_dict(), path)
+    ext = CNNExtractor(backbone="resnet50", weights_path=str(path), precision="fp32", input_size=64,
+                       download=False, device="cpu", threads=THREADS)
+    md = ext.metadata
+    assert md["backbone"] == "resnet50" and md["weights_source"] == "path" and md["weights"] == "imagenet"
+    assert md["weights_file"] == str(path.resolve()) and len(md["weights_sha256"]) == 64
+    assert ext.dim == 2048
+    feats = ext.transform(natural)
+    ref_model.fc = torch.nn.Identity()
+    with torch.inference_mode():
+        ref = ref_model.eval()(ext.preprocess(natural).contiguous()).numpy()
+    assert feats.shape == (len(natural), 2048)
+    rel = np.linalg.norm(feats - ref, axis=1) / np.linalg.norm(ref, axis=1)
+    assert rel.max() < 1e-4, rel  # only float rounding (channels_last vs contiguous kernels)
+    # A different (seeded random) initialisation gives different features: the file was used.
+    other = CNNExtractor(backbone="resnet50", weights="random", seed=0, precision="fp32", input_size=64,
+                         device="cpu", threads=THREADS)
+    assert not np.allclose(other.transform(natural), feats, rtol=1e-2)
+
+
+def test_resnet50_missing_weights_raise_documented_error(tmp_path, empty_torch_home):
+    missing = tmp_path / "nowhere" / "resnet50.pth"
+    t0 = time.perf_counter()
+    with pytest.raises(WeightsUnavailableError) as info:
+        CNNExtractor(backbone="resnet50", weights_path=str(missing), download=False, device="cpu", threads=THREADS)
+    assert time.perf_counter() - t0 < 5
+    msg = str(info.value)
+    assert str(resnet50_cache_path()) in msg
+    assert str(empty_torch_home) in msg
+    assert "weights_path" in msg and str(missing) in msg
+    assert "resnet50-11ad3fa6.pth" in msg
+
+
+def test_resnet50_download_fails_fast_when_dns_hangs(empty_torch_home, monkeypatch):
+    def hanging_getaddrinfo(*args, **kwargs):
+        time.sleep(30)
+
+    monkeypatch.setattr(socket, "getaddrinfo", hanging_getaddrinfo)
+    t0 = time.perf_counter()
+    with pytest.raises(WeightsUnavailableError, match="download failed"):
+        CNNExtractor(backbone="resnet50", download=True, download_timeout=0.5, device="cpu", threads=THREADS)
+    assert time.perf_counter() - t0 < 5
+
+
+def test_auto_backbone_falls_back_to_efficientnet(empty_torch_home, caplog):
+    with caplog.at_level(logging.INFO, logger="vpce.features"):
+        ext = make_extractor("cnn", {"download": False, "precision": "fp32", "device": "cpu"}, threads=THREADS)
+    assert ext.backbone == "efficientnet_lite0" and ext.dim == 1280
+    assert "ResNet50 ImageNet weights unavailable" in ext.metadata["backbone_reason"]
+    assert any("efficientnet_lite0" in r.getMessage() and r.name == "vpce.features" for r in caplog.records)
+
+
+def test_auto_backbone_prefers_resnet50_from_cache(empty_torch_home):
+    cache = resnet50_cache_path()
+    cache.parent.mkdir(parents=True)
+    torch.manual_seed(7)
+    torch.save(torchvision.models.resnet50(weights=None).state_dict(), cache)
+    ext = CNNExtractor(download=False, precision="fp32", input_size=64, device="cpu", threads=THREADS)
+    md = ext.metadata
+    assert md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == str(cache)
+
+
+def test_resnet50_random_is_seeded_and_pool_none_dim():
+    imgs = _natural(64)
+    rng_state = torch.get_rng_state()
+    a = CNNExtractor(backbone="resnet50", weights="random", seed=3, precision="fp32", input_size=64,
+                     pool="none", device="cpu", threads=THREADS)
+    assert torch.equal(rng_state, torch.get_rng_state())  # global RNG untouched
+    assert a.dim == 2048 * 2 * 2
+    md = a.metadata
+    assert md["weights"] == "random" and md["weights_source"] == "seed" and md["seed"] == 3
+    assert md["pool"] == "none"
+    b = CNNExtractor(backbone="resnet50", weights="random", seed=3, precision="fp32", input_size=64,
+                     pool="none", device="cpu", threads=THREADS)
+    c = CNNExtractor(backbone="resnet50", weights="random", seed=4, precision="fp32", input_size=64,
+                     pool="none", device="cpu", threads=THREADS)
+    fa = a.transform(imgs)
+    assert fa.shape == (len(imgs), 8192)
+    assert fa.tobytes() == b.transform(imgs).tobytes()
+    assert not np.allclose(fa, c.transform(imgs))
+    # pool="none" flattens layer4 in (C, H, W) order; its spatial mean is the pooled vector.
+    pooled = CNNExtractor(backbone="resnet50", weights="random", seed=3, precision="fp32", input_size=64,
+                          device="cpu", threads=THREADS).transform(imgs)
+    assert np.allclose(fa.reshape(len(imgs), 2048, 4).mean(-1), pooled, rtol=1e-4, atol=1e-6)
+
+
+def test_resnet50_pool_none_at_224_is_100352_d():
+    ext = CNNExtractor(backbone="resnet50", weights="random", pool="none", precision="fp32", device="cpu",
+                       threads=THREADS)
+    assert ext.dim == 2048 * 7 * 7 == 100352
+
+
+# --------------------------------------------------------------------------------------
+# Options
+
+
+@pytest.mark.parametrize(
+    "options, key",
+    [
+        ({"bogus": 1}, "bogus"),
+        ({"backbone": "vgg16"}, "backbone"),
+        ({"weights": "places365"}, "weights"),
+        ({"pool": "max"}, "pool"),
+        ({"precision": "fp16"}, "precision"),
+        ({"batch_size": 0}, "batch_size"),
+        ({"input_size": "224"}, "input_size"),
+        ({"download": "no"}, "download"),
+        ({"backbone": "efficientnet_lite0", "weights_path": "x.pth"}, "weights_path"),
+    ],
+)
+def test_bad_options_raise_value_error_naming_the_key(options, key):
+    with pytest.raises(ValueError, match=key):
+        make_extractor("cnn", options)

@@ -1,0 +1,40 @@
+rule extract_features:
+    """Feature vectors of one arena's observations with one method (paper 3.1.1)."""
+    input:
+        f"{RESULTS}/{{arena}}/observations.parquet",
+    output:
+        f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
+    params:
+        options=lambda wildcards: config["features"][wildcards.method],
+        read_batch_size=config["features"]["read_batch_size"],
+    log:
+        f"{LOGS}/extract_features/{{arena}}.{{method}}.log",
+    benchmark:
+        f"{BENCHMARKS}/extract_features/{{arena}}.{{method}}.tsv"
+    threads: feature_threads
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    script:
+        "../scripts/extract_features.py"
+
+
+rule extract_probe_features:
+    """Feature vectors of a probe set rendered in one arena."""
+    input:
+        f"{RESULTS}/{{arena}}/probes/{{probe_set}}.parquet",
+    output:
+        f"{RESULTS}/{{arena}}/probes/{{probe_set}}.{{method}}.parquet",
+    params:
+        options=lambda wildcards: config["features"][wildcards.method],
+        read_batch_size=config["features"]["read_batch_size"],
+    log:
+        f"{LOGS}/extract_probe_features/{{arena}}.{{probe_set}}.{{method}}.log",
+    benchmark:
+        f"{BENCHMARKS}/extract_probe_features/{{arena}}.{{probe_set}}.{{method}}.tsv"
+    threads: feature_threads
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/extract_features.py"
