@@ -1,7 +1,7 @@
 """Throughput of the VPCE feature extractors (a script that prints figures, not a test).
 
     .venv/bin/python benchmarks/bench_features.py [--threads 2] [--batch 32] [--repeats 3]
-        [--resnet] [--input-hw 224]
+        [--resnet] [--input-hw 224] [--no-tune-malloc]
 
 Prints, for EfficientNet-Lite0 at 224x224: (1) images/s of the bare model forward pass on
 random, already normalised channels_last tensors and (2) images/s of ``transform()`` on
@@ -70,7 +70,8 @@ def _natural_images(size: int) -> tuple[list[str], np.ndarray]:
     return used, np.stack(out + extra)
 
 
-def bench_cnn(backbone: str, weights: str, threads: int, batch: int, repeats: int, input_hw: int):
+def bench_cnn(backbone: str, weights: str, threads: int, batch: int, repeats: int, input_hw: int,
+              tune_malloc: bool = True):
     import torch
 
     from vpce.features.cnn import CNNExtractor, bf16_supported
@@ -81,7 +82,7 @@ def bench_cnn(backbone: str, weights: str, threads: int, batch: int, repeats: in
     precisions = ["fp32"] + (["bf16"] if bf16_supported("cuda" if torch.cuda.is_available() else "cpu") else [])
     for precision in precisions:
         ext = CNNExtractor(backbone=backbone, weights=weights, precision=precision, batch_size=batch,
-                           threads=threads)
+                           threads=threads, tune_malloc=tune_malloc)
         x = torch.randn(batch, 3, ext.input_size, ext.input_size, device=ext.device)
         x = x.contiguous(memory_format=torch.channels_last)
 
@@ -125,6 +126,8 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--input-hw", type=int, default=224, help="side of the uint8 images given to transform()")
     ap.add_argument("--resnet", action="store_true", help="also ResNet50 (random weights)")
+    ap.add_argument("--no-tune-malloc", action="store_true",
+                    help="leave glibc malloc alone (CNNExtractor option tune_malloc=False)")
     args = ap.parse_args(argv)
 
     import torch
@@ -139,13 +142,15 @@ def main(argv=None) -> int:
     print(f"cpu: {platform.processor() or platform.machine()}  os.cpu_count={os.cpu_count()}  "
           f"torch threads={torch.get_num_threads()}  capability={torch.backends.cpu.get_cpu_capability()}  "
           f"native bf16={bf16_supported('cpu')}  cuda={torch.cuda.is_available()}")
-    print(f"batch {args.batch}, images {args.input_hw}x{args.input_hw} uint8 -> 224x224, best of {args.repeats}\n")
+    print(f"batch {args.batch}, images {args.input_hw}x{args.input_hw} uint8 -> 224x224, best of {args.repeats}, "
+          f"tune_malloc={not args.no_tune_malloc}\n")
 
     print("EfficientNet-Lite0 (ImageNet weights), images/s:")
-    bench_cnn("efficientnet_lite0", "imagenet", args.threads, args.batch, args.repeats, args.input_hw)
+    tune = not args.no_tune_malloc
+    bench_cnn("efficientnet_lite0", "imagenet", args.threads, args.batch, args.repeats, args.input_hw, tune)
     if args.resnet:
         print("\nResNet50 (random weights), images/s:")
-        bench_cnn("resnet50", "random", args.threads, args.batch, args.repeats, args.input_hw)
+        bench_cnn("resnet50", "random", args.threads, args.batch, args.repeats, args.input_hw, tune)
 
     print("\nMultimodal (HOG + colour + spatial), images/s:")
     rng = np.random.default_rng(0)

@@ -65,3 +65,29 @@ cells:
   max_iter: 300
   tol: 1.0e-4
   threads: 2
+
+# Paper 4.3: references from the evaluation split, four groups of `group_size` each.
+# Close: within close_max_m; distant: at least distant_min_m apart; same heading: the
+# same one of the 8 headings (0 deg apart); different: at least 90 deg apart. See
+# config/README.md for why.
+spatial_encoding:
+  n_references: 200
+  group_size: 5
+  close_max_m: 0.5
+  distant_min_m: 2.0
+  same_max_deg: 0.0
+  different_min_deg: 90.0
+  figure: {arena: open, method: cnn, k: 100}
+
+# Paper 4.4-4.5: place cells formed in `cells_arena` (never refitted) encode a probe set
+# rendered in `before` (and, for a change, `after`); same- vs opposite-side tests.
+wall_experiments:
+  walls: {cells_arena: walls, method: multimodal, k: 100, probe_set: wall1, before: walls}
+  wall_addition: {cells_arena: open, method: multimodal, k: 100, probe_set: wall1, before: open, after: open_wall_added}
+  wall_removal: {cells_arena: walls, method: multimodal, k: 100, probe_set: wall1, before: walls, after: walls_wall1_removed}
+wall_figures:
+  matrices: {experiment: walls, headings: [1, 2]}       # theta = 0.79 and 1.57 (paper)
+  before_after: {experiment: wall_removal, heading: 6}  # theta = 4.71 (paper)
+
+report:
+  published: resources/paper/published.yaml

@@ -49,7 +49,7 @@ def test_fraction_out_of_range(config):
 
 
 def test_missing_arena_file_names_the_key(config):
-    config["arenas"] = ["open", "atlantis"]
+    config["arenas"] = config["arenas"] + ["atlantis"]
     with pytest.raises(ConfigError, match=r"arenas: arena 'atlantis': file resources/arenas/atlantis.yaml does not exist"):
         check_config(config)
 
@@ -88,3 +88,21 @@ def test_bad_config_stops_snakemake_before_any_job(workdir_factory, smoke_config
     assert result.returncode != 0
     assert "iterations" in result.stdout + result.stderr
     assert not (workdir / "results").exists()
+
+
+def test_experiment_must_use_a_fitted_model(config):
+    config["wall_experiments"]["walls"]["k"] = 7
+    with pytest.raises(ConfigError, match=r"wall_experiments.walls: k = 7 is not in cells.k"):
+        check_config(config)
+
+
+def test_experiment_probes_must_be_rendered(config):
+    config["probes"]["wall1"] = ["walls", "open"]
+    with pytest.raises(ConfigError, match=r"wall_experiments.wall_addition.after: .*open_wall_added"):
+        check_config(config)
+
+
+def test_k_larger_than_the_data_is_caught_before_running(config):
+    config["exploration"]["iterations"] = 10
+    with pytest.raises(ConfigError, match=r"cells.k: \[100, 500\] exceed"):
+        check_config(config)

@@ -253,9 +253,19 @@ def test_resnet50_pool_none_at_224_is_100352_d():
         ({"batch_size": 0}, "batch_size"),
         ({"input_size": "224"}, "input_size"),
         ({"download": "no"}, "download"),
+        ({"tune_malloc": 1}, "tune_malloc"),
+        ({"device": "tpu"}, "device"),
         ({"backbone": "efficientnet_lite0", "weights_path": "x.pth"}, "weights_path"),
     ],
 )
 def test_bad_options_raise_value_error_naming_the_key(options, key):
     with pytest.raises(ValueError, match=key):
         make_extractor("cnn", options)
+
+
+def test_corrupt_weights_file_is_an_error_not_a_fallback(tmp_path, empty_torch_home):
+    bad = tmp_path / "truncated.pth"
+    bad.write_bytes(b"not a torch file")
+    for backbone in ("resnet50", "auto"):
+        with pytest.raises(ValueError, match="cannot load the weights file"):
+            CNNExtractor(backbone=backbone, weights_path=str(bad), download=False, device="cpu", threads=THREADS)

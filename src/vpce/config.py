@@ -95,3 +95,40 @@ def check_config(config: dict) -> None:
                 check_probes_fit(probe_set, arenas[arena], str(path))
         except ProbeSetError as error:
             raise ConfigError(f"probes.{probe_name}: {error}") from error
+    _check_models(config)
+    if not Path(config["report"]["published"]).is_file():
+        raise ConfigError(f"report.published: file {config['report']['published']} does not exist")
+
+
+def _check_model(config: dict, key: str, arena: str, method: str, k: int) -> None:
+    """A (arena, method, k) reference must be one the workflow fits."""
+    if arena not in config["cells"]["arenas"]:
+        raise ConfigError(f"{key}: arena {arena!r} is not in cells.arenas {config['cells']['arenas']}")
+    if method not in config["features"]["methods"]:
+        raise ConfigError(f"{key}: method {method!r} is not in features.methods {config['features']['methods']}")
+    if k not in config["cells"]["k"]:
+        raise ConfigError(f"{key}: k = {k} is not in cells.k {config['cells']['k']}")
+
+
+def _check_models(config: dict) -> None:
+    for key in ("matrices", "before_after"):
+        name = config["wall_figures"][key]["experiment"]
+        if name not in config["wall_experiments"]:
+            raise ConfigError(f"wall_figures.{key}.experiment: {name!r} is not a key of wall_experiments")
+    if "after" not in config["wall_experiments"][config["wall_figures"]["before_after"]["experiment"]]:
+        raise ConfigError("wall_figures.before_after.experiment: that experiment has no `after` arena")
+    figure = config["spatial_encoding"]["figure"]
+    _check_model(config, "spatial_encoding.figure", figure["arena"], figure["method"], figure["k"])
+    for name, experiment in config["wall_experiments"].items():
+        key = f"wall_experiments.{name}"
+        _check_model(config, key, experiment["cells_arena"], experiment["method"], experiment["k"])
+        rendered = config["probes"].get(experiment["probe_set"])
+        if rendered is None:
+            raise ConfigError(f"{key}.probe_set: {experiment['probe_set']!r} is not a key of probes")
+        for condition in ("before", "after"):
+            arena = experiment.get(condition)
+            if arena is not None and arena not in rendered:
+                raise ConfigError(
+                    f"{key}.{condition}: probe set {experiment['probe_set']!r} is not rendered in arena "
+                    f"{arena!r}; add it to probes.{experiment['probe_set']}"
+                )

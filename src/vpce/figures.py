@@ -73,3 +73,91 @@ def clustering_quality_figure(table):
             ax.legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+METRIC_LABELS = {"cosine": "cosine similarity", "pearson": "Pearson correlation", "euclidean": "Euclidean distance"}
+SIDE_COLOURS = ("tab:blue", "tab:orange")
+
+
+def _pose_arrows(ax, x, y, theta, colour, length=0.25, **kwargs):
+    ax.quiver(x, y, np.cos(theta), np.sin(theta), color=colour, angles="xy", scale_units="xy",
+              scale=1 / length, width=0.006, **kwargs)
+
+
+def _matrix_panel(ax, matrix, metric, labels):
+    cmap = "viridis_r" if metric == "euclidean" else "viridis"
+    image = ax.imshow(matrix, cmap=cmap)
+    ax.set_xticks(range(len(labels)), labels, fontsize=6, rotation=90)
+    ax.set_yticks(range(len(labels)), labels, fontsize=6)
+    for (i, j), value in np.ndenumerate(matrix):
+        ax.text(j, i, f"{value:.2f}", ha="center", va="center", fontsize=5, color="white")
+    ax.set_title(METRIC_LABELS[metric], fontsize=8)
+    plt.colorbar(image, ax=ax, fraction=0.046)
+
+
+def grouping_figure(arena: Arena, reference_pose, group_poses: dict, matrices: dict):
+    """Paper grouping figure: per group, positions and headings on the arena and its matrices."""
+    fig, axes = plt.subplots(len(group_poses), 4, figsize=(14, 3.4 * len(group_poses)), squeeze=False)
+    for row, (grouping, poses) in enumerate(group_poses.items()):
+        ax = axes[row, 0]
+        draw_arena(ax, arena)
+        _pose_arrows(ax, [reference_pose["x"]], [reference_pose["y"]], [reference_pose["theta"]], "black")
+        _pose_arrows(ax, poses["x"], poses["y"], poses["theta"], "crimson")
+        ax.set_title(f"{grouping} (reference black, members red)", fontsize=8)
+        labels = [str(o) for o in poses["obs_id"]]
+        for col, metric in enumerate(METRIC_LABELS, start=1):
+            _matrix_panel(axes[row, col], matrices[grouping][metric], metric, labels)
+    fig.tight_layout()
+    return fig
+
+
+def probe_positions_figure(panels: list[tuple[str, Arena, object]]):
+    """Probe positions on each arena they are rendered in, coloured by side of the wall."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
+    for ax, (title, arena, probes) in zip(axes[0], panels):
+        draw_arena(ax, arena)
+        for colour, (side, group) in zip(SIDE_COLOURS, probes.groupby("side", sort=True)):
+            positions = group.drop_duplicates("stop")
+            ax.scatter(positions["x"], positions["y"], color=colour, s=30, label=side, zorder=3)
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def side_matrices_figure(rows: list[tuple[str, Arena, object, dict]]):
+    """Paper wall figures: per row, the probe poses at one heading and their 6x6 matrices."""
+    fig, axes = plt.subplots(len(rows), 4, figsize=(15, 3.6 * len(rows)), squeeze=False)
+    for row, (title, arena, poses, matrices) in enumerate(rows):
+        ax = axes[row, 0]
+        draw_arena(ax, arena)
+        for colour, (side, group) in zip(SIDE_COLOURS, poses.groupby("side", sort=True)):
+            _pose_arrows(ax, group["x"], group["y"], group["theta"], colour, label=side)
+        ax.set_title(title, fontsize=8)
+        ax.legend(fontsize=6)
+        labels = [f"{s[0]}{i}" for s, i in zip(poses["side"], poses["stop"])]
+        for col, metric in enumerate(METRIC_LABELS, start=1):
+            _matrix_panel(axes[row, col], matrices[metric], metric, labels)
+    fig.tight_layout()
+    return fig
+
+
+def side_boxplots_figure(values, metrics=("cosine", "euclidean")):
+    """Same- vs opposite-side similarity per experiment (paper box plots)."""
+    import seaborn as sns
+
+    experiments = list(dict.fromkeys(values["experiment"]))
+    fig, axes = plt.subplots(len(metrics), len(experiments), figsize=(3.6 * len(experiments), 3.4 * len(metrics)),
+                             squeeze=False)
+    for col, experiment in enumerate(experiments):
+        for row, metric in enumerate(metrics):
+            ax = axes[row, col]
+            subset = values[(values["experiment"] == experiment) & (values["metric"] == metric)].copy()
+            subset["side"] = np.where(subset["same_side"], "same side", "opposite side")
+            sns.boxplot(data=subset, x="side", y="value", order=["same side", "opposite side"], ax=ax,
+                        hue="side", palette=dict(zip(["same side", "opposite side"], SIDE_COLOURS)), legend=False)
+            ax.set_title(f"{experiment}", fontsize=9)
+            ax.set_xlabel("")
+            ax.set_ylabel(METRIC_LABELS[metric])
+    fig.tight_layout()
+    return fig

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import time
 from importlib.metadata import version
@@ -186,3 +187,121 @@ def evaluation_obs_ids(observations_file: str) -> np.ndarray:
 def quality_table(rows: list[dict]) -> pd.DataFrame:
     columns = ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
     return pd.DataFrame(rows)[columns].sort_values(["arena", "method", "k"]).reset_index(drop=True)
+
+
+def evaluation_poses(observations_file: str) -> pd.DataFrame:
+    columns = ["obs_id", "stop", "x", "y", "theta", "heading", "split"]
+    frame = pq.read_table(observations_file, columns=columns).to_pandas()
+    return frame[frame["split"] == "evaluation"].drop(columns="split").reset_index(drop=True)
+
+
+def draw_spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) -> pa.Table:
+    """The paper's 200 references and their groups; the same for every method and k of an arena."""
+    from vpce.experiments import GroupingSpec, draw_groups
+
+    groups, summary = draw_groups(evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", arena))
+    log.info("spatial groups of %s: %s", arena, summary)
+    table = pa.Table.from_pandas(groups, preserve_index=False)
+    return table.replace_schema_metadata({b"vpce": json.dumps({"kind": "spatial_groups", **summary}, sort_keys=True).encode()})
+
+
+def spatial_encoding_rows(groups_file: str, activations_file: str, arena: str, method: str, k: int) -> pd.DataFrame:
+    from vpce.experiments import spatial_encoding
+
+    groups = pq.read_table(groups_file).to_pandas()
+    obs_ids, activations = read_vectors(activations_file, "activation")
+    table = spatial_encoding(groups, obs_ids, activations.astype(np.float64))
+    table.insert(0, "k", k)
+    table.insert(0, "method", method)
+    table.insert(0, "arena", arena)
+    return table
+
+
+def probe_activations(probes_file: str, activations_file: str) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
+    """Probe poses with sides, and their activations (obs_id aligned)."""
+    probes = pq.read_table(probes_file, columns=["obs_id", "stop", "x", "y", "theta", "heading", "side"]).to_pandas()
+    obs_ids, activations = read_vectors(activations_file, "activation")
+    if not np.array_equal(obs_ids, probes["obs_id"].to_numpy()):
+        raise ValueError(f"{activations_file}: obs_id column does not match {probes_file}")
+    return probes, obs_ids, activations.astype(np.float64)
+
+
+def wall_experiment(name: str, files: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Pair similarities and same- vs opposite-side t-tests, per condition (before/after)."""
+    from vpce.experiments import same_vs_opposite_tests, side_pairs, side_similarity
+
+    values, tests = [], []
+    for condition in ("before", "after"):
+        if f"{condition}_probes" not in files:
+            continue
+        probes, obs_ids, activations = probe_activations(files[f"{condition}_probes"], files[f"{condition}_activations"])
+        condition_values = side_similarity(side_pairs(probes), obs_ids, activations)
+        condition_values.insert(0, "condition", condition)
+        condition_tests = same_vs_opposite_tests(condition_values)
+        condition_tests.insert(0, "condition", condition)
+        values.append(condition_values)
+        tests.append(condition_tests)
+    tests = pd.concat(tests, ignore_index=True)
+    main = "after" if "after_probes" in files else "before"
+    tests.insert(0, "experiment", name)
+    tests.insert(2, "primary", tests["condition"] == main)
+    return pd.concat(values, ignore_index=True), tests
+
+
+def grouping_figure_data(groups_file: str, activations_file: str, observations_file: str):
+    """The first used reference: its pose, its groups' poses and member-by-member matrices."""
+    from vpce.experiments import group_matrices
+
+    groups = pq.read_table(groups_file).to_pandas()
+    if groups.empty:
+        raise ValueError(f"{groups_file}: no reference had enough candidates for every group")
+    poses = pq.read_table(observations_file, columns=["obs_id", "x", "y", "theta"]).to_pandas().set_index("obs_id")
+    obs_ids, activations = read_vectors(activations_file, "activation")
+    reference = int(groups["reference"].iloc[0])
+    members = groups[groups["reference"] == reference]
+    group_poses = {
+        grouping: poses.loc[rows["member"]].reset_index()
+        for grouping, rows in members.groupby("grouping", sort=False)
+    }
+    matrices = group_matrices(groups, reference, obs_ids, activations.astype(np.float64))
+    return poses.loc[reference], group_poses, matrices
+
+
+def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
+    """Everything the wall figures draw, from the experiments' own files."""
+    from vpce.experiments import side_matrices
+
+    def condition_data(name, condition):
+        probes, obs_ids, activations = probe_activations(
+            inputs[f"{name}.{condition}_probes"], inputs[f"{name}.{condition}_activations"]
+        )
+        return load_arena(inputs[f"{name}.{condition}_arena"]), probes, obs_ids, activations
+
+    positions, values = [], []
+    for name, experiment in experiments.items():
+        for condition in ("before", "after"):
+            if condition in experiment:
+                arena, probes, _, _ = condition_data(name, condition)
+                positions.append((f"{name}: {condition} ({arena.name})", arena, probes))
+        experiment_values = pq.read_table(inputs[f"{name}.values"]).to_pandas()
+        primary = "after" if "after" in experiment else "before"
+        values.append(experiment_values[experiment_values["condition"] == primary].assign(experiment=name))
+
+    def matrix_row(name, condition, heading):
+        arena, probes, obs_ids, activations = condition_data(name, condition)
+        rows, matrices = side_matrices(probes, obs_ids, activations, heading)
+        title = f"{name}: {condition} ({arena.name}), theta = {heading * np.pi / 4:.2f}"
+        return title, arena, rows, matrices
+
+    matrices_spec, before_after = figures["matrices"], figures["before_after"]
+    walls_name = matrices_spec["experiment"]
+    walls_condition = "after" if "after" in experiments[walls_name] else "before"
+    return {
+        "positions": positions,
+        "matrices": [matrix_row(walls_name, walls_condition, h) for h in matrices_spec["headings"]],
+        "before_after": [
+            matrix_row(before_after["experiment"], condition, before_after["heading"])
+            for condition in ("before", "after")
+        ],
+        "values": pd.concat(values, ignore_index=True),
+    }

@@ -31,3 +31,20 @@ cells:
   max_iter: 300
   tol: 1.0e-4
   threads: 2
+spatial_encoding:
+  n_references: 30
+  group_size: 2
+  close_max_m: 0.6
+  distant_min_m: 1.0
+  same_max_deg: 0.0
+  different_min_deg: 90.0
+  figure: {arena: open, method: cnn, k: 5}
+wall_experiments:
+  walls: {cells_arena: walls, method: multimodal, k: 5, probe_set: wall1, before: walls}
+  wall_addition: {cells_arena: open, method: multimodal, k: 5, probe_set: wall1, before: open, after: open_wall_added}
+  wall_removal: {cells_arena: walls, method: multimodal, k: 5, probe_set: wall1, before: walls, after: walls_wall1_removed}
+wall_figures:
+  matrices: {experiment: walls, headings: [1, 2]}       # theta = 0.79 and 1.57 (paper)
+  before_after: {experiment: wall_removal, heading: 6}  # theta = 4.71 (paper)
+report:
+  published: resources/paper/published.yaml

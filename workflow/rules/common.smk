@@ -58,5 +58,59 @@ def cells_targets():
     return targets
 
 
+SPATIAL_FIGURE = config["spatial_encoding"]["figure"]
+WALL_EXPERIMENTS = list(config["wall_experiments"])
+
+
+def model_file(model, suffix):
+    """A file of the model (arena, method, k), e.g. its cells or evaluation activations."""
+    return f"{RESULTS}/{model['arena']}/" + suffix.format(**model)
+
+
+def wall_conditions(name):
+    """Condition -> arena the probes are rendered in, for one wall experiment."""
+    experiment = config["wall_experiments"][name]
+    return {c: experiment[c] for c in ("before", "after") if c in experiment}
+
+
+def wall_files(name):
+    experiment = config["wall_experiments"][name]
+    files = {}
+    for condition, arena in wall_conditions(name).items():
+        probe_set = experiment["probe_set"]
+        files[f"{condition}_probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
+        files[f"{condition}_activations"] = (
+            f"{RESULTS}/{experiment['cells_arena']}/activations/"
+            f"{experiment['method']}_k{experiment['k']}/probes/{arena}.{probe_set}.parquet"
+        )
+    return files
+
+
+def wall_experiment_inputs(wildcards):
+    return wall_files(wildcards.experiment)
+
+
+def wall_figure_inputs(wildcards):
+    inputs = {}
+    for name in WALL_EXPERIMENTS:
+        inputs.update({f"{name}.{key}": path for key, path in wall_files(name).items()})
+        inputs[f"{name}.values"] = f"{RESULTS}/experiments/walls/{name}.values.parquet"
+        for condition, arena in wall_conditions(name).items():
+            inputs[f"{name}.{condition}_arena"] = str(arena_path(config, arena))
+    return inputs
+
+
+def experiment_targets():
+    return [
+        f"{RESULTS}/tables/spatial_encoding.csv",
+        f"{RESULTS}/figures/spatial_grouping.png",
+        f"{RESULTS}/tables/wall_tests.csv",
+        f"{RESULTS}/figures/walls/probe_positions.png",
+        f"{RESULTS}/figures/walls/walls_matrices.png",
+        f"{RESULTS}/figures/walls/removal_matrices.png",
+        f"{RESULTS}/figures/walls/boxplots.png",
+    ]
+
+
 def all_targets():
-    return simulation_targets() + cells_targets()
+    return simulation_targets() + cells_targets() + experiment_targets()

@@ -3,11 +3,19 @@ title: VPCE workflow configuration
 description: Keys are documented in config/README.md.
 type: object
 additionalProperties: false
-required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells]
+required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells, spatial_encoding, wall_experiments, wall_figures, report]
 $defs:
   name:
     type: string
     pattern: "^[A-Za-z0-9_-]+$"
+  model:
+    type: object
+    additionalProperties: false
+    required: [arena, method, k]
+    properties:
+      arena: {$ref: "#/$defs/name"}
+      method: {enum: [multimodal, cnn]}
+      k: {type: integer, minimum: 1}
 properties:
   seed:
     type: integer
@@ -134,3 +142,57 @@ properties:
       max_iter: {type: integer, minimum: 1}
       tol: {type: number, minimum: 0}
       threads: {type: integer, minimum: 1}
+  spatial_encoding:
+    type: object
+    additionalProperties: false
+    required: [n_references, group_size, close_max_m, distant_min_m, same_max_deg, different_min_deg, figure]
+    properties:
+      n_references: {type: integer, minimum: 1}
+      group_size: {type: integer, minimum: 2}
+      close_max_m: {type: number, exclusiveMinimum: 0}
+      distant_min_m: {type: number, exclusiveMinimum: 0}
+      same_max_deg: {type: number, minimum: 0, maximum: 180}
+      different_min_deg: {type: number, minimum: 0, maximum: 180}
+      figure: {$ref: "#/$defs/model"}
+  wall_experiments:
+    type: object
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [cells_arena, method, k, probe_set, before]
+      properties:
+        cells_arena: {$ref: "#/$defs/name"}
+        method: {enum: [multimodal, cnn]}
+        k: {type: integer, minimum: 1}
+        probe_set: {$ref: "#/$defs/name"}
+        before: {$ref: "#/$defs/name"}
+        after: {$ref: "#/$defs/name"}
+  wall_figures:
+    type: object
+    additionalProperties: false
+    required: [matrices, before_after]
+    properties:
+      matrices:
+        type: object
+        additionalProperties: false
+        required: [experiment, headings]
+        properties:
+          experiment: {$ref: "#/$defs/name"}
+          headings:
+            type: array
+            items: {type: integer, minimum: 0, maximum: 7}
+            minItems: 1
+      before_after:
+        type: object
+        additionalProperties: false
+        required: [experiment, heading]
+        properties:
+          experiment: {$ref: "#/$defs/name"}
+          heading: {type: integer, minimum: 0, maximum: 7}
+  report:
+    type: object
+    additionalProperties: false
+    required: [published]
+    properties:
+      published: {type: string}

@@ -54,18 +54,31 @@ byte-identical features on the same machine with the same ``threads`` and ``batc
 the last bits may change with the thread count, the batch composition or the CPU type.
 ``torch.use_deterministic_algorithms`` is not set (process-wide; not needed for CPU
 inference).
+
+Speed (CPU)
+-----------
+``threads`` sets torch's intra-op threads and the number of threads resizing images.
+With ``tune_malloc=True`` (default) the extractor calls :func:`tune_cpu_allocator` once per
+process: glibc otherwise maps and unmaps the tens of MB of activations of every forward
+pass, and the page faults cost about half the CPU time on a 2-core machine (measured:
+EfficientNet-Lite0 fp32 ~48 -> ~95 images/s, bf16 ~110 -> ~170 images/s, batch 32, 2
+threads). It is a process-wide malloc setting (the process keeps its peak heap).
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
 import hashlib
 import io
 import logging
 import os
 import socket
+import sys
 import threading
 import urllib.parse
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -88,6 +101,7 @@ __all__ = [
     "efficientnet_lite0_classifier",
     "efficientnet_lite0_weights_file",
     "resnet50_cache_path",
+    "tune_cpu_allocator",
 ]
 
 log = logging.getLogger("vpce.features")
@@ -153,7 +167,10 @@ def _sha256(path: Path) -> str:
 
 
 def _load_state_dict(path: Path) -> dict:
-    state = torch.load(path, map_location="cpu", weights_only=True)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - corrupt, truncated or not a torch file
+        raise ValueError(f"cannot load the weights file {path}: {type(exc).__name__}: {exc}") from exc
     if not isinstance(state, dict):
         raise ValueError(f"{path} does not hold a state dict (got {type(state).__name__})")
     return state
@@ -358,6 +375,42 @@ def _set_threads(threads: int | None) -> None:
             log.debug("torch inter-op threads already fixed at %d", torch.get_num_interop_threads())
 
 
+_MALLOC_TUNED: bool | None = None
+
+
+def tune_cpu_allocator() -> bool:
+    """Stop glibc malloc from returning large blocks to the OS after every use (once per process).
+
+    CNN activations of a batch are tens of MB; by default glibc serves such blocks with
+    ``mmap`` and unmaps them on ``free``, so every forward pass page-faults all its
+    activation memory afresh (on the 2-core development machine about half of the CPU
+    time, as system time). This sets ``M_MMAP_MAX = 0`` (no mmap-served blocks),
+    ``M_TRIM_THRESHOLD = 1 GiB`` and ``M_TOP_PAD = 64 MiB`` with ``mallopt``: the process
+    keeps and reuses its peak heap. It affects the whole process, which is why it is an
+    option (``tune_malloc``). Returns whether the tuning is in effect (False off glibc).
+    """
+    global _MALLOC_TUNED
+    if _MALLOC_TUNED is not None:
+        return _MALLOC_TUNED
+    _MALLOC_TUNED = False
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # not glibc (e.g. musl)
+        return False
+    mallopt.argtypes = [ctypes.c_int, ctypes.c_int]
+    mallopt.restype = ctypes.c_int
+    m_trim_threshold, m_top_pad, m_mmap_max = -1, -2, -4
+    ok = mallopt(m_mmap_max, 0) == 1
+    ok = mallopt(m_trim_threshold, 1 << 30) == 1 and ok
+    ok = mallopt(m_top_pad, 64 << 20) == 1 and ok
+    _MALLOC_TUNED = bool(ok)
+    log.info("glibc malloc tuned for CNN inference (mmap off, trim threshold 1 GiB): %s", _MALLOC_TUNED)
+    return _MALLOC_TUNED
+
+
 # --------------------------------------------------------------------------------------
 # Extractor
 
@@ -380,8 +433,10 @@ class CNNExtractor:
     precision: ``"auto"`` (default) | ``"fp32"`` | ``"bf16"``.
     batch_size: images per forward pass (default 32).
     device: ``"auto"`` (default: CUDA when available, else CPU) | ``"cpu"`` | ``"cuda"``.
-    threads: ``torch.set_num_threads`` (and inter-op threads where still allowed);
-        ``None`` leaves torch's setting alone.
+    tune_malloc: on the CPU, call :func:`tune_cpu_allocator` (process-wide glibc malloc
+        setting that about doubles CPU throughput by avoiding page faults; default True).
+    threads: ``torch.set_num_threads`` (and inter-op threads where still allowed), and the
+        number of threads resizing images; ``None`` leaves torch's setting alone.
     """
 
     method = "cnn"
@@ -400,6 +455,7 @@ class CNNExtractor:
         precision: str = "auto",
         batch_size: int = 32,
         device: str = "auto",
+        tune_malloc: bool = True,
         threads: int | None = 1,
     ):
         _choice("backbone", backbone, BACKBONES)
@@ -407,8 +463,9 @@ class CNNExtractor:
         _choice("pool", pool, POOLS)
         _choice("precision", precision, PRECISIONS)
         _choice("device", device, DEVICES)
-        if not isinstance(download, bool):
-            raise ValueError(f"option 'download' must be true or false, got {download!r}")
+        for key, value in (("download", download), ("tune_malloc", tune_malloc)):
+            if not isinstance(value, bool):
+                raise ValueError(f"option {key!r} must be true or false, got {value!r}")
         if not (isinstance(download_timeout, (int, float)) and download_timeout > 0):
             raise ValueError(f"option 'download_timeout' must be a positive number, got {download_timeout!r}")
         for key, value, low in (("seed", seed, 0), ("input_size", input_size, 32), ("batch_size", batch_size, 1)):
@@ -426,6 +483,9 @@ class CNNExtractor:
 
         _set_threads(threads)
         self.device = torch.device("cuda" if device == "cuda" or (device == "auto" and torch.cuda.is_available()) else "cpu")
+        self.malloc_tuned = tune_cpu_allocator() if (tune_malloc and self.device.type == "cpu") else bool(_MALLOC_TUNED)
+        self._threads = max(1, int(threads)) if threads is not None else max(1, torch.get_num_threads())
+        self._resize_pool: ThreadPoolExecutor | None = None
         self.pool = pool
         self.input_size = int(input_size)
         self.batch_size = int(batch_size)
@@ -495,7 +555,7 @@ class CNNExtractor:
         stack = contextlib.ExitStack()
         stack.enter_context(torch.inference_mode())
         if self.device.type == "cuda":
-            stack.enter_context(torch.backends.cudnn.flags(enabled=True, benchmark=False, deterministic=True))
+            stack.enter_context(_deterministic_cudnn())
         if getattr(self, "precision", "fp32") == "bf16":
             stack.enter_context(torch.autocast(device_type=self.device.type, dtype=torch.bfloat16))
         return stack
@@ -520,6 +580,8 @@ class CNNExtractor:
             "device": str(self.device),
             "device_name": torch.cuda.get_device_name(self.device) if self.device.type == "cuda" else "cpu",
             "batch_size": self.batch_size,
+            "threads": self._threads,
+            "malloc_tuned": self.malloc_tuned,
             "torch_version": torch.__version__,
             "torchvision_version": torchvision.__version__,
             "dim": self.dim,
@@ -545,8 +607,20 @@ class CNNExtractor:
             batch = np.ascontiguousarray(images)
         else:
             batch = np.empty((n, s, s, 3), dtype=np.uint8)
-            for i in range(n):
-                batch[i] = cv2.resize(images[i], (s, s), interpolation=INTERPOLATION)
+
+            def resize(lo: int, hi: int) -> None:
+                for i in range(lo, hi):
+                    batch[i] = cv2.resize(images[i], (s, s), interpolation=INTERPOLATION)
+
+            workers = min(self._threads, n)
+            if workers > 1:  # cv2.resize releases the GIL
+                if self._resize_pool is None:
+                    self._resize_pool = ThreadPoolExecutor(self._threads, thread_name_prefix="vpce-resize")
+                bounds = np.linspace(0, n, workers + 1).astype(int)
+                for fut in [self._resize_pool.submit(resize, lo, hi) for lo, hi in zip(bounds[:-1], bounds[1:])]:
+                    fut.result()
+            else:
+                resize(0, n)
         x = torch.from_numpy(batch).to(self.device, non_blocking=False)
         # NHWC -> NCHW view: exactly the channels_last layout, no copy.
         x = x.permute(0, 3, 1, 2).to(torch.float32)
@@ -565,6 +639,18 @@ class CNNExtractor:
                 y = self.model(x)
             out[start:stop] = y.float().cpu().numpy()
         return out
+
+
+@contextlib.contextmanager
+def _deterministic_cudnn():
+    """cuDNN with benchmarking off and deterministic algorithms; other flags untouched."""
+    cudnn = torch.backends.cudnn
+    saved = (cudnn.benchmark, cudnn.deterministic)
+    cudnn.benchmark, cudnn.deterministic = False, True
+    try:
+        yield
+    finally:
+        cudnn.benchmark, cudnn.deterministic = saved
 
 
 def _choice(key: str, value, allowed) -> None:

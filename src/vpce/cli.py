@@ -1,0 +1,109 @@
+"""`vpce` command line: the paper's deployment stage (Fig. pipeline (b)) on new images.
+
+    vpce encode --cells results/open/cells/cnn_k100.parquet IMAGE... -o out.parquet
+
+runs the feature pipeline recorded in the cells file on each image and writes the
+place-cell activations. Images must be 8-bit RGB of the size the cells were formed on;
+`--resize` resizes other sizes (cv2.INTER_AREA) and `--drop-alpha` discards an alpha
+channel (no compositing). Anything else is refused with a message naming the file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vpce.io import matrix_column, read_metadata, with_metadata, write_table
+from vpce.place_cells import cells_from_table
+
+
+class ImageInputError(ValueError):
+    """An input image that the recorded pipeline cannot take; the message names the file."""
+
+
+def load_image(path: Path, size: tuple[int, int], resize: bool, drop_alpha: bool) -> np.ndarray:
+    """Read one image as RGB uint8 of `size` (width, height), or explain why not."""
+    if not path.is_file():
+        raise ImageInputError(f"{path}: no such file")
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise ImageInputError(f"{path}: not an image OpenCV can read")
+    if image.dtype != np.uint8:
+        raise ImageInputError(f"{path}: {image.dtype} pixels; only 8-bit images are supported")
+    if image.ndim == 2 or image.shape[2] == 1:
+        raise ImageInputError(f"{path}: greyscale image; the place cells were formed on RGB images")
+    if image.shape[2] == 4:
+        if not drop_alpha:
+            raise ImageInputError(f"{path}: has an alpha channel; pass --drop-alpha to discard it")
+        image = image[:, :, :3]
+    height, width = image.shape[:2]
+    if (width, height) != size:
+        if not resize:
+            raise ImageInputError(
+                f"{path}: {width}x{height} pixels, but the cells were formed on {size[0]}x{size[1]} "
+                "camera images; pass --resize to resize"
+            )
+        image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+
+
+def recorded_extractor(cells_metadata: dict, threads: int):
+    """The extractor the cells' features were computed with, pinned to what was actually used."""
+    from vpce.features import make_extractor
+
+    features = cells_metadata["features"]
+    options = dict(features["options"])
+    if features["method"] == "cnn":
+        used = features["extractor"]
+        options["backbone"] = used["backbone"]
+        options["precision"] = used["precision"]
+    return make_extractor(features["method"], options, threads=threads)
+
+
+def encode_images(cells_file: Path, images: list[Path], resize: bool, drop_alpha: bool, threads: int) -> pa.Table:
+    cells_table = pq.read_table(cells_file)
+    model = cells_from_table(cells_table)
+    metadata = read_metadata(cells_file)
+    camera = metadata["observations"]
+    size = (camera["width"], camera["height"])
+    pixels = np.stack([load_image(path, size, resize, drop_alpha) for path in images])
+    features = recorded_extractor(metadata, threads).transform(pixels)
+    activations = model.transform(features)
+    schema = with_metadata(
+        pa.schema([pa.field("image", pa.string()), pa.field("activation", pa.list_(pa.float32(), model.n_cells))]),
+        {"kind": "activations", "cells_file": str(cells_file), "n_cells": int(model.n_cells)},
+    )
+    return pa.Table.from_arrays([pa.array([str(p) for p in images]), matrix_column(activations)], schema=schema)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="vpce", description="Visual Place Cell Encoding tools.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    encode = commands.add_parser("encode", help="place-cell activations of new images")
+    encode.add_argument("--cells", required=True, type=Path, help="a cells Parquet file of the workflow")
+    encode.add_argument("images", nargs="+", type=Path, help="image files (PNG, JPEG, ...)")
+    encode.add_argument("-o", "--output", required=True, type=Path, help="output Parquet file")
+    encode.add_argument("--resize", action="store_true", help="resize images to the formation camera size")
+    encode.add_argument("--drop-alpha", action="store_true", help="discard an alpha channel")
+    encode.add_argument("--threads", type=int, default=1, help="CPU threads for the CNN")
+    args = parser.parse_args(argv)
+    if not args.cells.is_file():
+        parser.error(f"--cells {args.cells}: no such file")
+    try:
+        table = encode_images(args.cells, args.images, args.resize, args.drop_alpha, args.threads)
+    except ImageInputError as error:
+        print(f"vpce encode: {error}", file=sys.stderr)
+        return 2
+    write_table(args.output, table)
+    print(f"wrote {table.num_rows} activation rows of {table.schema.field('activation').type.list_size} cells to {args.output}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

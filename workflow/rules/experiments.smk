@@ -1,0 +1,157 @@
+rule draw_groups:
+    """Paper 4.3: seeded references from the evaluation split and their four groups."""
+    input:
+        f"{RESULTS}/{{arena}}/observations.parquet",
+    output:
+        f"{RESULTS}/{{arena}}/experiments/spatial_groups.parquet",
+    params:
+        spec={key: value for key, value in config["spatial_encoding"].items() if key != "figure"},
+        seed=config["seed"],
+    log:
+        f"{LOGS}/draw_groups/{{arena}}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/draw_groups.py"
+
+
+rule spatial_encoding:
+    """Paper Table 2 for one model: similarity of activation patterns by grouping."""
+    input:
+        groups=f"{RESULTS}/{{arena}}/experiments/spatial_groups.parquet",
+        activations=f"{RESULTS}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
+    output:
+        f"{RESULTS}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+    log:
+        f"{LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/spatial_encoding.py"
+
+
+rule spatial_encoding_table:
+    """Paper Table 2, every arena, method and k (including k = 500)."""
+    input:
+        expand(
+            f"{RESULTS}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+            arena=FIT_ARENAS,
+            method=METHODS,
+            k=KS,
+        ),
+    output:
+        report(
+            f"{RESULTS}/tables/spatial_encoding.csv",
+            caption="../report/spatial_encoding.rst",
+            category="Spatial encoding (Table 2)",
+        ),
+    log:
+        f"{LOGS}/spatial_encoding_table.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/concat_tables.py"
+
+
+rule grouping_figure:
+    """Paper grouping figure: one reference's four groups on the arena and their 5x5 matrices."""
+    input:
+        groups=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/experiments/spatial_groups.parquet",
+        activations=lambda w: model_file(SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"),
+        observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
+        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+    output:
+        report(
+            f"{RESULTS}/figures/spatial_grouping.png",
+            caption="../report/spatial_grouping.rst",
+            category="Spatial encoding (Table 2)",
+        ),
+    log:
+        f"{LOGS}/grouping_figure.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/grouping_figure.py"
+
+
+rule wall_experiment:
+    """Paper 4.4-4.5: same- vs opposite-side similarity of probe activations, t-tests."""
+    input:
+        unpack(wall_experiment_inputs),
+    output:
+        values=f"{RESULTS}/experiments/walls/{{experiment}}.values.parquet",
+        tests=f"{RESULTS}/experiments/walls/{{experiment}}.tests.csv",
+    log:
+        f"{LOGS}/wall_experiment/{{experiment}}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/wall_experiment.py"
+
+
+rule wall_tests_table:
+    """All wall experiments' t-tests in one table."""
+    input:
+        expand(f"{RESULTS}/experiments/walls/{{experiment}}.tests.csv", experiment=WALL_EXPERIMENTS),
+    output:
+        report(
+            f"{RESULTS}/tables/wall_tests.csv",
+            caption="../report/wall_tests.rst",
+            category="Walls and environmental change",
+        ),
+    log:
+        f"{LOGS}/wall_tests_table.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/concat_tables.py"
+
+
+rule wall_figures:
+    """Probe positions, similarity matrices and box plots of the wall experiments."""
+    input:
+        unpack(wall_figure_inputs),
+    output:
+        positions=report(
+            f"{RESULTS}/figures/walls/probe_positions.png",
+            caption="../report/wall_positions.rst",
+            category="Walls and environmental change",
+        ),
+        matrices=report(
+            f"{RESULTS}/figures/walls/walls_matrices.png",
+            caption="../report/wall_matrices.rst",
+            category="Walls and environmental change",
+        ),
+        removal=report(
+            f"{RESULTS}/figures/walls/removal_matrices.png",
+            caption="../report/wall_removal.rst",
+            category="Walls and environmental change",
+        ),
+        boxplots=report(
+            f"{RESULTS}/figures/walls/boxplots.png",
+            caption="../report/wall_boxplots.rst",
+            category="Walls and environmental change",
+        ),
+    params:
+        experiments=config["wall_experiments"],
+        figures=config["wall_figures"],
+    log:
+        f"{LOGS}/wall_figures.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/wall_figures.py"

@@ -1,0 +1,10 @@
+"""Rule draw_groups: the spatial-encoding references and groups of one arena."""
+
+from vpce.io import log_to_file, write_table
+from vpce.pipeline import draw_spatial_groups
+
+log_to_file(snakemake.log[0])
+write_table(
+    snakemake.output[0],
+    draw_spatial_groups(snakemake.input[0], dict(snakemake.params.spec), snakemake.params.seed, snakemake.wildcards.arena),
+)
