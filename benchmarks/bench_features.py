@@ -37,9 +37,27 @@ def _best_rate(fn, n_images: int, repeats: int) -> float:
 def _natural_images(size: int) -> tuple[list[str], np.ndarray]:
     import skimage.data as data
 
-    names = ["astronaut", "chelsea", "coffee", "rocket", "cat", "hubble_deep_field", "immunohistochemistry",
-             "colorwheel", "retina", "motorcycle_left", "skin", "camera", "brick", "grass", "gravel",
-             "text", "moon", "page", "horse"]
+    names = [
+        "astronaut",
+        "chelsea",
+        "coffee",
+        "rocket",
+        "cat",
+        "hubble_deep_field",
+        "immunohistochemistry",
+        "colorwheel",
+        "retina",
+        "motorcycle_left",
+        "skin",
+        "camera",
+        "brick",
+        "grass",
+        "gravel",
+        "text",
+        "moon",
+        "page",
+        "horse",
+    ]
     out, used = [], []
     for name in names:
         fn = getattr(data, name, None)
@@ -70,8 +88,15 @@ def _natural_images(size: int) -> tuple[list[str], np.ndarray]:
     return used, np.stack(out + extra)
 
 
-def bench_cnn(backbone: str, weights: str, threads: int, batch: int, repeats: int, input_hw: int,
-              tune_malloc: bool = True):
+def bench_cnn(
+    backbone: str,
+    weights: str,
+    threads: int,
+    batch: int,
+    repeats: int,
+    input_hw: int,
+    tune_malloc: bool = True,
+):
     import torch
 
     from vpce.features.cnn import CNNExtractor, bf16_supported
@@ -79,10 +104,18 @@ def bench_cnn(backbone: str, weights: str, threads: int, batch: int, repeats: in
     rows = []
     rng = np.random.default_rng(0)
     images = rng.integers(0, 256, size=(batch, input_hw, input_hw, 3), dtype=np.uint8)
-    precisions = ["fp32"] + (["bf16"] if bf16_supported("cuda" if torch.cuda.is_available() else "cpu") else [])
+    precisions = ["fp32"] + (
+        ["bf16"] if bf16_supported("cuda" if torch.cuda.is_available() else "cpu") else []
+    )
     for precision in precisions:
-        ext = CNNExtractor(backbone=backbone, weights=weights, precision=precision, batch_size=batch,
-                           threads=threads, tune_malloc=tune_malloc)
+        ext = CNNExtractor(
+            backbone=backbone,
+            weights=weights,
+            precision=precision,
+            batch_size=batch,
+            threads=threads,
+            tune_malloc=tune_malloc,
+        )
         x = torch.randn(batch, 3, ext.input_size, ext.input_size, device=ext.device)
         x = x.contiguous(memory_format=torch.channels_last)
 
@@ -95,9 +128,12 @@ def bench_cnn(backbone: str, weights: str, threads: int, batch: int, repeats: in
         tr = _best_rate(lambda: ext.transform(images), batch, repeats)
         pre = _best_rate(lambda: ext.preprocess(images), batch, repeats)
         rows.append((backbone, precision, fwd, tr, tr / fwd, pre, ext.metadata["device"]))
-        print(f"  {backbone:<18} {precision:<5} forward {fwd:8.1f} img/s   transform {tr:8.1f} img/s   "
-              f"ratio {tr / fwd:5.3f}   (preprocess alone {pre:8.0f} img/s = {100 * fwd / pre:4.1f} % of forward time)"
-              f"  [{ext.metadata['device']}]", flush=True)
+        print(
+            f"  {backbone:<18} {precision:<5} forward {fwd:8.1f} img/s   transform {tr:8.1f} img/s   "
+            f"ratio {tr / fwd:5.3f}   (preprocess alone {pre:8.0f} img/s = {100 * fwd / pre:4.1f} % of forward time)"
+            f"  [{ext.metadata['device']}]",
+            flush=True,
+        )
     return rows
 
 
@@ -126,8 +162,11 @@ def main(argv=None) -> int:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--input-hw", type=int, default=224, help="side of the uint8 images given to transform()")
     ap.add_argument("--resnet", action="store_true", help="also ResNet50 (random weights)")
-    ap.add_argument("--no-tune-malloc", action="store_true",
-                    help="leave glibc malloc alone (CNNExtractor option tune_malloc=False)")
+    ap.add_argument(
+        "--no-tune-malloc",
+        action="store_true",
+        help="leave glibc malloc alone (CNNExtractor option tune_malloc=False)",
+    )
     args = ap.parse_args(argv)
 
     import torch
@@ -137,13 +176,19 @@ def main(argv=None) -> int:
 
     cv2.setNumThreads(args.threads)
     torch.set_num_threads(args.threads)
-    print(f"python {platform.python_version()}  torch {torch.__version__}  opencv {cv2.__version__}  "
-          f"numpy {np.__version__}")
-    print(f"cpu: {platform.processor() or platform.machine()}  os.cpu_count={os.cpu_count()}  "
-          f"torch threads={torch.get_num_threads()}  capability={torch.backends.cpu.get_cpu_capability()}  "
-          f"native bf16={bf16_supported('cpu')}  cuda={torch.cuda.is_available()}")
-    print(f"batch {args.batch}, images {args.input_hw}x{args.input_hw} uint8 -> 224x224, best of {args.repeats}, "
-          f"tune_malloc={not args.no_tune_malloc}\n")
+    print(
+        f"python {platform.python_version()}  torch {torch.__version__}  opencv {cv2.__version__}  "
+        f"numpy {np.__version__}"
+    )
+    print(
+        f"cpu: {platform.processor() or platform.machine()}  os.cpu_count={os.cpu_count()}  "
+        f"torch threads={torch.get_num_threads()}  capability={torch.backends.cpu.get_cpu_capability()}  "
+        f"native bf16={bf16_supported('cpu')}  cuda={torch.cuda.is_available()}"
+    )
+    print(
+        f"batch {args.batch}, images {args.input_hw}x{args.input_hw} uint8 -> 224x224, best of {args.repeats}, "
+        f"tune_malloc={not args.no_tune_malloc}\n"
+    )
 
     print("EfficientNet-Lite0 (ImageNet weights), images/s:")
     tune = not args.no_tune_malloc

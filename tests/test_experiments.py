@@ -154,7 +154,8 @@ def test_scarce_close_candidates_are_skipped_and_counted():
     assert (sizes == spec.group_size).all() and len(sizes) == 4 * (144 - corners)
     pose = poses.set_index("obs_id")
     used = pose.loc[groups["reference"].unique()]
-    is_corner = np.isin(used.x.to_numpy() % 5.0, [0.0, 0.6]) & np.isin(used.y.round(6), [0.0, 0.6])
+    is_corner = np.isin(np.round(used.x.to_numpy() % 5.0, 6), [0.0, 0.6]) & np.isin(used.y.round(6), [0.0, 0.6])
+    assert len(used) == 2 * 5 * 8  # the five edge and centre positions of each block, 8 headings
     assert not is_corner.any()
 
 

@@ -32,7 +32,9 @@ NATURAL = ("astronaut", "chelsea", "coffee", "rocket")
 
 
 def _natural(size=224, names=NATURAL):
-    return np.stack([cv2.resize(getattr(skimage.data, n)(), (size, size), interpolation=cv2.INTER_AREA) for n in names])
+    return np.stack(
+        [cv2.resize(getattr(skimage.data, n)(), (size, size), interpolation=cv2.INTER_AREA) for n in names]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -91,8 +93,19 @@ def test_efficientnet_features_are_the_pooled_trunk_without_head(effnet_fp32, ef
 def test_efficientnet_metadata(effnet_fp32):
     md = effnet_fp32.metadata
     assert json.loads(json.dumps(md)) == md
-    for key in ("method", "backbone", "weights", "weights_source", "precision", "pool", "input_size", "device",
-                "torch_version", "torchvision_version", "dim"):
+    for key in (
+        "method",
+        "backbone",
+        "weights",
+        "weights_source",
+        "precision",
+        "pool",
+        "input_size",
+        "device",
+        "torch_version",
+        "torchvision_version",
+        "dim",
+    ):
         assert key in md
     assert md["method"] == "cnn" and md["backbone"] == "efficientnet_lite0"
     assert md["weights"] == "imagenet" and md["weights_source"] == "package"
@@ -147,8 +160,15 @@ def test_resnet50_weights_path_is_loaded(tmp_path, empty_torch_home, natural):
     ref_model = torchvision.models.resnet50(weights=None)
     path = tmp_path / "resnet50_random.pth"
     torch.save(ref_model.state_dict(), path)
-    ext = CNNExtractor(backbone="resnet50", weights_path=str(path), precision="fp32", input_size=64,
-                       download=False, device="cpu", threads=THREADS)
+    ext = CNNExtractor(
+        backbone="resnet50",
+        weights_path=str(path),
+        precision="fp32",
+        input_size=64,
+        download=False,
+        device="cpu",
+        threads=THREADS,
+    )
     md = ext.metadata
     assert md["backbone"] == "resnet50" and md["weights_source"] == "path" and md["weights"] == "imagenet"
     assert md["weights_file"] == str(path.resolve()) and len(md["weights_sha256"]) == 64
@@ -161,8 +181,15 @@ def test_resnet50_weights_path_is_loaded(tmp_path, empty_torch_home, natural):
     rel = np.linalg.norm(feats - ref, axis=1) / np.linalg.norm(ref, axis=1)
     assert rel.max() < 1e-4, rel  # only float rounding (channels_last vs contiguous kernels)
     # A different (seeded random) initialisation gives different features: the file was used.
-    other = CNNExtractor(backbone="resnet50", weights="random", seed=0, precision="fp32", input_size=64,
-                         device="cpu", threads=THREADS)
+    other = CNNExtractor(
+        backbone="resnet50",
+        weights="random",
+        seed=0,
+        precision="fp32",
+        input_size=64,
+        device="cpu",
+        threads=THREADS,
+    )
     assert not np.allclose(other.transform(natural), feats, rtol=1e-2)
 
 
@@ -170,7 +197,9 @@ def test_resnet50_missing_weights_raise_documented_error(tmp_path, empty_torch_h
     missing = tmp_path / "nowhere" / "resnet50.pth"
     t0 = time.perf_counter()
     with pytest.raises(WeightsUnavailableError) as info:
-        CNNExtractor(backbone="resnet50", weights_path=str(missing), download=False, device="cpu", threads=THREADS)
+        CNNExtractor(
+            backbone="resnet50", weights_path=str(missing), download=False, device="cpu", threads=THREADS
+        )
     assert time.perf_counter() - t0 < 5
     msg = str(info.value)
     assert str(resnet50_cache_path()) in msg
@@ -192,7 +221,9 @@ def test_resnet50_download_fails_fast_when_dns_hangs(empty_torch_home, monkeypat
 
 def test_auto_backbone_falls_back_to_efficientnet(empty_torch_home, caplog):
     with caplog.at_level(logging.INFO, logger="vpce.features"):
-        ext = make_extractor("cnn", {"download": False, "precision": "fp32", "device": "cpu"}, threads=THREADS)
+        ext = make_extractor(
+            "cnn", {"download": False, "precision": "fp32", "device": "cpu"}, threads=THREADS
+        )
     assert ext.backbone == "efficientnet_lite0" and ext.dim == 1280
     assert "ResNet50 ImageNet weights unavailable" in ext.metadata["backbone_reason"]
     assert any("efficientnet_lite0" in r.getMessage() and r.name == "vpce.features" for r in caplog.records)
@@ -205,36 +236,70 @@ def test_auto_backbone_prefers_resnet50_from_cache(empty_torch_home):
     torch.save(torchvision.models.resnet50(weights=None).state_dict(), cache)
     ext = CNNExtractor(download=False, precision="fp32", input_size=64, device="cpu", threads=THREADS)
     md = ext.metadata
-    assert md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == str(cache)
+    assert (
+        md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == str(cache)
+    )
 
 
 def test_resnet50_random_is_seeded_and_pool_none_dim():
     imgs = _natural(64)
     rng_state = torch.get_rng_state()
-    a = CNNExtractor(backbone="resnet50", weights="random", seed=3, precision="fp32", input_size=64,
-                     pool="none", device="cpu", threads=THREADS)
+    a = CNNExtractor(
+        backbone="resnet50",
+        weights="random",
+        seed=3,
+        precision="fp32",
+        input_size=64,
+        pool="none",
+        device="cpu",
+        threads=THREADS,
+    )
     assert torch.equal(rng_state, torch.get_rng_state())  # global RNG untouched
     assert a.dim == 2048 * 2 * 2
     md = a.metadata
     assert md["weights"] == "random" and md["weights_source"] == "seed" and md["seed"] == 3
     assert md["pool"] == "none"
-    b = CNNExtractor(backbone="resnet50", weights="random", seed=3, precision="fp32", input_size=64,
-                     pool="none", device="cpu", threads=THREADS)
-    c = CNNExtractor(backbone="resnet50", weights="random", seed=4, precision="fp32", input_size=64,
-                     pool="none", device="cpu", threads=THREADS)
+    b = CNNExtractor(
+        backbone="resnet50",
+        weights="random",
+        seed=3,
+        precision="fp32",
+        input_size=64,
+        pool="none",
+        device="cpu",
+        threads=THREADS,
+    )
+    c = CNNExtractor(
+        backbone="resnet50",
+        weights="random",
+        seed=4,
+        precision="fp32",
+        input_size=64,
+        pool="none",
+        device="cpu",
+        threads=THREADS,
+    )
     fa = a.transform(imgs)
     assert fa.shape == (len(imgs), 8192)
     assert fa.tobytes() == b.transform(imgs).tobytes()
     assert not np.allclose(fa, c.transform(imgs))
     # pool="none" flattens layer4 in (C, H, W) order; its spatial mean is the pooled vector.
-    pooled = CNNExtractor(backbone="resnet50", weights="random", seed=3, precision="fp32", input_size=64,
-                          device="cpu", threads=THREADS).transform(imgs)
+    pooled = CNNExtractor(
+        backbone="resnet50",
+        weights="random",
+        seed=3,
+        precision="fp32",
+        input_size=64,
+        device="cpu",
+        threads=THREADS,
+    ).transform(imgs)
     assert np.allclose(fa.reshape(len(imgs), 2048, 4).mean(-1), pooled, rtol=1e-4, atol=1e-6)
 
 
 def test_resnet50_pool_none_at_224_is_100352_d():
-    ext = CNNExtractor(backbone="resnet50", weights="random", pool="none", precision="fp32", device="cpu",
-                       threads=THREADS)
+    ext = CNNExtractor(
+        backbone="resnet50", weights="random", pool="none", precision="fp32", device="cpu", threads=THREADS
+    )
     assert ext.dim == 2048 * 7 * 7 == 100352
 
 
@@ -255,7 +320,8 @@ def test_resnet50_pool_none_at_224_is_100352_d():
         ({"download": "no"}, "download"),
         ({"tune_malloc": 1}, "tune_malloc"),
         ({"device": "tpu"}, "device"),
-        ({"backbone": "efficientnet_lite0", "weights_path": "x.pth"}, "weights_path"),
+        ({"weights_path": 3}, "weights_path"),
+        ({"download_timeout": 0}, "download_timeout"),
     ],
 )
 def test_bad_options_raise_value_error_naming_the_key(options, key):
@@ -268,4 +334,6 @@ def test_corrupt_weights_file_is_an_error_not_a_fallback(tmp_path, empty_torch_h
     bad.write_bytes(b"not a torch file")
     for backbone in ("resnet50", "auto"):
         with pytest.raises(ValueError, match="cannot load the weights file"):
-            CNNExtractor(backbone=backbone, weights_path=str(bad), download=False, device="cpu", threads=THREADS)
+            CNNExtractor(
+                backbone=backbone, weights_path=str(bad), download=False, device="cpu", threads=THREADS
+            )

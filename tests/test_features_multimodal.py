@@ -28,7 +28,11 @@ def test_block_dimensions():
     full = make_extractor("multimodal", {})
     assert full.dim == 7364
     assert full.metadata["blocks"] == ["hog", "color", "spatial"]
-    assert full.block_slices == {"hog": slice(0, 3780), "color": slice(3780, 4292), "spatial": slice(4292, 7364)}
+    assert full.block_slices == {
+        "hog": slice(0, 3780),
+        "color": slice(3780, 4292),
+        "spatial": slice(4292, 7364),
+    }
     f = full.transform(_images())
     assert f.shape == (3, 7364) and f.dtype == np.float32
     for block, dim in BLOCK_DIMS.items():
@@ -74,8 +78,23 @@ def test_hog_matches_opencv4_reference_values():
     h = hog_descriptors(_analytic_window()[None])[0].astype(np.float64)
     assert h.shape == (3780,)
     idx = list(range(5, 3780, 263))
-    ref = [0.07218654, 0.194008, 0.06943414, 0.2001749, 0.2387824, 0.04300153, 0.1116161, 0.2598477,
-           0.2080367, 0.01292613, 0.1020603, 0.06260625, 0.219981, 0.02362956, 0.09205217]
+    ref = [
+        0.07218654,
+        0.194008,
+        0.06943414,
+        0.2001749,
+        0.2387824,
+        0.04300153,
+        0.1116161,
+        0.2598477,
+        0.2080367,
+        0.01292613,
+        0.1020603,
+        0.06260625,
+        0.219981,
+        0.02362956,
+        0.09205217,
+    ]
     assert np.allclose(h[idx], ref, atol=1e-6)
     assert h.sum() == pytest.approx(531.9553954644052, abs=1e-3)
     assert (h * h).sum() == pytest.approx(104.72238386123527, abs=1e-3)
@@ -83,7 +102,9 @@ def test_hog_matches_opencv4_reference_values():
     assert (h * (np.arange(3780) % 97)).sum() == pytest.approx(25593.832966847585, abs=0.05)
 
 
-@pytest.mark.skipif(not hasattr(cv2, "HOGDescriptor"), reason="this OpenCV has no cv2.HOGDescriptor (OpenCV >= 5)")
+@pytest.mark.skipif(
+    not hasattr(cv2, "HOGDescriptor"), reason="this OpenCV has no cv2.HOGDescriptor (OpenCV >= 5)"
+)
 def test_hog_matches_installed_opencv_hogdescriptor():  # pragma: no cover - needs OpenCV 4.x
     hog = cv2.HOGDescriptor((64, 128), (16, 16), (8, 8), (8, 8), 9)
     wins = [_analytic_window()] + list(_images(4, 128, 64)[..., 1])
@@ -95,7 +116,10 @@ def test_hog_block_is_grey_resized_window():
     imgs = _images(2, 150, 90)
     ext = make_extractor("multimodal", {"blocks": ["hog"]})
     grey = np.stack(
-        [cv2.resize(cv2.cvtColor(im, cv2.COLOR_RGB2GRAY), (64, 128), interpolation=cv2.INTER_AREA) for im in imgs]
+        [
+            cv2.resize(cv2.cvtColor(im, cv2.COLOR_RGB2GRAY), (64, 128), interpolation=cv2.INTER_AREA)
+            for im in imgs
+        ]
     )
     assert np.array_equal(ext.transform(imgs), hog_descriptors(grey))
 
@@ -132,7 +156,9 @@ def test_block_scaling_unit():
         ratio = raw[:, sl] / np.linalg.norm(raw[:, sl], axis=1, keepdims=True)
         assert np.allclose(unit[:, sl], ratio, atol=1e-6)
     # An all-zero block (HOG of a flat image) stays zero instead of becoming NaN.
-    flat = make_extractor("multimodal", {"block_scaling": "unit"}).transform(np.full((1, 64, 64, 3), 9, np.uint8))
+    flat = make_extractor("multimodal", {"block_scaling": "unit"}).transform(
+        np.full((1, 64, 64, 3), 9, np.uint8)
+    )
     assert np.isfinite(flat).all() and not np.any(flat[0, :3780])
     assert ext.metadata["block_scaling"] == "unit"
 
@@ -173,7 +199,9 @@ def test_input_validation_and_edge_cases():
     ext = MultimodalExtractor()
     assert ext.transform(np.zeros((0, 10, 10, 3), np.uint8)).shape == (0, 7364)
     imgs = _images(2, 80, 80)
-    assert np.array_equal(ext.transform(imgs[:, ::2, ::2]), ext.transform(np.ascontiguousarray(imgs[:, ::2, ::2])))
+    assert np.array_equal(
+        ext.transform(imgs[:, ::2, ::2]), ext.transform(np.ascontiguousarray(imgs[:, ::2, ::2]))
+    )
     with pytest.raises(TypeError):
         ext.transform(imgs.astype(np.float32))
     with pytest.raises(ValueError):

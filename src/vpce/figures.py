@@ -161,3 +161,77 @@ def side_boxplots_figure(values, metrics=("cosine", "euclidean")):
             ax.set_ylabel(METRIC_LABELS[metric])
     fig.tight_layout()
     return fig
+
+
+def arena_view_figure(arena: Arena, stops, stop_images: list, stop_pose) -> plt.Figure:
+    """Paper Fig. environments: the arena from above with the exploration path, and the 8
+    camera images captured at one stop (headings 0..7)."""
+    fig = plt.figure(figsize=(14, 4.6))
+    grid = fig.add_gridspec(2, 6, width_ratios=[2.2, 1, 1, 1, 1, 0.01])
+    ax = fig.add_subplot(grid[:, 0])
+    draw_arena(ax, arena)
+    ax.plot(stops[:, 0], stops[:, 1], color="0.3", linewidth=0.5, alpha=0.6)
+    ax.scatter([stop_pose[0]], [stop_pose[1]], color="crimson", s=40, zorder=4, label="stop shown")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title(f"{arena.name}: exploration path ({len(stops)} stops)", fontsize=9)
+    for heading, image in enumerate(stop_images):
+        image_ax = fig.add_subplot(grid[heading // 4, 1 + heading % 4])
+        image_ax.imshow(image)
+        image_ax.set_title(f"heading {heading} (theta {heading * np.pi / 4:.2f})", fontsize=7)
+        image_ax.axis("off")
+    fig.tight_layout()
+    return fig
+
+
+def activation_example_figure(arena: Arena, pose, image, activation, title: str) -> plt.Figure:
+    """Paper Fig. activation example: the pose on the arena, the camera image and every cell's activation."""
+    fig = plt.figure(figsize=(14, 4.2))
+    grid = fig.add_gridspec(1, 3, width_ratios=[1.2, 1, 3])
+    ax = fig.add_subplot(grid[0])
+    draw_arena(ax, arena)
+    _pose_arrows(ax, [pose["x"]], [pose["y"]], [pose["theta"]], "crimson", length=0.4)
+    ax.set_title(f"obs {int(pose['obs_id'])}: x={pose['x']:.2f}, y={pose['y']:.2f}, theta={pose['theta']:.2f}", fontsize=8)
+    image_ax = fig.add_subplot(grid[1])
+    image_ax.imshow(image)
+    image_ax.axis("off")
+    image_ax.set_title("camera image", fontsize=8)
+    bars = fig.add_subplot(grid[2])
+    bars.bar(np.arange(len(activation)), activation, width=1.0, color="tab:blue")
+    bars.set_xlabel("place cell")
+    bars.set_ylabel("activation (min-max normalised)")
+    bars.set_title(title, fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+def pipeline_figure(sample_images, projected, labels, projected_centres, query_image, query_point, activation, title):
+    """Paper Fig. pipeline from real outputs: (a) formation images, features (PCA) clustered into
+    place cells; (b) a new image, its place in feature space and its activation pattern."""
+    fig = plt.figure(figsize=(15, 7))
+    grid = fig.add_gridspec(2, 6)
+    for i, image in enumerate(sample_images[:4]):
+        ax = fig.add_subplot(grid[0, i])
+        ax.imshow(image)
+        ax.axis("off")
+        ax.set_title("(a) formation image" if i == 0 else "", fontsize=8, loc="left")
+    scatter = fig.add_subplot(grid[0, 4:])
+    scatter.scatter(projected[:, 0], projected[:, 1], c=labels, cmap="tab20", s=4, alpha=0.6)
+    scatter.scatter(projected_centres[:, 0], projected_centres[:, 1], marker="x", color="black", s=25, label="centroids (place cells)")
+    scatter.set_title("features (first two principal components), k-means clusters", fontsize=8)
+    scatter.legend(fontsize=7)
+    query = fig.add_subplot(grid[1, 0:2])
+    query.imshow(query_image)
+    query.axis("off")
+    query.set_title("(b) new image", fontsize=8, loc="left")
+    space = fig.add_subplot(grid[1, 2:4])
+    space.scatter(projected_centres[:, 0], projected_centres[:, 1], c=activation, cmap="viridis", s=30, marker="x")
+    space.scatter([query_point[0]], [query_point[1]], color="crimson", s=60, marker="*", label="new image")
+    space.legend(fontsize=7)
+    space.set_title("centroids coloured by activation", fontsize=8)
+    bars = fig.add_subplot(grid[1, 4:])
+    bars.bar(np.arange(len(activation)), activation, width=1.0)
+    bars.set_xlabel("place cell")
+    bars.set_ylabel("activation")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig

@@ -15,9 +15,19 @@ import pyarrow.parquet as pq
 import vpce
 from vpce.arena import load_arena
 from vpce.config import camera_spec, exploration_spec, lidar_spec
+from vpce.experiments import (
+    GroupingSpec,
+    draw_groups,
+    group_matrices,
+    same_vs_opposite_tests,
+    side_matrices,
+    side_pairs,
+    side_similarity,
+    spatial_encoding,
+)
 from vpce.exploration import explore, observation_table, sample_start
 from vpce.io import (
-    column_matrix,
+    decode_rgb_png,
     iter_rgb_batches,
     matrix_column,
     read_metadata,
@@ -197,8 +207,6 @@ def evaluation_poses(observations_file: str) -> pd.DataFrame:
 
 def draw_spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) -> pa.Table:
     """The paper's 200 references and their groups; the same for every method and k of an arena."""
-    from vpce.experiments import GroupingSpec, draw_groups
-
     groups, summary = draw_groups(evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", arena))
     log.info("spatial groups of %s: %s", arena, summary)
     table = pa.Table.from_pandas(groups, preserve_index=False)
@@ -206,8 +214,6 @@ def draw_spatial_groups(observations_file: str, spec: dict, seed: int, arena: st
 
 
 def spatial_encoding_rows(groups_file: str, activations_file: str, arena: str, method: str, k: int) -> pd.DataFrame:
-    from vpce.experiments import spatial_encoding
-
     groups = pq.read_table(groups_file).to_pandas()
     obs_ids, activations = read_vectors(activations_file, "activation")
     table = spatial_encoding(groups, obs_ids, activations.astype(np.float64))
@@ -228,8 +234,6 @@ def probe_activations(probes_file: str, activations_file: str) -> tuple[pd.DataF
 
 def wall_experiment(name: str, files: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Pair similarities and same- vs opposite-side t-tests, per condition (before/after)."""
-    from vpce.experiments import same_vs_opposite_tests, side_pairs, side_similarity
-
     values, tests = [], []
     for condition in ("before", "after"):
         if f"{condition}_probes" not in files:
@@ -250,8 +254,6 @@ def wall_experiment(name: str, files: dict) -> tuple[pd.DataFrame, pd.DataFrame]
 
 def grouping_figure_data(groups_file: str, activations_file: str, observations_file: str):
     """The first used reference: its pose, its groups' poses and member-by-member matrices."""
-    from vpce.experiments import group_matrices
-
     groups = pq.read_table(groups_file).to_pandas()
     if groups.empty:
         raise ValueError(f"{groups_file}: no reference had enough candidates for every group")
@@ -269,8 +271,6 @@ def grouping_figure_data(groups_file: str, activations_file: str, observations_f
 
 def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
     """Everything the wall figures draw, from the experiments' own files."""
-    from vpce.experiments import side_matrices
-
     def condition_data(name, condition):
         probes, obs_ids, activations = probe_activations(
             inputs[f"{name}.{condition}_probes"], inputs[f"{name}.{condition}_activations"]
@@ -304,4 +304,61 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
             for condition in ("before", "after")
         ],
         "values": pd.concat(values, ignore_index=True),
+    }
+
+
+def run_info(observation_files: list[str], feature_files: list[str], config: dict) -> pd.DataFrame:
+    """Key/value provenance: what every stage used, read from the files it wrote."""
+    rows = [("seed", config["seed"])]
+    for path in observation_files:
+        meta = read_metadata(path)
+        rows += [
+            (f"arena.{meta['arena']}.sha256", meta["arena_sha256"]),
+            (f"arena.{meta['arena']}.stops", meta["n_stops"]),
+        ]
+    rows += [(f"versions.{name}", value) for name, value in read_metadata(observation_files[0])["versions"].items()]
+    for path in feature_files:
+        meta = read_metadata(path)
+        for key, value in sorted(meta["extractor"].items()):
+            if isinstance(value, (str, int, float, bool)) or value is None:
+                rows.append((f"features.{path}.{key}", value))
+    rows += [(f"versions.{name}", version(name)) for name in ("torch", "torchvision", "scikit-learn", "scipy", "snakemake")]
+    return pd.DataFrame(rows, columns=["key", "value"]).drop_duplicates()
+
+
+def _images_of(observations_file: str, obs_ids) -> list[np.ndarray]:
+    table = pq.read_table(observations_file, columns=["obs_id", "rgb_png"], filters=[("obs_id", "in", list(map(int, obs_ids)))])
+    by_id = dict(zip(table.column("obs_id").to_pylist(), table.column("rgb_png").to_pylist()))
+    return [decode_rgb_png(by_id[int(i)], int(i), observations_file) for i in obs_ids]
+
+
+def arena_view_data(observations_file: str):
+    """Stop positions in order, and the 8 images of the middle stop."""
+    poses = pq.read_table(observations_file, columns=["obs_id", "stop", "x", "y", "heading"]).to_pandas()
+    stops = poses.drop_duplicates("stop").sort_values("stop")[["x", "y"]].to_numpy()
+    middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values("heading")
+    return stops, _images_of(observations_file, middle["obs_id"]), middle[["x", "y"]].iloc[0].to_numpy()
+
+
+def model_figure_data(observations_file: str, features_file: str, cells_file: str, activations_file: str) -> dict:
+    """Real outputs for the activation-example and pipeline figures: the first evaluation observation."""
+    from sklearn.decomposition import PCA
+
+    formation_ids, X = formation_features(features_file, observations_file)
+    model = cells_from_table(pq.read_table(cells_file))
+    labels = model.raw_activation(X).argmax(axis=1)
+    pca = PCA(n_components=2, random_state=0).fit(X)
+    obs_ids, activations = read_vectors(activations_file, "activation")
+    feature_ids, features = read_vectors(features_file, "feature")
+    query = int(obs_ids[0])
+    poses = pq.read_table(observations_file, columns=["obs_id", "x", "y", "theta"]).to_pandas().set_index("obs_id")
+    return {
+        "pose": poses.loc[query].to_dict() | {"obs_id": query},
+        "query_image": _images_of(observations_file, [query])[0],
+        "activation": activations[0],
+        "sample_images": _images_of(observations_file, formation_ids[:4]),
+        "projected": pca.transform(X),
+        "labels": labels,
+        "projected_centres": pca.transform(model.cluster_centers_),
+        "query_point": pca.transform(features[feature_ids == query])[0],
     }

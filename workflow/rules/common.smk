@@ -109,8 +109,18 @@ def experiment_targets():
         f"{RESULTS}/figures/walls/walls_matrices.png",
         f"{RESULTS}/figures/walls/removal_matrices.png",
         f"{RESULTS}/figures/walls/boxplots.png",
+        f"{RESULTS}/figures/activation_example.png",
+        f"{RESULTS}/figures/pipeline.png",
+    ] + expand(f"{RESULTS}/figures/arena_views/{{arena}}.png", arena=config["arenas"])
+
+
+def report_targets():
+    return [
+        f"{RESULTS}/tables/paper_vs_run_table1.csv",
+        f"{RESULTS}/tables/claims.csv",
+        f"{RESULTS}/tables/run_info.csv",
     ]
 
 
 def all_targets():
-    return simulation_targets() + cells_targets() + experiment_targets()
+    return simulation_targets() + cells_targets() + experiment_targets() + report_targets()

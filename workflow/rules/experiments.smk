@@ -155,3 +155,56 @@ rule wall_figures:
         runtime=5,
     script:
         "../scripts/wall_figures.py"
+
+
+rule arena_views:
+    """Paper Fig. environments: each arena from above with its exploration path and camera images."""
+    input:
+        arena=arena_file,
+        observations=f"{RESULTS}/{{arena}}/observations.parquet",
+    output:
+        report(
+            f"{RESULTS}/figures/arena_views/{{arena}}.png",
+            caption="../report/arena_views.rst",
+            category="Arenas",
+            labels={"arena": "{arena}", "figure": "views"},
+        ),
+    log:
+        f"{LOGS}/arena_views/{{arena}}.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/arena_views.py"
+
+
+rule model_figures:
+    """Paper Figs. activation example and pipeline, drawn from one model's real outputs."""
+    input:
+        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+        observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
+        features=lambda w: model_file(SPATIAL_FIGURE, "features/{method}.parquet"),
+        cells=lambda w: model_file(SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
+        activations=lambda w: model_file(SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"),
+    output:
+        activation=report(
+            f"{RESULTS}/figures/activation_example.png",
+            caption="../report/activation_example.rst",
+            category="The model",
+        ),
+        pipeline=report(
+            f"{RESULTS}/figures/pipeline.png",
+            caption="../report/pipeline.rst",
+            category="The model",
+        ),
+    params:
+        model=SPATIAL_FIGURE,
+    log:
+        f"{LOGS}/model_figures.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/model_figures.py"
