@@ -171,7 +171,7 @@ def test_resnet50_weights_path_is_loaded(tmp_path, empty_torch_home, natural):
     )
     md = ext.metadata
     assert md["backbone"] == "resnet50" and md["weights_source"] == "path" and md["weights"] == "imagenet"
-    assert md["weights_file"] == str(path.resolve()) and len(md["weights_sha256"]) == 64
+    assert md["weights_file"] == path.name and len(md["weights_sha256"]) == 64
     assert ext.dim == 2048
     feats = ext.transform(natural)
     ref_model.fc = torch.nn.Identity()
@@ -237,7 +237,7 @@ def test_auto_backbone_prefers_resnet50_from_cache(empty_torch_home):
     ext = CNNExtractor(download=False, precision="fp32", input_size=64, device="cpu", threads=THREADS)
     md = ext.metadata
     assert (
-        md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == str(cache)
+        md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == cache.name
     )
 
 

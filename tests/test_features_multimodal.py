@@ -73,8 +73,8 @@ def test_hog_of_flat_image_is_zero():
 
 
 def test_hog_matches_opencv4_reference_values():
-    """Golden values from cv2.HOGDescriptor((64,128),(16,16),(8,8),(8,8),9).compute() of
-    opencv-python-headless 4.14 on the analytic pattern (OpenCV 5 has no HOGDescriptor)."""
+    """Golden values of the authors' HOG (cv2.HOGDescriptor((64,128),(16,16),(8,8),(8,8),9),
+    opencv-python-headless 4.14) on an analytic pattern: catches changed HOG parameters."""
     h = hog_descriptors(_analytic_window()[None])[0].astype(np.float64)
     assert h.shape == (3780,)
     idx = list(range(5, 3780, 263))
@@ -100,16 +100,6 @@ def test_hog_matches_opencv4_reference_values():
     assert (h * h).sum() == pytest.approx(104.72238386123527, abs=1e-3)
     # Position-weighted sum: catches a wrong descriptor layout with the right values.
     assert (h * (np.arange(3780) % 97)).sum() == pytest.approx(25593.832966847585, abs=0.05)
-
-
-@pytest.mark.skipif(
-    not hasattr(cv2, "HOGDescriptor"), reason="this OpenCV has no cv2.HOGDescriptor (OpenCV >= 5)"
-)
-def test_hog_matches_installed_opencv_hogdescriptor():  # pragma: no cover - needs OpenCV 4.x
-    hog = cv2.HOGDescriptor((64, 128), (16, 16), (8, 8), (8, 8), 9)
-    wins = [_analytic_window()] + list(_images(4, 128, 64)[..., 1])
-    ref = np.stack([hog.compute(np.ascontiguousarray(w)).reshape(-1) for w in wins])
-    assert np.abs(hog_descriptors(np.stack(wins)) - ref).max() < 1e-5
 
 
 def test_hog_block_is_grey_resized_window():

@@ -593,7 +593,9 @@ class CNNExtractor:
             "backbone_reason": self.backbone_reason,
             "weights": self.weights_kind,
             "weights_source": self._weights.source,
-            "weights_file": self._weights.file,
+            # The file name only: with the SHA-256 it identifies the weights, and the
+            # metadata stays the same wherever the environment is installed.
+            "weights_file": Path(self._weights.file).name if self._weights.file else None,
             "weights_sha256": self._weights.sha256,
             "precision": self.precision,
             "precision_requested": self.precision_requested,
