@@ -1,14 +1,18 @@
-"""The DAG end to end on the smoke config: every output, column, log and benchmark."""
+"""The DAG end to end on the smoke config: every output, the report, reruns and deployment."""
 
 from __future__ import annotations
 
+import subprocess
+
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
+import yaml
 
-from vpce.io import decode_depth_png, decode_rgb_png
+from vpce.io import column_matrix, decode_depth_png, decode_rgb_png, read_vectors
 
-from conftest import run_snakemake
+from conftest import SNAKEMAKE, make_workdir, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -17,8 +21,6 @@ OBSERVATION_COLUMNS = ["obs_id", "stop", "x", "y", "theta", "heading", "split", 
 
 @pytest.fixture(scope="module")
 def smoke_run(tmp_path_factory, smoke_config):
-    from conftest import make_workdir
-
     workdir = make_workdir(tmp_path_factory.mktemp("smoke"), smoke_config)
     run_snakemake(workdir)
     return workdir, smoke_config
@@ -54,3 +56,140 @@ def test_probes_and_arena_figures(smoke_run):
             frame = pq.read_table(workdir / f"results/{arena}/probes/{probe_set}.parquet").to_pandas()
             assert "side" in frame.columns and set(frame["split"]) == {"probe"}
             assert (workdir / f"results/figures/arenas/{arena}.png").stat().st_size > 1000
+
+
+def test_features_line_up_with_observations(smoke_run):
+    workdir, config = smoke_run
+    for arena in config["cells"]["arenas"]:
+        observations = pq.read_table(workdir / f"results/{arena}/observations.parquet", columns=["obs_id"])
+        for method, dim in (("multimodal", 7364), ("cnn", 1280)):
+            obs_ids, features = read_vectors(workdir / f"results/{arena}/features/{method}.parquet", "feature")
+            assert np.array_equal(obs_ids, observations.column("obs_id").to_numpy())
+            assert features.shape == (len(obs_ids), dim) and features.dtype == np.float32
+            assert (workdir / f"results/logs/extract_features/{arena}.{method}.log").read_text().count("img/s") >= 1
+
+
+def test_tables(smoke_run):
+    workdir, config = smoke_run
+    quality = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
+    assert len(quality) == len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
+    assert list(quality.columns) == ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
+    spatial = pd.read_csv(workdir / "results/tables/spatial_encoding.csv")
+    assert set(spatial["grouping"]) == {"Close-Same", "Close-Different", "Distant-Same", "Distant-Different"}
+    assert set(spatial["pairs"]) == {"reference", "within"} and set(spatial["k"]) == set(config["cells"]["k"])
+    walls = pd.read_csv(workdir / "results/tables/wall_tests.csv")
+    assert set(walls["experiment"]) == set(config["wall_experiments"])
+    assert walls.groupby("experiment")["primary"].sum().eq(3).all()  # one primary row per metric
+    claims = pd.read_csv(workdir / "results/tables/claims.csv")
+    published = yaml.safe_load(open(workdir / config["report"]["published"]))
+    assert set(claims["claim"]) == {c["id"] for c in published["claims"]}
+    info = pd.read_csv(workdir / "results/tables/run_info.csv")
+    assert "seed" in set(info["key"]) and any(info["key"].str.endswith("cnn.parquet.backbone"))
+
+
+def test_every_figure_is_written(smoke_run):
+    workdir, _ = smoke_run
+    figures = sorted((workdir / "results/figures").rglob("*.png"))
+    names = {f.relative_to(workdir / "results/figures").as_posix() for f in figures}
+    for expected in (
+        "clustering_quality.png",
+        "spatial_grouping.png",
+        "activation_example.png",
+        "pipeline.png",
+        "walls/probe_positions.png",
+        "walls/walls_matrices.png",
+        "walls/removal_matrices.png",
+        "walls/boxplots.png",
+        "arena_views/open.png",
+    ):
+        assert expected in names
+    assert all(f.stat().st_size > 5000 for f in figures)
+
+
+def test_report_is_built(smoke_run):
+    workdir, _ = smoke_run
+    run_snakemake(workdir, "--report", "results/report.html")
+    html = (workdir / "results/report.html").read_text(errors="replace")
+    assert len(html) > 100_000 and "clustering_quality" in html
+
+
+def test_forcerun_reruns_only_what_depends_on_it(smoke_run):
+    workdir, _ = smoke_run
+    result = run_snakemake(workdir, "-n", "--forcerun", "fit_cells", "--quiet", "rules")
+    text = result.stdout + result.stderr
+    assert "fit_cells" in text and "encode_evaluation" in text and "clustering_quality" in text
+    assert "simulate" not in text and "extract_features" not in text and "draw_groups" not in text
+
+
+def test_config_change_reruns_what_uses_it(smoke_run):
+    workdir, config = smoke_run
+    changed = dict(config, spatial_encoding=dict(config["spatial_encoding"], n_references=25))
+    (workdir / "changed.yaml").write_text(yaml.safe_dump(changed))
+    result = run_snakemake(workdir, "-n", "--configfile", str(workdir / "changed.yaml"), "--quiet", "rules")
+    text = result.stdout + result.stderr
+    assert "draw_groups" in text and "spatial_encoding" in text
+    assert "fit_cells" not in text and "simulate" not in text and "wall_experiment" not in text
+
+
+def test_vpce_encode_reproduces_the_workflow(smoke_run, tmp_path):
+    workdir, config = smoke_run
+    model = config["spatial_encoding"]["figure"]
+    base = workdir / f"results/{model['arena']}"
+    activations = pq.read_table(base / f"activations/cnn_k{model['k']}/evaluation.parquet")
+    obs_id = int(activations.column("obs_id")[0].as_py())
+    observations = pq.read_table(base / "observations.parquet", columns=["obs_id", "rgb_png"]).to_pandas()
+    image = tmp_path / "observation.png"
+    image.write_bytes(observations.set_index("obs_id").loc[obs_id, "rgb_png"])
+    for method in ("cnn", "multimodal"):
+        out = tmp_path / f"{method}.parquet"
+        cells = base / f"cells/{method}_k{model['k']}.parquet"
+        vpce = SNAKEMAKE.with_name("vpce")
+        subprocess.run([str(vpce), "encode", "--cells", str(cells), str(image), "-o", str(out)], check=True)
+        expected = pq.read_table(base / f"activations/{method}_k{model['k']}/evaluation.parquet")
+        np.testing.assert_allclose(
+            column_matrix(pq.read_table(out), "activation")[0], column_matrix(expected, "activation")[0], atol=1e-6
+        )
+
+
+def test_clean_checkout_dry_run_lists_every_job(tmp_path, smoke_config):
+    workdir = make_workdir(tmp_path / "fresh", smoke_config)
+    result = run_snakemake(workdir, "-n", "--quiet", "rules")
+    text = result.stdout + result.stderr
+    for rule in (
+        "simulate", "render_probes", "draw_arena", "extract_features", "extract_probe_features", "fit_cells",
+        "encode_evaluation", "encode_probes", "clustering_quality", "draw_groups", "spatial_encoding",
+        "spatial_encoding_table", "grouping_figure", "wall_experiment", "wall_tests_table", "wall_figures",
+        "arena_views", "model_figures", "paper_comparison", "run_info", "all",
+    ):
+        assert rule in text, rule
+
+
+def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
+    import cv2
+
+    workdir, config = smoke_run
+    cells = workdir / f"results/open/cells/multimodal_k{config['cells']['k'][0]}.parquet"
+    size = (config["camera"]["width"], config["camera"]["height"])
+    vpce = str(SNAKEMAKE.with_name("vpce"))
+    not_image = tmp_path / "notes.png"
+    not_image.write_text("not an image")
+    alpha = tmp_path / "alpha.png"
+    cv2.imwrite(str(alpha), np.zeros((size[1], size[0], 4), dtype=np.uint8))
+    large = tmp_path / "large.png"
+    cv2.imwrite(str(large), np.full((size[1] * 2, size[0] * 2, 3), 90, dtype=np.uint8))
+    for path, message in (
+        (not_image, "not an image"),
+        (alpha, "alpha channel"),
+        (large, "pass --resize"),
+        (tmp_path / "missing.png", "no such file"),
+    ):
+        result = subprocess.run([vpce, "encode", "--cells", str(cells), str(path), "-o", str(tmp_path / "o.parquet")],
+                                capture_output=True, text=True)
+        assert result.returncode == 2 and str(path) in result.stderr and message in result.stderr, result.stderr
+        assert not (tmp_path / "o.parquet").exists()
+    ok = subprocess.run([vpce, "encode", "--cells", str(cells), str(large), str(alpha), "--resize", "--drop-alpha",
+                         "-o", str(tmp_path / "o.parquet")], capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    table = pq.read_table(tmp_path / "o.parquet")
+    assert table.column("image").to_pylist() == [str(large), str(alpha)]
+    assert np.isfinite(column_matrix(table, "activation")).all()

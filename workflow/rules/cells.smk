@@ -6,13 +6,6 @@ rule fit_cells:
     output:
         cells=f"{RESULTS}/{{arena}}/cells/{{method}}_k{{k}}.parquet",
         quality=f"{RESULTS}/{{arena}}/cells/{{method}}_k{{k}}.quality.json",
-    params:
-        options={
-            key: config["cells"][key] for key in ("alpha", "normalize", "n_init", "max_iter", "tol")
-        },
-        random_state=lambda wildcards: integer_seed(
-            config["seed"], "kmeans", wildcards.arena, wildcards.method, wildcards.k
-        ),
     log:
         f"{LOGS}/fit_cells/{{arena}}.{{method}}_k{{k}}.log",
     benchmark:
@@ -21,6 +14,14 @@ rule fit_cells:
     resources:
         mem_mb=3000,
         runtime=30,
+    params:
+        options={
+            key: config["cells"][key]
+            for key in ("alpha", "normalize", "n_init", "max_iter", "tol")
+        },
+        random_state=lambda wildcards: integer_seed(
+            config["seed"], "kmeans", wildcards.arena, wildcards.method, wildcards.k
+        ),
     script:
         "../scripts/fit_cells.py"
 

@@ -4,7 +4,9 @@ from vpce.seeds import integer_seed
 RESULTS = "results"
 LOGS = f"{RESULTS}/logs"
 BENCHMARKS = f"{RESULTS}/benchmarks"
-ARENAS_IN_USE = list(dict.fromkeys(config["arenas"] + [a for a, _ in probe_renders(config)]))
+ARENAS_IN_USE = list(
+    dict.fromkeys([*config["arenas"], *(a for a, _ in probe_renders(config))])
+)
 METHODS = config["features"]["methods"]
 FIT_ARENAS = config["cells"]["arenas"]
 KS = config["cells"]["k"]
@@ -41,8 +43,13 @@ def quality_files():
 
 
 def simulation_targets():
-    targets = expand(f"{RESULTS}/{{arena}}/observations.parquet", arena=config["arenas"])
-    targets += [f"{RESULTS}/{arena}/probes/{probe}.parquet" for arena, probe in probe_renders(config)]
+    targets = expand(
+        f"{RESULTS}/{{arena}}/observations.parquet", arena=config["arenas"]
+    )
+    targets += [
+        f"{RESULTS}/{arena}/probes/{probe}.parquet"
+        for arena, probe in probe_renders(config)
+    ]
     targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=ARENAS_IN_USE)
     return targets
 
@@ -54,7 +61,10 @@ def cells_targets():
         method=METHODS,
         k=KS,
     )
-    targets += [f"{RESULTS}/tables/clustering_quality.csv", f"{RESULTS}/figures/clustering_quality.png"]
+    targets += [
+        f"{RESULTS}/tables/clustering_quality.csv",
+        f"{RESULTS}/figures/clustering_quality.png",
+    ]
     return targets
 
 
@@ -64,7 +74,7 @@ WALL_EXPERIMENTS = list(config["wall_experiments"])
 
 def model_file(model, suffix):
     """A file of the model (arena, method, k), e.g. its cells or evaluation activations."""
-    return f"{RESULTS}/{model['arena']}/" + suffix.format(**model)
+    return f"{RESULTS}/{model['arena']}/{suffix.format(**model)}"
 
 
 def wall_conditions(name):
@@ -123,4 +133,6 @@ def report_targets():
 
 
 def all_targets():
-    return simulation_targets() + cells_targets() + experiment_targets() + report_targets()
+    return (
+        simulation_targets() + cells_targets() + experiment_targets() + report_targets()
+    )

@@ -4,15 +4,19 @@ rule draw_groups:
         f"{RESULTS}/{{arena}}/observations.parquet",
     output:
         f"{RESULTS}/{{arena}}/experiments/spatial_groups.parquet",
-    params:
-        spec={key: value for key, value in config["spatial_encoding"].items() if key != "figure"},
-        seed=config["seed"],
     log:
         f"{LOGS}/draw_groups/{{arena}}.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        spec={
+            key: value
+            for key, value in config["spatial_encoding"].items()
+            if key != "figure"
+        },
+        seed=config["seed"],
     script:
         "../scripts/draw_groups.py"
 
@@ -63,7 +67,9 @@ rule grouping_figure:
     """Paper grouping figure: one reference's four groups on the arena and their 5x5 matrices."""
     input:
         groups=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/experiments/spatial_groups.parquet",
-        activations=lambda w: model_file(SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"),
+        activations=lambda w: model_file(
+            SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
+        ),
         observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
         arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
     output:
@@ -102,7 +108,10 @@ rule wall_experiment:
 rule wall_tests_table:
     """All wall experiments' t-tests in one table."""
     input:
-        expand(f"{RESULTS}/experiments/walls/{{experiment}}.tests.csv", experiment=WALL_EXPERIMENTS),
+        expand(
+            f"{RESULTS}/experiments/walls/{{experiment}}.tests.csv",
+            experiment=WALL_EXPERIMENTS,
+        ),
     output:
         report(
             f"{RESULTS}/tables/wall_tests.csv",
@@ -144,15 +153,15 @@ rule wall_figures:
             caption="../report/wall_boxplots.rst",
             category="Walls and environmental change",
         ),
-    params:
-        experiments=config["wall_experiments"],
-        figures=config["wall_figures"],
     log:
         f"{LOGS}/wall_figures.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        experiments=config["wall_experiments"],
+        figures=config["wall_figures"],
     script:
         "../scripts/wall_figures.py"
 
@@ -186,7 +195,9 @@ rule model_figures:
         observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
         features=lambda w: model_file(SPATIAL_FIGURE, "features/{method}.parquet"),
         cells=lambda w: model_file(SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
-        activations=lambda w: model_file(SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"),
+        activations=lambda w: model_file(
+            SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
+        ),
     output:
         activation=report(
             f"{RESULTS}/figures/activation_example.png",
@@ -198,13 +209,13 @@ rule model_figures:
             caption="../report/pipeline.rst",
             category="The model",
         ),
-    params:
-        model=SPATIAL_FIGURE,
     log:
         f"{LOGS}/model_figures.log",
     threads: 1
     resources:
         mem_mb=2000,
         runtime=5,
+    params:
+        model=SPATIAL_FIGURE,
     script:
         "../scripts/model_figures.py"

@@ -4,9 +4,6 @@ rule extract_features:
         f"{RESULTS}/{{arena}}/observations.parquet",
     output:
         f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
-    params:
-        options=lambda wildcards: config["features"][wildcards.method],
-        read_batch_size=config["features"]["read_batch_size"],
     log:
         f"{LOGS}/extract_features/{{arena}}.{{method}}.log",
     benchmark:
@@ -15,6 +12,9 @@ rule extract_features:
     resources:
         mem_mb=3000,
         runtime=30,
+    params:
+        options=lambda wildcards: config["features"][wildcards.method],
+        read_batch_size=config["features"]["read_batch_size"],
     script:
         "../scripts/extract_features.py"
 
@@ -25,9 +25,6 @@ rule extract_probe_features:
         f"{RESULTS}/{{arena}}/probes/{{probe_set}}.parquet",
     output:
         f"{RESULTS}/{{arena}}/probes/{{probe_set}}.{{method}}.parquet",
-    params:
-        options=lambda wildcards: config["features"][wildcards.method],
-        read_batch_size=config["features"]["read_batch_size"],
     log:
         f"{LOGS}/extract_probe_features/{{arena}}.{{probe_set}}.{{method}}.log",
     benchmark:
@@ -36,5 +33,8 @@ rule extract_probe_features:
     resources:
         mem_mb=3000,
         runtime=10,
+    params:
+        options=lambda wildcards: config["features"][wildcards.method],
+        read_batch_size=config["features"]["read_batch_size"],
     script:
         "../scripts/extract_features.py"

@@ -39,21 +39,27 @@ rule paper_comparison:
 rule run_info:
     """What this run used: backbone, weights, precision, seeds, arena files, versions."""
     input:
-        observations=expand(f"{RESULTS}/{{arena}}/observations.parquet", arena=config["arenas"]),
-        features=expand(f"{RESULTS}/{{arena}}/features/{{method}}.parquet", arena=FIT_ARENAS, method=METHODS),
+        observations=expand(
+            f"{RESULTS}/{{arena}}/observations.parquet", arena=config["arenas"]
+        ),
+        features=expand(
+            f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
+            arena=FIT_ARENAS,
+            method=METHODS,
+        ),
     output:
         report(
             f"{RESULTS}/tables/run_info.csv",
             caption="../report/run_info.rst",
             category="About this run",
         ),
-    params:
-        config=config,
     log:
         f"{LOGS}/run_info.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        config=config,
     script:
         "../scripts/run_info.py"

@@ -4,13 +4,6 @@ rule simulate:
         arena=arena_file,
     output:
         f"{RESULTS}/{{arena}}/observations.parquet",
-    params:
-        seed=config["seed"],
-        camera=config["camera"],
-        lidar=config["lidar"],
-        robot=config["robot"],
-        exploration=config["exploration"],
-        batch_size=config["render"]["batch_size"],
     log:
         f"{LOGS}/simulate/{{arena}}.log",
     benchmark:
@@ -19,6 +12,13 @@ rule simulate:
     resources:
         mem_mb=1000,
         runtime=20,
+    params:
+        seed=config["seed"],
+        camera=config["camera"],
+        lidar=config["lidar"],
+        robot=config["robot"],
+        exploration=config["exploration"],
+        batch_size=config["render"]["batch_size"],
     script:
         "../scripts/simulate.py"
 
@@ -30,10 +30,6 @@ rule render_probes:
         probes=probe_file,
     output:
         f"{RESULTS}/{{arena}}/probes/{{probe_set}}.parquet",
-    params:
-        camera=config["camera"],
-        lidar=config["lidar"],
-        batch_size=config["render"]["batch_size"],
     log:
         f"{LOGS}/render_probes/{{arena}}.{{probe_set}}.log",
     benchmark:
@@ -42,6 +38,10 @@ rule render_probes:
     resources:
         mem_mb=1000,
         runtime=10,
+    params:
+        camera=config["camera"],
+        lidar=config["lidar"],
+        batch_size=config["render"]["batch_size"],
     script:
         "../scripts/render_probes.py"
 
