@@ -5,7 +5,7 @@ Usage:
 
 Prints, in one run:
 1. images/s of the CNN rule's code path (Parquet read, PNG decode, resize/normalise,
-   forward pass, Parquet write) against the bare model forward pass on random tensors at
+   forward pass, Parquet write; the one-off model construction is printed apart) against the bare model forward pass on random tensors at
    the same batch, precision and threads (target ratio >= 0.9);
 2. images/s of the multimodal rule's code path;
 3. peak RSS of the CNN rule on all images and on a quarter of them (each in its own
@@ -36,8 +36,10 @@ from vpce.pipeline import extract_features
 source, method, options, threads, batch, target = sys.argv[1:]
 started = time.perf_counter()
 schema, batches = extract_features(source, method, json.loads(options), int(threads), int(batch))
+loop = time.perf_counter()
 write_parquet_batches(target, schema, batches)
-print(json.dumps({"seconds": time.perf_counter() - started,
+done = time.perf_counter()
+print(json.dumps({"seconds": done - loop, "setup_seconds": loop - started,
                   "max_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
@@ -93,7 +95,8 @@ def main() -> None:
         rate = n_images / rule["seconds"]
         print(f"{n_images} images of {args.observations}; backbone {metadata['backbone']}, {args.threads} threads, batch 32")
         print(f"CNN bf16 bare forward (random tensors) : {bare:7.1f} img/s")
-        print(f"CNN bf16 rule code path               : {rate:7.1f} img/s  ratio {rate / bare:.2f} (target >= 0.9)")
+        print(f"CNN bf16 rule code path               : {rate:7.1f} img/s  ratio {rate / bare:.2f} (target >= 0.9);"
+              f" plus {rule['setup_seconds']:.1f} s once to build the model")
         mm = run_rule(args.observations, "multimodal", {}, 1, args.read_batch, tmp / "mm.parquet")
         print(f"multimodal rule code path             : {n_images / mm['seconds']:7.1f} img/s (1 thread)")
 

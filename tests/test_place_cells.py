@@ -11,10 +11,13 @@ from sklearn.utils.estimator_checks import parametrize_with_checks
 
 from vpce.place_cells import (
     VisualPlaceCells,
+    _k_winners_take_all,
     _squared_distances,
+    active_fraction,
     cells_from_table,
     cells_to_table,
     clustering_quality,
+    population_sparsity,
 )
 
 BLOB_CENTRES = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
@@ -145,6 +148,15 @@ def test_more_cells_than_samples_is_a_clear_error():
         ({"n_cells": 0}, "n_cells"),
         ({"alpha": "median"}, "alpha"),
         ({"normalize": "l2"}, "normalize"),
+        ({"centroids": "random"}, "centroids"),
+        ({"sparsity": "topk"}, "sparsity"),
+        ({"sparsity_threshold": 1.5}, "sparsity_threshold"),
+        ({"sparsity_threshold": -0.1}, "sparsity_threshold"),
+        ({"sparsity_threshold": "0.5"}, "sparsity_threshold"),
+        ({"sparsity_threshold": float("nan")}, "sparsity_threshold"),
+        ({"sparsity_k": 0}, "sparsity_k"),
+        ({"sparsity_k": 2.0}, "sparsity_k"),
+        ({"sparsity": "kwta", "sparsity_k": 3}, r"sparsity_k=3 must be <= n_cells=2"),
     ],
 )
 def test_invalid_options_are_rejected(params, message):
@@ -249,6 +261,191 @@ def test_cells_table_rejects_reserved_metadata_keys():
         cells_to_table(model, {"params": {}})
 
 
-@parametrize_with_checks([VisualPlaceCells(n_cells=3)])
+def _expected_failed_checks(estimator):
+    if estimator.centroids == "random-sample":
+        # Random-sample centroids run no Lloyd iteration, so n_iter_ is 0 by design.
+        return {"check_transformer_n_iter": "random-sample centroids run no iterations"}
+    return {}
+
+
+@parametrize_with_checks(
+    [
+        VisualPlaceCells(n_cells=3),
+        VisualPlaceCells(n_cells=3, centroids="random-sample", sparsity="kwta", sparsity_k=2),
+        VisualPlaceCells(n_cells=3, sparsity="threshold", sparsity_threshold=0.3),
+    ],
+    expected_failed_checks=_expected_failed_checks,
+)
 def test_sklearn_estimator_checks(estimator, check):
     check(estimator)
+
+
+# --- sparsity mechanisms (paper section 6) -----------------------------------------------
+
+
+def many_cells(n_cells=12, **options):
+    # One broad cloud, so that every cell responds measurably to every sample.
+    X = blobs(n_per_blob=90, centres=BLOB_CENTRES[:1], seed=4)
+    return VisualPlaceCells(n_cells=n_cells, random_state=0, **options).fit(X), X
+
+
+def test_sparsity_none_is_the_default_and_changes_nothing():
+    dense, X = many_cells()
+    assert dense.get_params()["sparsity"] == "none"
+    explicit, _ = many_cells(sparsity="none", sparsity_threshold=0.9, sparsity_k=1)
+    np.testing.assert_array_equal(explicit.transform(X), dense.transform(X))
+
+
+@pytest.mark.parametrize("normalize", ["minmax", "none"])
+def test_threshold_zeros_exactly_the_activations_below_it(normalize):
+    dense, X = many_cells(normalize=normalize)
+    a = dense.transform(X)
+    threshold = float(np.sort(a.ravel())[a.size // 2])  # an entry; half fall below it
+    model, _ = many_cells(normalize=normalize, sparsity="threshold", sparsity_threshold=threshold)
+    sparse = model.transform(X)
+    np.testing.assert_array_equal(sparse, np.where(a < threshold, 0.0, a))
+    assert 0.3 < np.mean(sparse == 0) < 0.7
+    # A value equal to the threshold survives; threshold 0 keeps everything.
+    assert np.any(sparse == threshold)
+    model.set_params(sparsity_threshold=0.0)
+    np.testing.assert_array_equal(model.transform(X), a)
+
+
+@pytest.mark.parametrize("k", [1, 3, 9])
+def test_kwta_keeps_exactly_the_k_largest_activations(k):
+    dense, X = many_cells()
+    a = dense.transform(X)
+    model, _ = many_cells(sparsity="kwta", sparsity_k=k)
+    sparse = model.transform(X)
+    assert np.all(np.count_nonzero(a, axis=1) >= k)  # so "exactly k non-zero" is testable
+    np.testing.assert_array_equal(np.count_nonzero(sparse, axis=1), k)
+    kept = sparse > 0
+    np.testing.assert_array_equal(sparse[kept], a[kept])  # winners keep their values
+    # Every winner is at least as active as every loser in its row.
+    lowest_winner = np.where(kept, a, np.inf).min(axis=1)
+    highest_loser = np.where(kept, -np.inf, a).max(axis=1)
+    assert np.all(lowest_winner >= highest_loser)
+    np.testing.assert_array_equal(np.sort(sparse, axis=1)[:, -k:], np.sort(a, axis=1)[:, -k:])
+
+
+def test_kwta_breaks_ties_by_lower_cell_index():
+    ties = np.array(
+        [
+            [0.5, 1.0, 0.5, 0.5, 1.0],
+            [1.0, 1.0, 1.0, 1.0, 1.0],
+            [0.0, 0.0, 0.2, 0.0, 0.0],
+        ]
+    )
+    np.testing.assert_array_equal(
+        _k_winners_take_all(ties, 3),
+        [[0.5, 1.0, 0.0, 0.0, 1.0], [1.0, 1.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.2, 0.0, 0.0]],
+    )
+    # Through transform: mirror-symmetric cells tie exactly on the mirror line.
+    mirror = np.array([[-10.0, 0.0], [-12.0, 0.0], [10.0, 0.0], [12.0, 0.0]])
+    model = VisualPlaceCells(n_cells=2, random_state=0, sparsity="kwta", sparsity_k=1)
+    np.testing.assert_array_equal(model.fit(mirror).transform([[0.0, 0.0]]), [[1.0, 0.0]])
+
+
+def test_population_sparsity_known_values():
+    k = 8
+    uniform = np.full((1, k), 0.3)
+    one_hot = np.eye(k)
+    two_equal = np.array([[1.0, 1.0] + [0.0] * (k - 2)])
+    zero = np.zeros((1, k))
+    rows = np.vstack([uniform, one_hot, two_equal, zero, [[1, 2, 3, 4, 0, 0, 0, 0]]])
+    s = population_sparsity(rows)
+    assert s.shape == (rows.shape[0],)
+    np.testing.assert_allclose(s[0], 1.0, rtol=1e-15)
+    np.testing.assert_allclose(s[1 : k + 1], 1.0 / k, rtol=1e-15)
+    np.testing.assert_allclose(s[k + 1], 2.0 / k, rtol=1e-15)
+    assert np.isnan(s[k + 2])  # no cell fires: undefined, NaN by definition
+    np.testing.assert_allclose(s[k + 3], (10 / 8) ** 2 / (30 / 8), rtol=1e-15)
+
+    f = active_fraction(rows)
+    np.testing.assert_array_equal(f, [1.0] + [1 / k] * k + [2 / k, 0.0, 0.5])
+
+    with pytest.raises(ValueError, match="non-negative"):
+        population_sparsity([[0.5, -0.1]])
+    with pytest.raises(ValueError, match="2-d"):
+        active_fraction([0.5, 0.1])
+
+
+def test_sparsity_mechanisms_make_patterns_sparser():
+    dense, X = many_cells()
+    kwta, _ = many_cells(sparsity="kwta", sparsity_k=2)
+    s_dense = population_sparsity(dense.transform(X))
+    s_kwta = population_sparsity(kwta.transform(X))
+    assert np.all(s_kwta <= 2 / 12 + 1e-12) and np.all(s_kwta < s_dense)
+    np.testing.assert_array_equal(active_fraction(kwta.transform(X)), 2 / 12)
+
+
+# --- random-sample centroids (decoding baseline) -----------------------------------------
+
+
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_random_sample_centroids_are_formation_rows_with_kmeans_style_widths(dtype):
+    X = blobs(n_per_blob=30, seed=5, dtype=dtype)
+    model = VisualPlaceCells(n_cells=7, centroids="random-sample", random_state=3).fit(X)
+    idx = model.sample_indices_
+    assert len(np.unique(idx)) == 7
+    assert model.cluster_centers_.dtype == dtype
+    np.testing.assert_array_equal(model.cluster_centers_, X[idx])
+    assert model.n_iter_ == 0
+    # Members: every sample goes to its nearest centroid.
+    X64 = X.astype(np.float64)
+    d = np.linalg.norm(X64[:, None, :] - X64[idx][None, :, :], axis=2)
+    np.testing.assert_array_equal(model.labels_, np.argmin(d, axis=1))
+    np.testing.assert_array_equal(model.labels_[idx], np.arange(7))
+    np.testing.assert_array_equal(model.counts_, np.bincount(model.labels_, minlength=7))
+    # alpha = max member distance (eq. 3), exactly as for k-means cells.
+    expected = hand_alpha(X64, X64[idx], model.labels_, np.max)
+    np.testing.assert_allclose(model.alpha_, expected, rtol=1e-6 if dtype == np.float32 else 1e-12)
+    np.testing.assert_allclose(model.inertia_, (d.min(axis=1) ** 2).sum(), rtol=1e-6)
+    # Not k-means: the centroids differ from the k-means ones, and a seed reproduces them.
+    kmeans = VisualPlaceCells(n_cells=7, random_state=3).fit(X)
+    assert not np.allclose(np.sort(kmeans.cluster_centers_, axis=0), np.sort(X[idx], axis=0))
+    again = VisualPlaceCells(n_cells=7, centroids="random-sample", random_state=3).fit(X)
+    np.testing.assert_array_equal(again.sample_indices_, idx)
+    other = VisualPlaceCells(n_cells=7, centroids="random-sample", random_state=4).fit(X)
+    assert not np.array_equal(other.sample_indices_, idx)
+
+
+def test_random_sample_with_duplicate_rows_leaves_a_cell_empty():
+    X = np.array([[0.0, 0.0], [0.0, 0.0], [5.0, 5.0]])
+    model = VisualPlaceCells(n_cells=3, centroids="random-sample", random_state=0).fit(X)
+    # Both copies of the origin go to the lower-indexed of the two identical centroids.
+    assert sorted(model.counts_.tolist()) == [0, 1, 2]
+    np.testing.assert_array_equal(model.alpha_, 0.0)
+
+
+def test_new_options_round_trip_through_the_cells_table(tmp_path):
+    X = blobs(n_per_blob=20)
+    options = {
+        "centroids": "random-sample",
+        "sparsity": "kwta",
+        "sparsity_k": 2,
+        "sparsity_threshold": 0.25,
+    }
+    model = VisualPlaceCells(n_cells=5, random_state=1, **options).fit(X)
+    pq.write_table(cells_to_table(model, {"kind": "cells"}), tmp_path / "cells.parquet")
+    restored = cells_from_table(pq.read_table(tmp_path / "cells.parquet"))
+    assert restored.get_params() == model.get_params()
+    for name, value in options.items():
+        assert getattr(restored, name) == value
+    queries = blobs(n_per_blob=5, seed=9)
+    np.testing.assert_allclose(restored.transform(queries), model.transform(queries), atol=1e-5)
+    np.testing.assert_array_equal(np.count_nonzero(restored.transform(queries), axis=1), 2)
+    threshold = model.set_params(sparsity="threshold")
+    restored = cells_from_table(cells_to_table(threshold, {}))
+    assert restored.sparsity == "threshold" and restored.sparsity_threshold == 0.25
+
+
+def test_tables_written_before_the_new_options_still_load():
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(blobs())
+    table = cells_to_table(model, {})
+    document = json.loads(table.schema.metadata[b"vpce"])
+    for name in ("centroids", "sparsity", "sparsity_threshold", "sparsity_k"):
+        del document["params"][name]
+    old = table.replace_schema_metadata({b"vpce": json.dumps(document)})
+    restored = cells_from_table(old)
+    assert restored.get_params() == model.get_params()

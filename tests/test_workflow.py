@@ -193,3 +193,24 @@ def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
     table = pq.read_table(tmp_path / "o.parquet")
     assert table.column("image").to_pylist() == [str(large), str(alpha)]
     assert np.isfinite(column_matrix(table, "activation")).all()
+
+
+def test_two_clean_runs_give_identical_outputs(smoke_run, tmp_path):
+    """Same config and seed: byte-identical Parquet, CSV, JSON and PNG outputs."""
+    workdir, config = smoke_run
+    again = make_workdir(tmp_path / "again", config)
+    run_snakemake(again)
+    skip = ("logs/", "benchmarks/", "report.html")
+    first = {
+        p.relative_to(workdir / "results").as_posix(): p
+        for p in (workdir / "results").rglob("*")
+        if p.is_file() and not p.relative_to(workdir / "results").as_posix().startswith(skip)
+    }
+    second = {
+        p.relative_to(again / "results").as_posix(): p
+        for p in (again / "results").rglob("*")
+        if p.is_file() and not p.relative_to(again / "results").as_posix().startswith(skip)
+    }
+    assert set(first) == set(second)
+    different = [name for name in sorted(first) if first[name].read_bytes() != second[name].read_bytes()]
+    assert not different, different

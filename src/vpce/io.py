@@ -148,3 +148,4 @@ def read_vectors(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]
     """(obs_id, matrix) from a features or activations Parquet file."""
     table = pq.read_table(path, columns=["obs_id", column])
     return table.column("obs_id").to_numpy(), column_matrix(table, column)
+

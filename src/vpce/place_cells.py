@@ -13,6 +13,13 @@ The paper leaves two cases undefined; this module defines them as follows.
   ``n_cells == 1``): every normalised activation is 1 when the common raw value is
   positive (all cells tie for the strongest response), and 0 when no cell fires at all
   (only possible when every cell has ``alpha == 0`` and the observation matches none).
+
+Beyond the paper, two options from its future work (section 6) are offered; their
+defaults reproduce the paper exactly. ``centroids="random-sample"`` takes the centroids
+as formation samples drawn at random instead of running k-means (a baseline: do the
+k-means centroids matter?). ``sparsity="threshold"`` or ``"kwta"`` suppresses weak
+responses at the end of ``transform``; :func:`population_sparsity` and
+:func:`active_fraction` measure how sparse a pattern is.
 """
 
 import json
@@ -22,11 +29,13 @@ import pyarrow as pa
 from sklearn.base import BaseEstimator, TransformerMixin
 from sklearn.cluster import KMeans
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
-from sklearn.utils import gen_batches
+from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 _ALPHAS = ("max", "mean")
 _NORMALIZERS = ("minmax", "none")
+_CENTROIDS = ("kmeans", "random-sample")
+_SPARSITIES = ("none", "threshold", "kwta")
 # Rows per chunk are chosen so a float64 copy of a chunk stays near 64 MiB, which bounds
 # memory for the 100352-d flattened CNN features as well as for the 2048-d default.
 _CHUNK_ELEMENTS = 2**23
@@ -50,7 +59,26 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
     normalize : {"minmax", "none"}, default="minmax"
         ``"minmax"`` applies eq. 5 per observation; ``"none"`` returns eq. 4 as is.
     n_init, max_iter, tol, random_state
-        Passed to :class:`sklearn.cluster.KMeans` (Lloyd's algorithm).
+        Passed to :class:`sklearn.cluster.KMeans` (Lloyd's algorithm). With
+        ``centroids="random-sample"`` only ``random_state`` is used.
+    centroids : {"kmeans", "random-sample"}, default="kmeans"
+        ``"kmeans"`` forms the cells by k-means (the paper). ``"random-sample"`` is a
+        baseline: the centroids are ``n_cells`` distinct formation rows drawn uniformly
+        at random (``random_state``), with no Lloyd iterations; each formation sample is
+        then assigned to its nearest centroid (ties to the lowest cell index) and
+        ``alpha`` is computed from those members exactly as for k-means.
+    sparsity : {"none", "threshold", "kwta"}, default="none"
+        Applied last in ``transform`` (after the normalisation). ``"threshold"`` sets
+        activations below ``sparsity_threshold`` to 0 (values equal to it are kept);
+        ``"kwta"`` (k-winners-take-all) keeps the ``sparsity_k`` largest activations of
+        each observation and sets the rest to 0, ties going to the lower cell index, so
+        exactly ``sparsity_k`` entries per row survive (a surviving entry that is itself
+        0 stays 0). ``raw_activation`` is never sparsified.
+    sparsity_threshold : float in [0, 1], default=0.5
+        Threshold for ``sparsity="threshold"`` (ignored otherwise).
+    sparsity_k : int, default=10
+        Winners per observation for ``sparsity="kwta"``; with that option it must be
+        between 1 and ``n_cells``.
 
     Attributes
     ----------
@@ -64,7 +92,10 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         Cell widths in float64; 0 for cells whose members coincide with the centroid
         (and, as a guard, for a cell left without members).
     inertia_, n_iter_ : float, int
-        From k-means.
+        From k-means (for ``centroids="random-sample"``: the sum of squared distances
+        to the nearest centroid, and 0).
+    sample_indices_ : ndarray of shape (n_cells,)
+        Only with ``centroids="random-sample"``: the formation rows used as centroids.
     n_features_in_ : int
         Feature width seen in ``fit``.
     """
@@ -78,6 +109,10 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         max_iter=300,
         tol=1e-4,
         random_state=None,
+        centroids="kmeans",
+        sparsity="none",
+        sparsity_threshold=0.5,
+        sparsity_k=10,
     ):
         self.n_cells = n_cells
         self.alpha = alpha
@@ -86,6 +121,10 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         self.max_iter = max_iter
         self.tol = tol
         self.random_state = random_state
+        self.centroids = centroids
+        self.sparsity = sparsity
+        self.sparsity_threshold = sparsity_threshold
+        self.sparsity_k = sparsity_k
 
     def fit(self, X, y=None):
         """Form the place cells from formation features ``X`` (``y`` is ignored)."""
@@ -97,6 +136,8 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
                 f"n_cells={self.n_cells} must be <= the number of samples, "
                 f"but got n_samples={n_samples}."
             )
+        if self.centroids == "random-sample":
+            return self._fit_random_sample(X)
         kmeans = KMeans(
             n_clusters=self.n_cells,
             n_init=self.n_init,
@@ -113,6 +154,25 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         self.alpha_ = self._cell_widths(X)
         return self
 
+    def _fit_random_sample(self, X):
+        """Centroids = ``n_cells`` distinct formation rows; members = nearest centroid."""
+        rng = check_random_state(self.random_state)
+        self.sample_indices_ = rng.choice(X.shape[0], size=self.n_cells, replace=False)
+        self.cluster_centers_ = X[self.sample_indices_].copy()
+        centers = self.cluster_centers_.astype(np.float64)
+        labels = np.empty(X.shape[0], dtype=np.int32)  # KMeans.labels_ dtype
+        inertia = 0.0
+        for rows in _row_batches(*X.shape):
+            squared = _squared_distances(X[rows].astype(np.float64), centers)
+            labels[rows] = np.argmin(squared, axis=1)  # first minimum: lowest cell index
+            inertia += float(squared[np.arange(squared.shape[0]), labels[rows]].sum())
+        self.labels_ = labels
+        self.inertia_ = inertia
+        self.n_iter_ = 0
+        self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
+        self.alpha_ = self._cell_widths(X)
+        return self
+
     def _check_options(self):
         if isinstance(self.n_cells, bool) or not isinstance(self.n_cells, (int, np.integer)):
             raise TypeError(f"n_cells must be an int, got {self.n_cells!r}.")
@@ -122,6 +182,26 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             raise ValueError(f"alpha must be one of {_ALPHAS}, got {self.alpha!r}.")
         if self.normalize not in _NORMALIZERS:
             raise ValueError(f"normalize must be one of {_NORMALIZERS}, got {self.normalize!r}.")
+        if self.centroids not in _CENTROIDS:
+            raise ValueError(f"centroids must be one of {_CENTROIDS}, got {self.centroids!r}.")
+        if self.sparsity not in _SPARSITIES:
+            raise ValueError(f"sparsity must be one of {_SPARSITIES}, got {self.sparsity!r}.")
+        threshold = self.sparsity_threshold
+        if (
+            isinstance(threshold, bool)
+            or not isinstance(threshold, (int, float, np.integer, np.floating))
+            or not 0.0 <= threshold <= 1.0
+        ):
+            raise ValueError(
+                f"sparsity_threshold must be a number in [0, 1], got {threshold!r}."
+            )
+        k = self.sparsity_k
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise ValueError(f"sparsity_k must be an int >= 1, got {k!r}.")
+        if self.sparsity == "kwta" and k > self.n_cells:
+            raise ValueError(
+                f"sparsity_k={k} must be <= n_cells={self.n_cells} when sparsity='kwta'."
+            )
 
     def _cell_widths(self, X):
         # Member distances come from explicit differences, not the ||f||^2 - 2f.c + ||c||^2
@@ -150,7 +230,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         """
         self._check_options()  # normalize may have been changed by set_params after fit
         if self.normalize == "none":
-            return self.raw_activation(X)
+            return self._sparsify(self.raw_activation(X))
         out = []
         for exponent in self._exponent_batches(X):
             lowest = exponent.min(axis=1, keepdims=True)
@@ -163,7 +243,15 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             normalized = np.ones_like(numerator)  # flat rows with a positive value
             np.divide(numerator, -span, out=normalized, where=span < 0)
             out.append(normalized)
-        return np.concatenate(out)
+        return self._sparsify(np.concatenate(out))
+
+    def _sparsify(self, activations):
+        """The ``sparsity`` option, applied in place to the output of ``transform``."""
+        if self.sparsity == "threshold":
+            activations[activations < self.sparsity_threshold] = 0.0
+        elif self.sparsity == "kwta":
+            activations = _k_winners_take_all(activations, self.sparsity_k)
+        return activations
 
     def raw_activation(self, X):
         """Unnormalised activations ``A_i(f)`` of eq. 4, shape (n_samples, n_cells), float64."""
@@ -183,6 +271,49 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
                 np.divide(squared, scale, out=exponent, where=~degenerate)
             exponent[:, degenerate] = np.where(squared[:, degenerate] == 0, 0.0, np.inf)
             yield exponent
+
+
+def _k_winners_take_all(activations, k):
+    """Keep the ``k`` largest entries of each row, zero the rest; ties to the lower column."""
+    # A stable sort of the negated values puts equal values in column order.
+    winners = np.argsort(-activations, axis=1, kind="stable")[:, :k]
+    out = np.zeros_like(activations)
+    rows = np.arange(activations.shape[0])[:, None]
+    out[rows, winners] = activations[rows, winners]
+    return out
+
+
+def population_sparsity(activations):
+    """Treves-Rolls population sparseness of each observation, shape (n_samples,).
+
+    ``S = (mean_i a_i)^2 / mean_i(a_i^2)`` over the cells of a row: 1 when every cell
+    fires equally (dense), ``1 / n_cells`` when exactly one cell fires (sparsest). It is
+    undefined (0/0) for a row in which no cell fires; such rows get NaN (use ``np.nanmean``
+    to average, and :func:`active_fraction`, which is 0 there, to count them).
+    Activations must be finite and non-negative.
+    """
+    a = _activation_matrix(activations)
+    n_cells = a.shape[1]
+    total = a.sum(axis=1)
+    squares = np.einsum("ij,ij->i", a, a)
+    out = np.full(a.shape[0], np.nan)
+    np.divide(total**2, n_cells * squares, out=out, where=squares > 0)
+    return out
+
+
+def active_fraction(activations):
+    """Fraction of cells with a non-zero (> 0) activation in each observation, (n_samples,)."""
+    a = _activation_matrix(activations)
+    return np.count_nonzero(a > 0, axis=1) / a.shape[1]
+
+
+def _activation_matrix(activations):
+    a = np.asarray(activations, dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] == 0:
+        raise ValueError(f"activations must be 2-d with at least one cell, got {a.shape}.")
+    if not np.isfinite(a).all() or (a < 0).any():
+        raise ValueError("activations must be finite and non-negative.")
+    return a
 
 
 def _squared_distances(X, centers):
