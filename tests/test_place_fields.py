@@ -147,8 +147,8 @@ def test_rate_maps_recover_known_field_and_mask_unvisited_bins():
     # A constant activation gives a constant map: smoothing sums and occupancy separately.
     np.testing.assert_allclose(maps[1][np.isfinite(maps[1])], 0.3)
     # Occupancy integrates to the number of observations inside the grid (minus the
-    # little mass the Gaussian pushes over the grid edge, none here: data stay inside).
-    assert occ.sum() == pytest.approx(5000, rel=1e-6)
+    # little mass the Gaussian pushes over the grid edge with zero padding).
+    assert occ.sum() == pytest.approx(5000, rel=1e-3)
 
 
 def test_unsmoothed_rate_map_is_per_bin_mean():
@@ -160,7 +160,7 @@ def test_unsmoothed_rate_map_is_per_bin_mean():
     # x = 0.05 and 0.15 share bin [0, 0.2); a point on the last edge goes to the last bin;
     # the point outside the grid is dropped.
     assert occ.sum() == 5
-    i0 = int(2.8 / 0.2)
+    i0 = 14  # bin [0, 0.2) of 28 bins starting at -2.8
     assert maps[0, i0, i0] == pytest.approx(0.4)
     assert maps[0, -1, -1] == pytest.approx(0.6)
     assert occ[-1, -1] == 2
@@ -253,7 +253,6 @@ def test_place_fields_count_bumps_and_drop_small_ones():
     assert len(place_fields(diag, min_bins=6)) == 1
     # NaN bins are never part of a field; an all-zero map has none.
     cut = two.copy()
-    cut[np.isfinite(cut)] = two[np.isfinite(two)]
     cut[:, 20] = np.nan
     assert len(place_fields(cut)) == 2
     assert place_fields(np.zeros((5, 5))) == []

@@ -132,3 +132,13 @@ def _check_models(config: dict) -> None:
                     f"{key}.{condition}: probe set {experiment['probe_set']!r} is not rendered in arena "
                     f"{arena!r}; add it to probes.{experiment['probe_set']}"
                 )
+
+
+def canonical(value):
+    """The config with every mapping's keys sorted, so that rule params (which Snakemake
+    compares as text) do not change when a user's file merely orders keys differently."""
+    if isinstance(value, dict):
+        return {key: canonical(value[key]) for key in sorted(value)}
+    if isinstance(value, list):
+        return [canonical(item) for item in value]
+    return value

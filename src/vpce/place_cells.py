@@ -192,9 +192,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             or not isinstance(threshold, (int, float, np.integer, np.floating))
             or not 0.0 <= threshold <= 1.0
         ):
-            raise ValueError(
-                f"sparsity_threshold must be a number in [0, 1], got {threshold!r}."
-            )
+            raise ValueError(f"sparsity_threshold must be a number in [0, 1], got {threshold!r}.")
         k = self.sparsity_k
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
             raise ValueError(f"sparsity_k must be an int >= 1, got {k!r}.")

@@ -372,7 +372,7 @@ def _set_threads(threads: int | None) -> None:
         torch.set_num_threads(threads)
     if torch.get_num_interop_threads() != threads:
         try:
-            torch.set_interop_threads(threads)
+            torch.set_num_interop_threads(threads)
         except RuntimeError:  # only allowed once, before any inter-op parallel work
             log.debug("torch inter-op threads already fixed at %d", torch.get_num_interop_threads())
 

@@ -1,0 +1,285 @@
+"""Decoding pose from activation patterns: how much position and heading do they carry?
+
+A k-nearest-neighbour decoder is trained on the formation split (vectors with known poses)
+and applied to the evaluation split. Poses are ``(x, y)`` in metres and a heading index
+``h`` in ``0 .. 7`` (``theta = h * pi / 4``).
+
+* Position: the plain (uniform) mean of the ``n_neighbors`` nearest training positions
+  (``DecoderSpec.weights="distance"`` switches to scikit-learn's inverse-distance weights).
+* Heading: the circular mean of the neighbours' heading angles, i.e. the direction of the
+  (weighted) mean unit vector, rounded to the nearest of the 8 headings. Where that mean
+  vector is (numerically) zero, e.g. two neighbours facing opposite ways, the circular
+  mean is undefined and the heading of the single nearest neighbour is used instead.
+* Recall@1 (place-recognition convention): the fraction of test observations whose single
+  nearest training match lies within ``r`` metres of the true position.
+
+Baselines: :func:`shuffled_positions` (chance level: poses permuted against the vectors),
+:func:`random_centroid_cells` (place cells on randomly drawn formation samples instead of
+k-means centroids) and raw features (call :func:`decode` on the feature vectors).
+
+Neighbours are found by brute force with scikit-learn, on the vectors as given (no
+scaling). The functions are pure: nothing is read or written.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from sklearn.neighbors import KNeighborsRegressor, NearestNeighbors
+
+from vpce.place_cells import VisualPlaceCells
+
+N_HEADINGS = 8
+HEADING_STEP = 2.0 * np.pi / N_HEADINGS  # pi / 4
+_METRICS = ("euclidean", "cosine")
+_WEIGHTS = ("uniform", "distance")
+# Below this length (of a mean of unit vectors, so at most 1) the circular mean is undefined.
+_RESULTANT_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class DecoderSpec:
+    """Hyper-parameters of the kNN decoder and of its evaluation.
+
+    n_neighbors : neighbours averaged for position and heading (>= 1).
+    metric : ``"euclidean"`` or ``"cosine"`` distance between vectors.
+    recall_radii_m : radii (metres, > 0, distinct) at which Recall@1 is reported.
+    weights : ``"uniform"`` (plain mean, the default) or ``"distance"`` (inverse-distance
+        weighted mean, as in :class:`sklearn.neighbors.KNeighborsRegressor`).
+    """
+
+    n_neighbors: int = 5
+    metric: str = "euclidean"
+    recall_radii_m: tuple[float, ...] = (0.3, 0.5, 1.0)
+    weights: str = "uniform"
+
+    def __post_init__(self):
+        k = self.n_neighbors
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+            raise ValueError(f"n_neighbors must be an int >= 1, got {k!r}.")
+        if self.metric not in _METRICS:
+            raise ValueError(f"metric must be one of {_METRICS}, got {self.metric!r}.")
+        if self.weights not in _WEIGHTS:
+            raise ValueError(f"weights must be one of {_WEIGHTS}, got {self.weights!r}.")
+        # A tuple, so that the frozen spec stays hashable when given a list.
+        object.__setattr__(self, "recall_radii_m", _check_radii(self.recall_radii_m))
+
+
+def recall_key(radius_m: float) -> str:
+    """Name of the Recall@1 entry for a radius: 0.3 -> ``"recall_at_1_0.3m"``, 1 -> ``..._1.0m``."""
+    return f"recall_at_1_{round(float(radius_m), 6)!r}m"
+
+
+def _check_radii(radii):
+    radii = tuple(radii)
+    if not radii or not all(
+        isinstance(r, (int, float, np.integer, np.floating))
+        and not isinstance(r, bool)
+        and math.isfinite(r)
+        and r > 0
+        for r in radii
+    ):
+        raise ValueError(f"recall_radii_m must be positive finite numbers, got {radii!r}.")
+    if len({recall_key(r) for r in radii}) != len(radii):
+        raise ValueError(f"recall_radii_m must be distinct, got {radii!r}.")
+    return radii
+
+
+def _as_matrix(name, values, n_rows=None):
+    array = np.asarray(values, dtype=np.float64)
+    if array.ndim != 2:
+        raise ValueError(f"{name} must be 2-d, got shape {array.shape}.")
+    if n_rows is not None and array.shape[0] != n_rows:
+        raise ValueError(f"{name} has {array.shape[0]} rows, expected {n_rows}.")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must be finite.")
+    return array
+
+
+def _as_xy(name, values, n_rows):
+    xy = _as_matrix(name, values, n_rows)
+    if xy.shape[1] != 2:
+        raise ValueError(f"{name} must have 2 columns (x, y), got {xy.shape[1]}.")
+    return xy
+
+
+def _as_headings(name, values, n_rows):
+    headings = np.asarray(values)
+    if headings.shape != (n_rows,):
+        raise ValueError(f"{name} must have shape ({n_rows},), got {headings.shape}.")
+    if not np.issubdtype(headings.dtype, np.integer):
+        rounded = np.rint(headings.astype(np.float64))
+        if not np.array_equal(rounded, headings):
+            raise ValueError(f"{name} must hold integer heading indices 0 .. 7.")
+        headings = rounded
+    headings = headings.astype(np.int64)
+    if ((headings < 0) | (headings >= N_HEADINGS)).any():
+        raise ValueError(f"{name} must hold heading indices 0 .. {N_HEADINGS - 1}.")
+    return headings
+
+
+def heading_unit_vectors(heading):
+    """``(cos theta, sin theta)`` of heading indices, shape (n, 2)."""
+    theta = np.asarray(heading, dtype=np.float64) * HEADING_STEP
+    return np.column_stack([np.cos(theta), np.sin(theta)])
+
+
+def nearest_heading(mean_vectors):
+    """Heading index (0 .. 7) whose direction is closest to each 2-d vector, shape (n,).
+
+    The nearest heading is the one with the largest projection on the vector; an exact
+    tie (the vector half-way between two headings) goes to the lower index. Undefined for
+    a zero vector (returns 0); :func:`decode` handles that case separately.
+    """
+    projections = (
+        np.asarray(mean_vectors, dtype=np.float64) @ heading_unit_vectors(np.arange(N_HEADINGS)).T
+    )
+    return np.argmax(projections, axis=1).astype(np.int64)
+
+
+def decode(train_vectors, train_xy, train_heading, test_vectors, spec=DecoderSpec()):
+    """kNN estimate of each test observation's pose from the training observations.
+
+    Returns a DataFrame with one row per test vector and columns ``x_hat``, ``y_hat``
+    (float64, metres) and ``heading_hat`` (int64, 0 .. 7); see the module docstring for
+    the rules.
+    """
+    X_train = _as_matrix("train_vectors", train_vectors)
+    n_train = X_train.shape[0]
+    xy = _as_xy("train_xy", train_xy, n_train)
+    heading = _as_headings("train_heading", train_heading, n_train)
+    X_test = _as_matrix("test_vectors", test_vectors)
+    if X_test.shape[1] != X_train.shape[1]:
+        raise ValueError(
+            f"test_vectors have {X_test.shape[1]} features, train_vectors {X_train.shape[1]}."
+        )
+    if spec.n_neighbors > n_train:
+        raise ValueError(
+            f"n_neighbors={spec.n_neighbors} exceeds the {n_train} training observations."
+        )
+    if X_test.shape[0] == 0:
+        return _decoded_frame(np.empty((0, 2)), np.empty(0, dtype=np.int64))
+
+    # One regression of (x, y, cos theta, sin theta): the predicted mean of the unit
+    # heading vectors is the circular mean's resultant.
+    targets = np.column_stack([xy, heading_unit_vectors(heading)])
+    model = KNeighborsRegressor(
+        n_neighbors=spec.n_neighbors, weights=spec.weights, metric=spec.metric, algorithm="brute"
+    ).fit(X_train, targets)
+    predicted = model.predict(X_test)
+    resultant = predicted[:, 2:]
+    heading_hat = nearest_heading(resultant)
+    undefined = np.hypot(resultant[:, 0], resultant[:, 1]) < _RESULTANT_TOL
+    if undefined.any():
+        nearest = model.kneighbors(X_test[undefined], n_neighbors=1, return_distance=False)
+        heading_hat[undefined] = heading[nearest[:, 0]]
+    return _decoded_frame(predicted[:, :2], heading_hat)
+
+
+def _decoded_frame(xy, heading):
+    return pd.DataFrame(
+        {
+            "x_hat": np.asarray(xy[:, 0], dtype=np.float64),
+            "y_hat": np.asarray(xy[:, 1], dtype=np.float64),
+            "heading_hat": np.asarray(heading, dtype=np.int64),
+        }
+    )
+
+
+def nearest_match(train_vectors, test_vectors, metric="euclidean"):
+    """Index into the training set of each test vector's single nearest neighbour, (n_test,)."""
+    if metric not in _METRICS:
+        raise ValueError(f"metric must be one of {_METRICS}, got {metric!r}.")
+    X_train = _as_matrix("train_vectors", train_vectors)
+    X_test = _as_matrix("test_vectors", test_vectors)
+    if X_test.shape[0] == 0:
+        return np.empty(0, dtype=np.int64)
+    index = NearestNeighbors(n_neighbors=1, metric=metric, algorithm="brute").fit(X_train)
+    return index.kneighbors(X_test, return_distance=False)[:, 0].astype(np.int64)
+
+
+def decoding_errors(
+    true_xy, true_heading, decoded, nearest_xy, *, recall_radii_m=DecoderSpec.recall_radii_m
+):
+    """Summary of how well poses were decoded.
+
+    ``decoded`` is the output of :func:`decode`; ``nearest_xy`` the true positions of each
+    test observation's single nearest training match (``train_xy[nearest_match(...)]``).
+    Returns floats: ``median_error_m``, ``p95_error_m`` (linear-interpolated 95th
+    percentile), ``mean_error_m`` of the Euclidean position error; ``heading_accuracy``
+    (fraction of decoded headings exactly right among the 8); and for each radius ``r``
+    ``recall_at_1_<r>m`` (see :func:`recall_key`): the fraction of test observations whose
+    nearest match lies within ``r`` metres (``<=``) of the true position.
+    """
+    radii = _check_radii(recall_radii_m)
+    true_xy = _as_xy("true_xy", true_xy, None)
+    n = true_xy.shape[0]
+    if n == 0:
+        raise ValueError("decoding_errors needs at least one test observation.")
+    true_heading = _as_headings("true_heading", true_heading, n)
+    missing = {"x_hat", "y_hat", "heading_hat"} - set(decoded.columns)
+    if missing:
+        raise ValueError(f"decoded lacks the columns {sorted(missing)}.")
+    if len(decoded) != n:
+        raise ValueError(f"decoded has {len(decoded)} rows, expected {n}.")
+    decoded_xy = _as_xy("decoded x_hat/y_hat", decoded[["x_hat", "y_hat"]].to_numpy(), n)
+    decoded_heading = _as_headings("decoded heading_hat", decoded["heading_hat"].to_numpy(), n)
+    nearest_xy = _as_xy("nearest_xy", nearest_xy, n)
+
+    error = np.hypot(*(decoded_xy - true_xy).T)
+    match_distance = np.hypot(*(nearest_xy - true_xy).T)
+    result = {
+        "median_error_m": float(np.median(error)),
+        "p95_error_m": float(np.percentile(error, 95)),
+        "mean_error_m": float(np.mean(error)),
+        "heading_accuracy": float(np.mean(decoded_heading == true_heading)),
+    }
+    for r in radii:
+        result[recall_key(r)] = float(np.mean(match_distance <= r))
+    return result
+
+
+def evaluate_decoder(
+    train_vectors, train_xy, train_heading, test_vectors, test_xy, test_heading, spec=DecoderSpec()
+):
+    """:func:`decode`, :func:`nearest_match` and :func:`decoding_errors` in one call."""
+    decoded = decode(train_vectors, train_xy, train_heading, test_vectors, spec)
+    nearest = nearest_match(train_vectors, test_vectors, spec.metric)
+    nearest_xy = np.asarray(train_xy, dtype=np.float64)[nearest]
+    return decoding_errors(
+        test_xy, test_heading, decoded, nearest_xy, recall_radii_m=spec.recall_radii_m
+    )
+
+
+def shuffled_positions(train_xy, train_heading, rng):
+    """Chance-level training poses: one random permutation applied to positions and headings.
+
+    Each pose stays whole (its x, y and heading move together) but no longer belongs to its
+    vector; pass the result to :func:`decode` in place of the true training poses.
+    ``rng`` is a :class:`numpy.random.Generator` or a seed. Returns ``(xy, heading)``.
+    """
+    xy = np.asarray(train_xy)
+    heading = np.asarray(train_heading)
+    if xy.ndim != 2 or heading.shape != (xy.shape[0],):
+        raise ValueError(f"train_xy {xy.shape} and train_heading {heading.shape} do not match.")
+    order = np.random.default_rng(rng).permutation(xy.shape[0])
+    return xy[order].copy(), heading[order].copy()
+
+
+def random_centroid_cells(formation_features, n_cells, rng, **cell_options):
+    """Fitted place cells whose centroids are ``n_cells`` formation samples drawn at random.
+
+    No k-means: ``VisualPlaceCells(centroids="random-sample")`` assigns every formation
+    vector to its nearest drawn centroid and sets alpha from those members as the real
+    estimator does. ``rng`` (a Generator or a seed) supplies an integer ``random_state``, so
+    the cells round-trip through ``cells_to_table``. ``cell_options`` go to the estimator
+    (e.g. ``alpha``, ``normalize``, ``sparsity``).
+    """
+    seed = int(np.random.default_rng(rng).integers(2**31 - 1))
+    model = VisualPlaceCells(
+        n_cells=n_cells, centroids="random-sample", random_state=seed, **cell_options
+    )
+    return model.fit(formation_features)

@@ -1,0 +1,343 @@
+"""Tests for vpce.decoding: known answers from ideal place-cell populations and chance levels."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vpce.decoding import (
+    DecoderSpec,
+    decode,
+    decoding_errors,
+    evaluate_decoder,
+    nearest_heading,
+    nearest_match,
+    random_centroid_cells,
+    recall_key,
+    shuffled_positions,
+)
+from vpce.place_cells import VisualPlaceCells, cells_from_table, cells_to_table
+
+ARENA_M = 5.0
+SIGMA_M = 0.5
+# 100 ideal place cells on a 10 x 10 lattice over the 5 m x 5 m arena (0.5 m spacing).
+_TICKS = (np.arange(10) + 0.5) * ARENA_M / 10
+CENTRES = np.stack(np.meshgrid(_TICKS, _TICKS), axis=-1).reshape(-1, 2)
+
+
+def gaussian_cells(xy, centres=CENTRES, sigma=SIGMA_M):
+    d2 = ((xy[:, None, :] - centres[None, :, :]) ** 2).sum(axis=2)
+    return np.exp(-d2 / (2 * sigma**2))
+
+
+def heading_tuned_cells(xy, heading, kappa=2.0):
+    """8 populations, each a copy of the lattice tuned to one heading (von Mises, kappa)."""
+    spatial = gaussian_cells(xy)
+    preferred = np.arange(8) * np.pi / 4
+    tuning = np.exp(kappa * (np.cos(heading[:, None] * np.pi / 4 - preferred[None, :]) - 1))
+    return (tuning[:, :, None] * spatial[:, None, :]).reshape(len(xy), -1)
+
+
+def poses(n, seed):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(0, ARENA_M, size=(n, 2)), rng.integers(0, 8, size=n)
+
+
+@pytest.fixture(scope="module")
+def ideal():
+    """2000 training and 500 test poses with their ideal (spatial-only) activations."""
+    train_xy, train_h = poses(2000, seed=1)
+    test_xy, test_h = poses(500, seed=2)
+    return {
+        "train": (gaussian_cells(train_xy), train_xy, train_h),
+        "test": (gaussian_cells(test_xy), test_xy, test_h),
+    }
+
+
+def position_errors(decoded, true_xy):
+    return np.hypot(decoded["x_hat"] - true_xy[:, 0], decoded["y_hat"] - true_xy[:, 1])
+
+
+def monte_carlo_chance_median(n_neighbors, n=200_000, seed=7):
+    """Median distance from a random arena point to the mean of k other random points."""
+    rng = np.random.default_rng(seed)
+    point = rng.uniform(0, ARENA_M, size=(n, 2))
+    others = rng.uniform(0, ARENA_M, size=(n, n_neighbors, 2)).mean(axis=1)
+    return float(np.median(np.hypot(*(point - others).T)))
+
+
+# --- known answers ---------------------------------------------------------------------
+
+
+def test_ideal_gaussian_cells_decode_position_within_one_bin(ideal):
+    train_vectors, train_xy, train_h = ideal["train"]
+    test_vectors, test_xy, _ = ideal["test"]
+    decoded = decode(train_vectors, train_xy, train_h, test_vectors, DecoderSpec())
+    assert list(decoded.columns) == ["x_hat", "y_hat", "heading_hat"]
+    assert decoded["heading_hat"].dtype == np.int64 and len(decoded) == 500
+    errors = position_errors(decoded, test_xy)
+    assert np.median(errors) < 0.25  # one 0.25 m bin
+    assert np.percentile(errors, 95) < 0.5
+    # Plain mean of the 5 nearest training positions (found here by hand, in cell space).
+    d = ((test_vectors[:3, None, :] - train_vectors[None, :, :]) ** 2).sum(axis=2)
+    expected = train_xy[np.argsort(d, axis=1)[:, :5]].mean(axis=1)
+    np.testing.assert_allclose(decoded[["x_hat", "y_hat"]].to_numpy()[:3], expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize("metric", ["euclidean", "cosine"])
+def test_heading_tuned_populations_decode_heading(metric):
+    train_xy, train_h = poses(2000, seed=3)
+    test_xy, test_h = poses(500, seed=4)
+    train_vectors = heading_tuned_cells(train_xy, train_h)
+    test_vectors = heading_tuned_cells(test_xy, test_h)
+    spec = DecoderSpec(metric=metric)
+    result = evaluate_decoder(train_vectors, train_xy, train_h, test_vectors, test_xy, test_h, spec)
+    assert result["heading_accuracy"] > 0.9
+    assert result["median_error_m"] < 0.4
+    # Spatial-only cells carry no heading: accuracy falls to chance (1/8).
+    blind = evaluate_decoder(
+        gaussian_cells(train_xy), train_xy, train_h, gaussian_cells(test_xy), test_xy, test_h, spec
+    )
+    assert blind["heading_accuracy"] < 0.25
+
+
+def test_circular_mean_of_headings_wraps_around():
+    # 1-d vectors: the test vector at 0 has neighbours at -1, 0.5 and 1 (n_neighbors=3).
+    train = np.array([[-1.0], [0.5], [1.0], [10.0]])
+    xy = np.zeros((4, 2))
+    cases = {(7, 0, 1): 0, (7, 7, 1): 0, (6, 7, 7): 7, (3, 4, 4): 4, (1, 2, 2): 2}
+    for headings, expected in cases.items():
+        train_h = np.array([*headings, 5])
+        decoded = decode(train, xy, train_h, [[0.0]], DecoderSpec(n_neighbors=3))
+        assert decoded["heading_hat"].tolist() == [expected], headings
+    # Opposite headings cancel: the circular mean is undefined, the nearest neighbour decides.
+    train_h = np.array([4, 0, 0, 5])
+    two = DecoderSpec(n_neighbors=2)
+    assert decode(train[:2], xy[:2], train_h[:2], [[-0.5]], two)["heading_hat"].tolist() == [4]
+    assert decode(train[:2], xy[:2], train_h[:2], [[0.4]], two)["heading_hat"].tolist() == [0]
+    four = DecoderSpec(n_neighbors=4)
+    assert decode(train, xy, [2, 6, 4, 0], [[0.9]], four)["heading_hat"].tolist() == [4]
+    assert decode(train, xy, [2, 6, 4, 0], [[9.0]], four)["heading_hat"].tolist() == [0]
+
+
+def test_nearest_heading_rounds_the_angle_to_the_closest_of_eight():
+    angles = np.array([0.0, 0.3, 0.5, 1.0, np.pi, -0.3, -np.pi / 4 - 0.1, 2 * np.pi - 0.01])
+    vectors = 3.0 * np.column_stack([np.cos(angles), np.sin(angles)])
+    expected = np.mod(np.rint(angles / (np.pi / 4)), 8).astype(int)
+    np.testing.assert_array_equal(nearest_heading(vectors), expected)
+
+
+def test_distance_weights_return_an_exact_match_unchanged(ideal):
+    train_vectors, train_xy, train_h = ideal["train"]
+    spec = DecoderSpec(weights="distance")
+    decoded = decode(train_vectors, train_xy, train_h, train_vectors[:20], spec)
+    np.testing.assert_allclose(decoded[["x_hat", "y_hat"]].to_numpy(), train_xy[:20], atol=1e-12)
+    np.testing.assert_array_equal(decoded["heading_hat"], train_h[:20])
+    uniform = decode(train_vectors, train_xy, train_h, train_vectors[:20], DecoderSpec())
+    assert np.all(position_errors(uniform, train_xy[:20]) > 0)
+
+
+@pytest.mark.parametrize("metric", ["euclidean", "cosine"])
+def test_nearest_match_is_the_closest_training_vector(metric):
+    rng = np.random.default_rng(5)
+    # Norms vary widely, so euclidean and cosine neighbours differ.
+    train = rng.normal(size=(300, 6)) * rng.uniform(0.1, 10, size=(300, 1))
+    test = rng.normal(size=(40, 6))
+    if metric == "euclidean":
+        d = ((test[:, None, :] - train[None, :, :]) ** 2).sum(axis=2)
+    else:
+        unit = lambda a: a / np.linalg.norm(a, axis=1, keepdims=True)  # noqa: E731
+        d = 1 - unit(test) @ unit(train).T
+    np.testing.assert_array_equal(nearest_match(train, test, metric), np.argmin(d, axis=1))
+    # decode() uses the same metric: mean position of the 4 nearest under that metric.
+    xy = rng.uniform(0, ARENA_M, size=(300, 2))
+    decoded = decode(train, xy, np.zeros(300, int), test, DecoderSpec(n_neighbors=4, metric=metric))
+    expected = xy[np.argsort(d, axis=1)[:, :4]].mean(axis=1)
+    np.testing.assert_allclose(decoded[["x_hat", "y_hat"]].to_numpy(), expected, rtol=1e-12)
+
+
+def test_recall_at_1_is_one_for_training_vectors_and_grows_with_radius(ideal):
+    train_vectors, train_xy, train_h = ideal["train"]
+    test_vectors, test_xy, test_h = ideal["test"]
+    spec = DecoderSpec(recall_radii_m=(0.05, 0.1, 0.3, 0.5, 1.0))
+    rows = np.arange(0, 2000, 7)
+    same = evaluate_decoder(
+        train_vectors, train_xy, train_h, train_vectors[rows], train_xy[rows], train_h[rows], spec
+    )
+    for r in spec.recall_radii_m:
+        assert same[recall_key(r)] == 1.0
+    result = evaluate_decoder(train_vectors, train_xy, train_h, test_vectors, test_xy, test_h, spec)
+    recalls = [result[recall_key(r)] for r in spec.recall_radii_m]
+    assert recalls == sorted(recalls) and recalls[0] < 1.0 and recalls[-1] == 1.0
+    assert recalls[0] < recalls[2]
+
+
+def test_decoding_errors_hand_computed():
+    true_xy = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0], [4.0, 4.0]])
+    decoded = pd.DataFrame(
+        {
+            "x_hat": [3.0, 1.0, 2.0, 4.0],
+            "y_hat": [4.0, 1.0, 0.5, 3.0],  # errors 5, 0, 0.5, 1
+            "heading_hat": [0, 3, 7, 7],
+        }
+    )
+    nearest_xy = true_xy + np.array([[0.3, 0.0], [0.0, 0.31], [0.6, 0.8], [0.0, 0.0]])
+    result = decoding_errors(true_xy, [0, 3, 6, 7], decoded, nearest_xy)
+    assert list(result) == [
+        "median_error_m",
+        "p95_error_m",
+        "mean_error_m",
+        "heading_accuracy",
+        "recall_at_1_0.3m",
+        "recall_at_1_0.5m",
+        "recall_at_1_1.0m",
+    ]
+    assert result["median_error_m"] == pytest.approx(0.75)
+    assert result["mean_error_m"] == pytest.approx(6.5 / 4)
+    assert result["p95_error_m"] == pytest.approx(1 + 0.85 * 4)  # linear between 1 and 5
+    assert result["heading_accuracy"] == 0.75
+    # Match distances 0.3 (on the radius: counts), 0.31, 1.0, 0.
+    assert result["recall_at_1_0.3m"] == 0.5
+    assert result["recall_at_1_0.5m"] == 0.75
+    assert result["recall_at_1_1.0m"] == 1.0
+    custom = decoding_errors(true_xy, [0, 3, 6, 7], decoded, nearest_xy, recall_radii_m=[2, 0.25])
+    assert custom["recall_at_1_2.0m"] == 1.0 and custom["recall_at_1_0.25m"] == 0.25
+
+
+def test_recall_keys_are_formatted_from_the_radii():
+    assert [recall_key(r) for r in (0.3, 0.5, 1.0, 1, 0.1 + 0.2, 0.125)] == [
+        "recall_at_1_0.3m",
+        "recall_at_1_0.5m",
+        "recall_at_1_1.0m",
+        "recall_at_1_1.0m",
+        "recall_at_1_0.3m",
+        "recall_at_1_0.125m",
+    ]
+
+
+# --- baselines -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n_neighbors", [1, 5])
+def test_shuffled_decoder_is_at_chance(ideal, n_neighbors):
+    train_vectors, train_xy, train_h = ideal["train"]
+    test_vectors, test_xy, test_h = ideal["test"]
+    spec = DecoderSpec(n_neighbors=n_neighbors)
+    xy_shuffled, h_shuffled = shuffled_positions(train_xy, train_h, np.random.default_rng(11))
+    chance = evaluate_decoder(
+        train_vectors, xy_shuffled, h_shuffled, test_vectors, test_xy, test_h, spec
+    )
+    real = evaluate_decoder(train_vectors, train_xy, train_h, test_vectors, test_xy, test_h, spec)
+    # With one neighbour the decoded position is one random training position, so the
+    # error is the distance between two random points of the arena (median about 2.5 m).
+    # With k neighbours it is the distance to the mean of k random points, which lies
+    # nearer the centre: that expectation is smaller (about 2.05 m for k = 5).
+    expected = monte_carlo_chance_median(n_neighbors)
+    assert chance["median_error_m"] == pytest.approx(expected, rel=0.15)
+    assert chance["median_error_m"] > 5 * real["median_error_m"]
+    assert chance["heading_accuracy"] < 0.25  # chance is 1/8
+    # Recall@1 at chance: the probability that a random pair lies within r.
+    a, b = np.random.default_rng(8).uniform(0, ARENA_M, size=(2, 200_000, 2))
+    pair = np.hypot(*(a - b).T)
+    for r in spec.recall_radii_m:
+        assert chance[recall_key(r)] == pytest.approx(np.mean(pair <= r), abs=0.04)
+    if n_neighbors == 5:
+        assert monte_carlo_chance_median(1) > 1.2 * expected  # the two chance levels differ
+
+
+def test_shuffled_positions_permute_whole_poses():
+    xy = np.arange(20.0).reshape(10, 2)
+    heading = np.arange(10) % 8
+    sxy, sh = shuffled_positions(xy, heading, 3)
+    pairs = {(tuple(p), h) for p, h in zip(xy, heading)}
+    assert {(tuple(p), h) for p, h in zip(sxy, sh)} == pairs  # poses kept whole
+    assert not np.array_equal(sxy, xy)
+    again = shuffled_positions(xy, heading, np.random.default_rng(3))
+    np.testing.assert_array_equal(again[0], sxy)
+    np.testing.assert_array_equal(xy, np.arange(20.0).reshape(10, 2))  # input untouched
+
+
+def test_random_centroid_cells_use_formation_rows_and_max_member_distance(ideal):
+    features = ideal["train"][0][:600]
+    cells = random_centroid_cells(features, 40, np.random.default_rng(0), sparsity="kwta")
+    assert isinstance(cells, VisualPlaceCells) and cells.sparsity == "kwta"
+    centers = cells.cluster_centers_
+    # Every centroid is an exact formation row, and the 40 rows are distinct.
+    match = np.all(centers[:, None, :] == features[None, :, :], axis=2)
+    assert np.all(match.sum(axis=1) >= 1)
+    assert len({tuple(row) for row in centers}) == 40
+    # Alpha: each formation vector joins its nearest centroid; alpha is the farthest member.
+    d = np.linalg.norm(features[:, None, :] - centers[None, :, :], axis=2)
+    members = np.argmin(d, axis=1)
+    expected = np.array([d[members == i, i].max() for i in range(40)])
+    np.testing.assert_allclose(cells.alpha_, expected, rtol=1e-10)
+    # Seeded by the generator, and the option survives the cells table.
+    again = random_centroid_cells(features, 40, np.random.default_rng(0), sparsity="kwta")
+    np.testing.assert_array_equal(again.cluster_centers_, centers)
+    restored = cells_from_table(cells_to_table(cells, {}))
+    assert restored.centroids == "random-sample"
+    assert restored.random_state == cells.random_state
+
+
+def test_place_cells_on_ideal_features_decode_far_above_chance(ideal):
+    """End to end: VPCE cells formed on ideal population-code 'features', then decoded."""
+    train_features, train_xy, train_h = ideal["train"]
+    test_features, test_xy, test_h = ideal["test"]
+    spec = DecoderSpec()
+
+    def score(model):
+        return evaluate_decoder(
+            model.transform(train_features), train_xy, train_h,
+            model.transform(test_features), test_xy, test_h, spec,
+        )["median_error_m"]  # fmt: skip
+
+    raw = evaluate_decoder(train_features, train_xy, train_h, test_features, test_xy, test_h, spec)
+    kmeans = score(VisualPlaceCells(n_cells=30, random_state=0).fit(train_features))
+    assert raw["median_error_m"] < 0.25
+    assert kmeans < 0.5
+    chance = monte_carlo_chance_median(5)
+    assert kmeans < chance / 4
+    random_cells = random_centroid_cells(train_features, 30, np.random.default_rng(1))
+    assert score(random_cells) < chance / 2  # still informative, but a baseline
+
+
+# --- validation ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "options, message",
+    [
+        ({"n_neighbors": 0}, "n_neighbors"),
+        ({"n_neighbors": 2.0}, "n_neighbors"),
+        ({"metric": "manhattan"}, "metric"),
+        ({"weights": "gaussian"}, "weights"),
+        ({"recall_radii_m": (0.3, -1.0)}, "recall_radii_m"),
+        ({"recall_radii_m": ()}, "recall_radii_m"),
+        ({"recall_radii_m": (0.3, 0.30000000001)}, "distinct"),
+    ],
+)
+def test_invalid_spec_is_rejected(options, message):
+    with pytest.raises(ValueError, match=message):
+        DecoderSpec(**options)
+
+
+def test_spec_is_frozen_and_hashable():
+    spec = DecoderSpec(recall_radii_m=[0.5, 1.0])
+    assert spec.recall_radii_m == (0.5, 1.0)
+    assert hash(spec) == hash(DecoderSpec(recall_radii_m=(0.5, 1.0)))
+    with pytest.raises(AttributeError):
+        spec.n_neighbors = 3
+
+
+def test_decode_rejects_mismatched_inputs():
+    train = np.zeros((4, 3))
+    xy = np.zeros((4, 2))
+    with pytest.raises(ValueError, match="n_neighbors=5 exceeds"):
+        decode(train, xy, np.zeros(4, int), np.zeros((1, 3)))
+    with pytest.raises(ValueError, match="features"):
+        decode(train, xy, np.zeros(4, int), np.zeros((1, 2)), DecoderSpec(n_neighbors=1))
+    with pytest.raises(ValueError, match="heading"):
+        decode(train, xy, [0, 1, 2, 8], np.zeros((1, 3)), DecoderSpec(n_neighbors=1))
+    with pytest.raises(ValueError, match="train_xy"):
+        decode(train, xy[:3], np.zeros(4, int), np.zeros((1, 3)), DecoderSpec(n_neighbors=1))
+    empty = decode(train, xy, np.zeros(4, int), np.zeros((0, 3)), DecoderSpec(n_neighbors=1))
+    assert list(empty.columns) == ["x_hat", "y_hat", "heading_hat"] and len(empty) == 0
