@@ -91,3 +91,17 @@ wall_figures:
 
 report:
   published: resources/paper/published.yaml
+
+# Beyond the paper: place-field statistics, decoding, sparsity and remapping.
+analysis:
+  enabled: true
+  rate_maps: {bin_size_m: 0.2, extent_m: 2.8, smoothing_sigma_bins: 1.0, min_occupancy: 1.0}
+  n_shuffles: 100
+  shuffle_mode: circular
+  field_threshold_fraction: 0.2
+  field_min_bins: 4
+  decoder: {n_neighbors: 5, metric: euclidean, recall_radii_m: [0.3, 0.5, 1.0]}
+  sparsity_variants:
+    - {name: dense, sparsity: none}
+    - {name: threshold_0.5, sparsity: threshold, sparsity_threshold: 0.5}
+    - {name: kwta_10, sparsity: kwta, sparsity_k: 10}

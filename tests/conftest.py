@@ -20,9 +20,14 @@ def repo() -> Path:
     return REPO
 
 
-@pytest.fixture(scope="session")
-def smoke_config() -> dict:
+def load_smoke_config() -> dict:
+    """A fresh copy each call: tests change it freely."""
     return yaml.safe_load(SMOKE_CONFIG.read_text())
+
+
+@pytest.fixture
+def smoke_config() -> dict:
+    return load_smoke_config()
 
 
 def make_workdir(path: Path, config: dict) -> Path:

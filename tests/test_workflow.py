@@ -12,7 +12,7 @@ import yaml
 
 from vpce.io import column_matrix, decode_depth_png, decode_rgb_png, read_vectors
 
-from conftest import SNAKEMAKE, make_workdir, run_snakemake
+from conftest import REPO, SNAKEMAKE, load_smoke_config, make_workdir, run_snakemake
 
 pytestmark = pytest.mark.workflow
 
@@ -20,10 +20,11 @@ OBSERVATION_COLUMNS = ["obs_id", "stop", "x", "y", "theta", "heading", "split", 
 
 
 @pytest.fixture(scope="module")
-def smoke_run(tmp_path_factory, smoke_config):
-    workdir = make_workdir(tmp_path_factory.mktemp("smoke"), smoke_config)
+def smoke_run(tmp_path_factory):
+    config = load_smoke_config()
+    workdir = make_workdir(tmp_path_factory.mktemp("smoke"), config)
     run_snakemake(workdir)
-    return workdir, smoke_config
+    return workdir, load_smoke_config()
 
 
 def test_dry_run_of_a_finished_run_has_nothing_to_do(smoke_run):
@@ -87,6 +88,28 @@ def test_tables(smoke_run):
     assert "seed" in set(info["key"]) and any(info["key"].str.endswith("cnn.parquet.backbone"))
 
 
+def test_beyond_the_paper_tables(smoke_run):
+    workdir, config = smoke_run
+    n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
+    place_fields = pd.read_csv(workdir / "results/tables/place_fields.csv")
+    assert len(place_fields) == n_models
+    assert place_fields["fraction_si_significant"].between(0, 1).all()
+    assert (place_fields["n_cells"] == place_fields["k"]).all()
+    decoding = pd.read_csv(workdir / "results/tables/decoding.csv")
+    assert set(decoding["decoder"]) == {"place_cells", "random_centroids", "shuffled_positions", "raw_features"}
+    assert {"median_error_m", "p95_error_m", "heading_accuracy", "recall_at_1_0.3m", "recall_at_1_1.0m"} <= set(decoding.columns)
+    sparsity = pd.read_csv(workdir / "results/tables/sparsity.csv")
+    assert set(sparsity["variant"]) == {v["name"] for v in config["analysis"]["sparsity_variants"]}
+    assert len(sparsity) == n_models * len(config["analysis"]["sparsity_variants"])
+    for name in config["wall_experiments"]:
+        assert sparsity[f"{name}_cosine_t"].notna().sum() == len(config["analysis"]["sparsity_variants"])
+    remapping = pd.read_csv(workdir / "results/tables/remapping.csv")
+    assert set(remapping["experiment"]) == {n for n, e in config["wall_experiments"].items() if "after" in e}
+    assert remapping["pv_correlation_mean"].between(-1, 1).all()
+    per_cell = pq.read_table(workdir / f"results/open/analysis/cnn_k{config['cells']['k'][0]}.place_fields.parquet").to_pandas()
+    assert len(per_cell) == config["cells"]["k"][0] and per_cell["si_p_value"].between(0, 1).all()
+
+
 def test_every_figure_is_written(smoke_run):
     workdir, _ = smoke_run
     figures = sorted((workdir / "results/figures").rglob("*.png"))
@@ -101,6 +124,9 @@ def test_every_figure_is_written(smoke_run):
         "walls/removal_matrices.png",
         "walls/boxplots.png",
         "arena_views/open.png",
+        "place_fields/gallery.png",
+        "place_fields/statistics.png",
+        "decoding.png",
     ):
         assert expected in names
     assert all(f.stat().st_size > 5000 for f in figures)
@@ -159,7 +185,8 @@ def test_clean_checkout_dry_run_lists_every_job(tmp_path, smoke_config):
         "simulate", "render_probes", "draw_arena", "extract_features", "extract_probe_features", "fit_cells",
         "encode_evaluation", "encode_probes", "clustering_quality", "draw_groups", "spatial_encoding",
         "spatial_encoding_table", "grouping_figure", "wall_experiment", "wall_tests_table", "wall_figures",
-        "arena_views", "model_figures", "paper_comparison", "run_info", "all",
+        "arena_views", "model_figures", "paper_comparison", "run_info", "analyse_model", "decode_raw_features",
+        "remapping", "analysis_tables", "place_field_gallery", "all",
     ):
         assert rule in text, rule
 
@@ -195,22 +222,57 @@ def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
     assert np.isfinite(column_matrix(table, "activation")).all()
 
 
+def output_files(workdir) -> dict:
+    """Every result file but logs, benchmarks and the report, by path relative to results/."""
+    results = workdir / "results"
+    skip = ("logs/", "benchmarks/", "report.html")
+    files = {p.relative_to(results).as_posix(): p for p in results.rglob("*") if p.is_file()}
+    return {name: path for name, path in files.items() if not name.startswith(skip)}
+
+
+def assert_same_outputs(first_dir, second_dir) -> None:
+    first, second = output_files(first_dir), output_files(second_dir)
+    assert set(first) == set(second)
+    different = [name for name in sorted(first) if first[name].read_bytes() != second[name].read_bytes()]
+    assert not different, different
+
+
 def test_two_clean_runs_give_identical_outputs(smoke_run, tmp_path):
     """Same config and seed: byte-identical Parquet, CSV, JSON and PNG outputs."""
     workdir, config = smoke_run
     again = make_workdir(tmp_path / "again", config)
     run_snakemake(again)
-    skip = ("logs/", "benchmarks/", "report.html")
-    first = {
-        p.relative_to(workdir / "results").as_posix(): p
-        for p in (workdir / "results").rglob("*")
-        if p.is_file() and not p.relative_to(workdir / "results").as_posix().startswith(skip)
-    }
-    second = {
-        p.relative_to(again / "results").as_posix(): p
-        for p in (again / "results").rglob("*")
-        if p.is_file() and not p.relative_to(again / "results").as_posix().startswith(skip)
-    }
-    assert set(first) == set(second)
-    different = [name for name in sorted(first) if first[name].read_bytes() != second[name].read_bytes()]
-    assert not different, different
+    assert_same_outputs(workdir, again)
+
+
+def test_killed_run_resumes_to_the_same_outputs(smoke_run, tmp_path):
+    """SIGKILL during a heavy rule, start again: the run finishes and equals an uninterrupted one."""
+    import os
+    import signal
+    import time
+
+    workdir, config = smoke_run
+    killed = make_workdir(tmp_path / "killed", config)
+    command = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(killed),
+               "--configfile", str(killed / "config.yaml"), "--cores", "2"]
+    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    heavy_log = killed / "results/logs/extract_features"
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and not any(heavy_log.glob("*.cnn.log")):
+        time.sleep(0.2)
+    time.sleep(1.0)  # inside the CNN forward passes
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    assert not (killed / "results/tables/claims.csv").exists(), "the run finished before it could be killed"
+    run_snakemake(killed, "--unlock")
+    run_snakemake(killed, "--rerun-incomplete")
+    assert_same_outputs(workdir, killed)
+    assert not list((killed / "results").rglob(".*.tmp-*"))
+
+
+def test_slurm_profile_plans_every_job(smoke_run):
+    workdir, _ = smoke_run
+    result = run_snakemake(workdir, "-n", "--forceall", "--profile", str(REPO / "profiles/slurm"), "--quiet", "rules")
+    text = result.stdout + result.stderr
+    for rule in ("simulate", "extract_features", "fit_cells", "wall_experiment", "paper_comparison"):
+        assert rule in text

@@ -235,3 +235,85 @@ def pipeline_figure(sample_images, projected, labels, projected_centres, query_i
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def place_field_gallery(arena: Arena, maps, spec, cells, title: str, per_group: int = 4):
+    """Rate maps of the best, median and worst cells by spatial information."""
+    ranked = cells.sort_values("spatial_information", ascending=False, na_position="last")["cell"].to_numpy()
+    middle = len(ranked) // 2
+    groups = {
+        "highest SI": ranked[:per_group],
+        "median SI": ranked[max(0, middle - per_group // 2) : middle - per_group // 2 + per_group],
+        "lowest SI": ranked[-per_group:],
+    }
+    fig, axes = plt.subplots(3, per_group, figsize=(3.0 * per_group, 9), squeeze=False)
+    extent = [-spec.extent_m, spec.extent_m, -spec.extent_m, spec.extent_m]
+    stats = cells.set_index("cell")
+    for row, (label, chosen) in enumerate(groups.items()):
+        for col in range(per_group):
+            ax = axes[row, col]
+            ax.axis("off")
+            if col >= len(chosen):
+                continue
+            cell = int(chosen[col])
+            ax.imshow(maps[cell], origin="lower", extent=extent, cmap="viridis")
+            ax.plot(*np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T, color="white", lw=0.8)
+            for wall in arena.walls:
+                ax.plot(*np.column_stack([wall.start, wall.end]), color="white", lw=1.2)
+            ax.set_title(f"{label}: cell {cell}\nSI {stats.loc[cell, 'spatial_information']:.3f} bits, "
+                         f"{int(stats.loc[cell, 'n_fields'])} field(s)", fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+PLACE_FIELD_COLUMNS = {
+    "spatial_information": "spatial information (bits)",
+    "sparsity": "sparsity",
+    "coherence": "coherence",
+    "n_fields": "place fields per cell",
+    "heading_selectivity": "heading selectivity",
+}
+
+
+def place_field_statistics_figure(per_cell):
+    """Distributions over cells of the place-field statistics, by k and method, per arena."""
+    import seaborn as sns
+
+    arenas = list(dict.fromkeys(per_cell["arena"]))
+    fig, axes = plt.subplots(len(arenas), len(PLACE_FIELD_COLUMNS),
+                             figsize=(3.6 * len(PLACE_FIELD_COLUMNS), 3.2 * len(arenas)), squeeze=False)
+    for row, arena in enumerate(arenas):
+        subset = per_cell[per_cell["arena"] == arena]
+        for col, (column, label) in enumerate(PLACE_FIELD_COLUMNS.items()):
+            ax = axes[row, col]
+            sns.boxplot(data=subset, x="k", y=column, hue="method", ax=ax, fliersize=1)
+            ax.set_title(f"{arena}: {label}", fontsize=8)
+            ax.set_ylabel(label, fontsize=8)
+            ax.legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
+def decoding_figure(decoding):
+    """Median position error against k, per arena and method, with the baselines."""
+    arenas = list(dict.fromkeys(decoding["arena"]))
+    methods = list(dict.fromkeys(decoding["method"]))
+    fig, axes = plt.subplots(len(arenas), len(methods), figsize=(5 * len(methods), 3.6 * len(arenas)), squeeze=False)
+    for row, arena in enumerate(arenas):
+        for col, method in enumerate(methods):
+            ax = axes[row, col]
+            subset = decoding[(decoding["arena"] == arena) & (decoding["method"] == method)]
+            for decoder, group in subset[subset["decoder"] != "raw_features"].groupby("decoder"):
+                group = group.sort_values("k")
+                ax.plot(group["k"], group["median_error_m"], marker="o", label=decoder)
+            raw = subset[subset["decoder"] == "raw_features"]
+            if len(raw):
+                ax.axhline(raw["median_error_m"].iloc[0], color="black", linestyle="--", label="raw_features")
+            ax.set_xscale("log")
+            ax.set_xlabel("k (place cells)")
+            ax.set_ylabel("median position error (m)")
+            ax.set_title(f"{arena}, {method}", fontsize=9)
+            ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig

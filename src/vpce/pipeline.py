@@ -7,10 +7,12 @@ import logging
 import time
 from importlib.metadata import version
 
+import cv2
 import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
+from threadpoolctl import threadpool_info
 
 import vpce
 from vpce.arena import load_arena
@@ -25,6 +27,7 @@ from vpce.experiments import (
     side_similarity,
     spatial_encoding,
 )
+from vpce.features import make_extractor
 from vpce.exploration import explore, observation_table, sample_start
 from vpce.io import (
     decode_rgb_png,
@@ -111,8 +114,7 @@ def _closing(simulator: Simulator, batches):
 
 def extract_features(images_file: str, method: str, options: dict, threads: int, batch_size: int):
     """Stream an observations/probes file through one feature extractor; return schema and batches."""
-    from vpce.features import make_extractor
-
+    cv2.setNumThreads(threads)  # OpenCV's own pool ignores OMP_NUM_THREADS; keep to the job's share
     extractor = make_extractor(method, options, threads=threads)
     total = pq.ParquetFile(images_file).metadata.num_rows
     log.info("features %s on %s: %d images, %s", method, images_file, total, extractor.metadata)
@@ -150,6 +152,7 @@ def fit_cells(features_file: str, observations_file: str, k: int, options: dict,
     """Form the place cells on the formation split; return the cells table and the Table 1 metrics."""
     _, X = formation_features(features_file, observations_file)
     log.info("k-means: %d formation observations x %d features, k = %d", *X.shape, k)
+    log.info("thread pools: %s", [(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info()])
     started = time.perf_counter()
     model = VisualPlaceCells(n_cells=k, random_state=random_state, **options).fit(X)
     log.info("k-means done in %.1f s (%d iterations)", time.perf_counter() - started, model.n_iter_)

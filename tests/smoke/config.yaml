@@ -48,3 +48,15 @@ wall_figures:
   before_after: {experiment: wall_removal, heading: 6}  # theta = 4.71 (paper)
 report:
   published: resources/paper/published.yaml
+analysis:
+  enabled: true
+  rate_maps: {bin_size_m: 0.4, extent_m: 2.8, smoothing_sigma_bins: 1.0, min_occupancy: 1.0}
+  n_shuffles: 20
+  shuffle_mode: circular
+  field_threshold_fraction: 0.2
+  field_min_bins: 2
+  decoder: {n_neighbors: 3, metric: euclidean, recall_radii_m: [0.3, 0.5, 1.0]}
+  sparsity_variants:
+    - {name: dense, sparsity: none}
+    - {name: threshold_0.5, sparsity: threshold, sparsity_threshold: 0.5}
+    - {name: kwta_2, sparsity: kwta, sparsity_k: 2}

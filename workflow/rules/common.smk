@@ -132,7 +132,66 @@ def report_targets():
     ]
 
 
+CHANGE_EXPERIMENTS = [n for n, e in config["wall_experiments"].items() if "after" in e]
+
+
+def analysis_models():
+    return [
+        {"arena": a, "method": m, "k": k}
+        for a in FIT_ARENAS
+        for m in METHODS
+        for k in KS
+    ]
+
+
+def analysis_files(suffix):
+    return [
+        f"{RESULTS}/{m['arena']}/analysis/{m['method']}_k{m['k']}.{suffix}"
+        for m in analysis_models()
+    ]
+
+
+def experiments_of_model(wildcards):
+    """Wall experiments formed with this model, and the arena of their primary condition."""
+    return {
+        name: e.get("after", e["before"])
+        for name, e in config["wall_experiments"].items()
+        if (e["cells_arena"], e["method"], str(e["k"]))
+        == (wildcards.arena, wildcards.method, wildcards.k)
+    }
+
+
+def analysis_inputs(wildcards):
+    model = f"{RESULTS}/{wildcards.arena}"
+    inputs = {
+        "observations": f"{model}/observations.parquet",
+        "features": f"{model}/features/{wildcards.method}.parquet",
+        "cells": f"{model}/cells/{wildcards.method}_k{wildcards.k}.parquet",
+        "groups": f"{model}/experiments/spatial_groups.parquet",
+    }
+    for name, arena in experiments_of_model(wildcards).items():
+        probe_set = config["wall_experiments"][name]["probe_set"]
+        inputs[f"{name}.probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
+        inputs[f"{name}.features"] = (
+            f"{RESULTS}/{arena}/probes/{probe_set}.{wildcards.method}.parquet"
+        )
+    return inputs
+
+
+def analysis_targets():
+    if not config["analysis"]["enabled"]:
+        return []
+    return [
+        f"{RESULTS}/tables/place_fields.csv",
+        f"{RESULTS}/figures/place_fields/gallery.png",
+    ]
+
+
 def all_targets():
     return (
-        simulation_targets() + cells_targets() + experiment_targets() + report_targets()
+        simulation_targets()
+        + cells_targets()
+        + experiment_targets()
+        + report_targets()
+        + analysis_targets()
     )

@@ -3,7 +3,7 @@ title: VPCE workflow configuration
 description: Keys are documented in config/README.md.
 type: object
 additionalProperties: false
-required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells, spatial_encoding, wall_experiments, wall_figures, report]
+required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells, spatial_encoding, wall_experiments, wall_figures, report, analysis]
 $defs:
   name:
     type: string
@@ -196,3 +196,45 @@ properties:
     required: [published]
     properties:
       published: {type: string}
+  analysis:
+    type: object
+    additionalProperties: false
+    required: [enabled, rate_maps, n_shuffles, shuffle_mode, field_threshold_fraction, field_min_bins, decoder, sparsity_variants]
+    properties:
+      enabled: {type: boolean}
+      rate_maps:
+        type: object
+        additionalProperties: false
+        required: [bin_size_m, extent_m, smoothing_sigma_bins, min_occupancy]
+        properties:
+          bin_size_m: {type: number, exclusiveMinimum: 0}
+          extent_m: {type: number, exclusiveMinimum: 0}
+          smoothing_sigma_bins: {type: number, minimum: 0}
+          min_occupancy: {type: number, minimum: 0}
+      n_shuffles: {type: integer, minimum: 1}
+      shuffle_mode: {enum: [circular, permutation]}
+      field_threshold_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
+      field_min_bins: {type: integer, minimum: 1}
+      decoder:
+        type: object
+        additionalProperties: false
+        required: [n_neighbors, metric, recall_radii_m]
+        properties:
+          n_neighbors: {type: integer, minimum: 1}
+          metric: {enum: [euclidean, cosine]}
+          recall_radii_m:
+            type: array
+            items: {type: number, exclusiveMinimum: 0}
+            minItems: 1
+      sparsity_variants:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [name, sparsity]
+          properties:
+            name: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+            sparsity: {enum: [none, threshold, kwta]}
+            sparsity_threshold: {type: number, minimum: 0, maximum: 1}
+            sparsity_k: {type: integer, minimum: 1}

@@ -1,0 +1,145 @@
+rule analyse_model:
+    """Beyond the paper, one model: place-field statistics, decoding with baselines, sparsity."""
+    input:
+        unpack(analysis_inputs),
+    output:
+        place_fields=f"{RESULTS}/{{arena}}/analysis/{{method}}_k{{k}}.place_fields.parquet",
+        decoding=f"{RESULTS}/{{arena}}/analysis/{{method}}_k{{k}}.decoding.csv",
+        sparsity=f"{RESULTS}/{{arena}}/analysis/{{method}}_k{{k}}.sparsity.csv",
+    log:
+        f"{LOGS}/analyse_model/{{arena}}.{{method}}_k{{k}}.log",
+    benchmark:
+        f"{BENCHMARKS}/analyse_model/{{arena}}.{{method}}_k{{k}}.tsv"
+    threads: 2
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    params:
+        analysis=config["analysis"],
+        seed=config["seed"],
+        experiments=lambda wildcards: experiments_of_model(wildcards),
+    script:
+        "../scripts/analyse_model.py"
+
+
+rule decode_raw_features:
+    """The decoder on raw features, the no-place-cell baseline."""
+    input:
+        observations=f"{RESULTS}/{{arena}}/observations.parquet",
+        features=f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
+    output:
+        f"{RESULTS}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
+    log:
+        f"{LOGS}/decode_raw_features/{{arena}}.{{method}}.log",
+    threads: 2
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    params:
+        decoder=config["analysis"]["decoder"],
+    script:
+        "../scripts/decode_raw_features.py"
+
+
+rule remapping:
+    """Population-vector correlation and rate remapping across a wall change (same poses)."""
+    input:
+        unpack(wall_experiment_inputs),
+    output:
+        f"{RESULTS}/experiments/walls/{{experiment}}.remapping.csv",
+    log:
+        f"{LOGS}/remapping/{{experiment}}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/remapping.py"
+
+
+rule analysis_tables:
+    """Place-field, decoding, sparsity and remapping tables over every model, and their figures."""
+    input:
+        place_fields=analysis_files("place_fields.parquet"),
+        decoding=analysis_files("decoding.csv"),
+        sparsity=analysis_files("sparsity.csv"),
+        raw=expand(
+            f"{RESULTS}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
+            arena=FIT_ARENAS,
+            method=METHODS,
+        ),
+        remapping=expand(
+            f"{RESULTS}/experiments/walls/{{experiment}}.remapping.csv",
+            experiment=CHANGE_EXPERIMENTS,
+        ),
+    output:
+        place_fields=report(
+            f"{RESULTS}/tables/place_fields.csv",
+            caption="../report/place_fields_table.rst",
+            category="Beyond the paper",
+        ),
+        decoding=report(
+            f"{RESULTS}/tables/decoding.csv",
+            caption="../report/decoding_table.rst",
+            category="Beyond the paper",
+        ),
+        sparsity=report(
+            f"{RESULTS}/tables/sparsity.csv",
+            caption="../report/sparsity_table.rst",
+            category="Beyond the paper",
+        ),
+        remapping=report(
+            f"{RESULTS}/tables/remapping.csv",
+            caption="../report/remapping_table.rst",
+            category="Beyond the paper",
+        ),
+        statistics_figure=report(
+            f"{RESULTS}/figures/place_fields/statistics.png",
+            caption="../report/place_field_statistics.rst",
+            category="Beyond the paper",
+        ),
+        decoding_figure=report(
+            f"{RESULTS}/figures/decoding.png",
+            caption="../report/decoding_figure.rst",
+            category="Beyond the paper",
+        ),
+    log:
+        f"{LOGS}/analysis_tables.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        models=analysis_models(),
+        experiments=CHANGE_EXPERIMENTS,
+    script:
+        "../scripts/analysis_tables.py"
+
+
+rule place_field_gallery:
+    """Rate maps of the best, median and worst cells by spatial information."""
+    input:
+        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+        observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
+        features=lambda w: model_file(SPATIAL_FIGURE, "features/{method}.parquet"),
+        cells=lambda w: model_file(SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
+        place_fields=lambda w: model_file(
+            SPATIAL_FIGURE, "analysis/{method}_k{k}.place_fields.parquet"
+        ),
+    output:
+        report(
+            f"{RESULTS}/figures/place_fields/gallery.png",
+            caption="../report/place_field_gallery.rst",
+            category="Beyond the paper",
+        ),
+    log:
+        f"{LOGS}/place_field_gallery.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    params:
+        rate_maps=config["analysis"]["rate_maps"],
+        model=SPATIAL_FIGURE,
+    script:
+        "../scripts/place_field_gallery.py"
