@@ -8,6 +8,7 @@ over one model's files; the rule scripts call them and write the tables.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import pandas as pd
@@ -21,7 +22,7 @@ from vpce.place_fields import RateMapSpec, cell_statistics
 from vpce.seeds import stream
 
 
-@dataclass(frozen=True)
+@dataclass
 class ModelData:
     """One model's observations: poses and splits, features, and its place cells."""
 
@@ -31,6 +32,11 @@ class ModelData:
 
     def split(self, name: str) -> np.ndarray:
         return (self.poses["split"] == name).to_numpy()
+
+    @cached_property
+    def activations(self) -> np.ndarray:
+        """The cells' (dense) activations of every observation, computed once."""
+        return self.cells.transform(self.features)
 
 
 def load_model(observations_file: str, features_file: str, cells_file: str) -> ModelData:
@@ -44,7 +50,7 @@ def load_model(observations_file: str, features_file: str, cells_file: str) -> M
 def place_field_table(data: ModelData, spec: RateMapSpec, n_shuffles: int, shuffle_mode: str,
                       threshold_fraction: float, min_bins: int, rng) -> pd.DataFrame:
     """Per-cell rate-map statistics over every observation of the arena (both splits)."""
-    activations = data.cells.transform(data.features)
+    activations = data.activations
     poses = data.poses
     return cell_statistics(
         poses["x"].to_numpy(), poses["y"].to_numpy(), poses["heading"].to_numpy(), poses["obs_id"].to_numpy(),
@@ -79,7 +85,7 @@ def _train_test(data: ModelData):
 def decoding_rows(data: ModelData, spec: DecoderSpec, rng) -> list[dict]:
     """Pose decoding from activations, with the random-centroid and shuffled-position baselines."""
     train, test, xy, heading = _train_test(data)
-    activations = data.cells.transform(data.features)
+    activations = data.activations
     rows = [{"decoder": "place_cells", **evaluate_decoder(activations[train], xy[train], heading[train],
                                                           activations[test], xy[test], heading[test], spec)}]
     options = {key: value for key, value in data.cells.get_params().items() if key in ("alpha", "normalize")}
@@ -119,7 +125,7 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
         if options.get("sparsity") == "kwta":
             options["sparsity_k"] = min(options.get("sparsity_k", base["sparsity_k"]), data.cells.n_cells)
         cells = data.cells.set_params(**{**base, **options})
-        activations = cells.transform(data.features)
+        activations = data.activations if options["sparsity"] == "none" else cells.transform(data.features)
         row = {
             "variant": variant["name"],
             "population_sparsity": float(np.nanmean(population_sparsity(activations))),
