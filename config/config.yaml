@@ -1,8 +1,9 @@
 # Default, paper-scale configuration of the VPCE workflow. Keys are documented in
 # config/README.md and validated against workflow/schemas/config.schema.yaml.
 
-# Master seed: exploration, split and everything random downstream derive from it.
-seed: 1
+# Master seeds, one independent replicate of the whole study each: exploration, split,
+# reference draws, k-means and shuffles derive from it. config/replicates.yaml runs five.
+seeds: [1]
 
 # Arenas to explore (resources/arenas/<name>.yaml); the wall experiments also render
 # probes in the arenas named under `probes`.

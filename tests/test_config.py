@@ -106,3 +106,11 @@ def test_k_larger_than_the_data_is_caught_before_running(config):
     config["exploration"]["iterations"] = 10
     with pytest.raises(ConfigError, match=r"cells.k: \[100, 500\] exceed"):
         check_config(config)
+
+
+def test_replicates_config_is_valid_on_top_of_the_default(config):
+    replicates = yaml.safe_load((REPO / "config/replicates.yaml").read_text())
+    merged = {**config, **replicates}
+    validate(merged, str(REPO / "workflow/schemas/config.schema.yaml"))
+    check_config(merged)
+    assert len(merged["seeds"]) == 5

@@ -16,6 +16,11 @@ from conftest import REPO, SNAKEMAKE, load_smoke_config, make_workdir, run_snake
 
 pytestmark = pytest.mark.workflow
 
+def seed_dir(workdir, config):
+    """The branch of the smoke run's (only) seed."""
+    return workdir / "results" / f"seed{config['seeds'][0]}"
+
+
 OBSERVATION_COLUMNS = ["obs_id", "stop", "x", "y", "theta", "heading", "split", "rgb_png", "depth_png"]
 
 
@@ -36,7 +41,7 @@ def test_dry_run_of_a_finished_run_has_nothing_to_do(smoke_run):
 def test_observations(smoke_run):
     workdir, config = smoke_run
     for arena in config["arenas"]:
-        path = workdir / f"results/{arena}/observations.parquet"
+        path = seed_dir(workdir, config) / f"{arena}/observations.parquet"
         frame = pq.read_table(path).to_pandas()
         assert list(frame.columns) == OBSERVATION_COLUMNS
         assert len(frame) > 0 and len(frame) % 8 == 0
@@ -44,9 +49,9 @@ def test_observations(smoke_run):
         depth = decode_depth_png(frame["depth_png"].iloc[0])
         assert rgb.shape == (config["camera"]["height"], config["camera"]["width"], 3)
         assert depth.shape == rgb.shape[:2] and 0 < depth.min() and depth.max() <= config["camera"]["far"] + 1e-3
-        log = (workdir / f"results/logs/simulate/{arena}.log").read_text()
+        log = (seed_dir(workdir, config) / f"logs/simulate/{arena}.log").read_text()
         assert "rendered" in log and "img/s" in log
-        bench = pd.read_csv(workdir / f"results/benchmarks/simulate/{arena}.tsv", sep="\t")
+        bench = pd.read_csv(seed_dir(workdir, config) / f"benchmarks/simulate/{arena}.tsv", sep="\t")
         assert "max_rss" in bench.columns
 
 
@@ -62,58 +67,58 @@ def test_probes_and_arena_figures(smoke_run):
 def test_features_line_up_with_observations(smoke_run):
     workdir, config = smoke_run
     for arena in config["cells"]["arenas"]:
-        observations = pq.read_table(workdir / f"results/{arena}/observations.parquet", columns=["obs_id"])
+        observations = pq.read_table(seed_dir(workdir, config) / f"{arena}/observations.parquet", columns=["obs_id"])
         for method, dim in (("multimodal", 7364), ("cnn", 1280)):
-            obs_ids, features = read_vectors(workdir / f"results/{arena}/features/{method}.parquet", "feature")
+            obs_ids, features = read_vectors(seed_dir(workdir, config) / f"{arena}/features/{method}.parquet", "feature")
             assert np.array_equal(obs_ids, observations.column("obs_id").to_numpy())
             assert features.shape == (len(obs_ids), dim) and features.dtype == np.float32
-            assert (workdir / f"results/logs/extract_features/{arena}.{method}.log").read_text().count("img/s") >= 1
+            assert (seed_dir(workdir, config) / f"logs/extract_features/{arena}.{method}.log").read_text().count("img/s") >= 1
 
 
 def test_tables(smoke_run):
     workdir, config = smoke_run
-    quality = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
+    quality = pd.read_csv(seed_dir(workdir, config) / "tables/clustering_quality.csv")
     assert len(quality) == len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
     assert list(quality.columns) == ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
-    spatial = pd.read_csv(workdir / "results/tables/spatial_encoding.csv")
+    spatial = pd.read_csv(seed_dir(workdir, config) / "tables/spatial_encoding.csv")
     assert set(spatial["grouping"]) == {"Close-Same", "Close-Different", "Distant-Same", "Distant-Different"}
     assert set(spatial["pairs"]) == {"reference", "within"} and set(spatial["k"]) == set(config["cells"]["k"])
-    walls = pd.read_csv(workdir / "results/tables/wall_tests.csv")
+    walls = pd.read_csv(seed_dir(workdir, config) / "tables/wall_tests.csv")
     assert set(walls["experiment"]) == set(config["wall_experiments"])
     assert walls.groupby("experiment")["primary"].sum().eq(3).all()  # one primary row per metric
-    claims = pd.read_csv(workdir / "results/tables/claims.csv")
+    claims = pd.read_csv(seed_dir(workdir, config) / "tables/claims.csv")
     published = yaml.safe_load(open(workdir / config["report"]["published"]))
     assert set(claims["claim"]) == {c["id"] for c in published["claims"]}
-    info = pd.read_csv(workdir / "results/tables/run_info.csv")
+    info = pd.read_csv(seed_dir(workdir, config) / "tables/run_info.csv")
     assert "seed" in set(info["key"]) and any(info["key"].str.endswith("cnn.parquet.backbone"))
 
 
 def test_beyond_the_paper_tables(smoke_run):
     workdir, config = smoke_run
     n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
-    place_fields = pd.read_csv(workdir / "results/tables/place_fields.csv")
+    place_fields = pd.read_csv(seed_dir(workdir, config) / "tables/place_fields.csv")
     assert len(place_fields) == n_models
     assert place_fields["fraction_si_significant"].between(0, 1).all()
     assert (place_fields["n_cells"] == place_fields["k"]).all()
-    decoding = pd.read_csv(workdir / "results/tables/decoding.csv")
+    decoding = pd.read_csv(seed_dir(workdir, config) / "tables/decoding.csv")
     assert set(decoding["decoder"]) == {"place_cells", "random_centroids", "shuffled_positions", "raw_features"}
     assert {"median_error_m", "p95_error_m", "heading_accuracy", "recall_at_1_0.3m", "recall_at_1_1.0m"} <= set(decoding.columns)
-    sparsity = pd.read_csv(workdir / "results/tables/sparsity.csv")
+    sparsity = pd.read_csv(seed_dir(workdir, config) / "tables/sparsity.csv")
     assert set(sparsity["variant"]) == {v["name"] for v in config["analysis"]["sparsity_variants"]}
     assert len(sparsity) == n_models * len(config["analysis"]["sparsity_variants"])
     for name in config["wall_experiments"]:
         assert sparsity[f"{name}_cosine_t"].notna().sum() == len(config["analysis"]["sparsity_variants"])
-    remapping = pd.read_csv(workdir / "results/tables/remapping.csv")
+    remapping = pd.read_csv(seed_dir(workdir, config) / "tables/remapping.csv")
     assert set(remapping["experiment"]) == {n for n, e in config["wall_experiments"].items() if "after" in e}
     assert remapping["pv_correlation_mean"].between(-1, 1).all()
-    per_cell = pq.read_table(workdir / f"results/open/analysis/cnn_k{config['cells']['k'][0]}.place_fields.parquet").to_pandas()
+    per_cell = pq.read_table(seed_dir(workdir, config) / f"open/analysis/cnn_k{config['cells']['k'][0]}.place_fields.parquet").to_pandas()
     assert len(per_cell) == config["cells"]["k"][0] and per_cell["si_p_value"].between(0, 1).all()
 
 
 def test_every_figure_is_written(smoke_run):
-    workdir, _ = smoke_run
-    figures = sorted((workdir / "results/figures").rglob("*.png"))
-    names = {f.relative_to(workdir / "results/figures").as_posix() for f in figures}
+    workdir, config = smoke_run
+    figures = sorted((seed_dir(workdir, config) / "figures").rglob("*.png"))
+    names = {f.relative_to(seed_dir(workdir, config) / "figures").as_posix() for f in figures}
     for expected in (
         "clustering_quality.png",
         "spatial_grouping.png",
@@ -160,7 +165,7 @@ def test_config_change_reruns_what_uses_it(smoke_run):
 def test_vpce_encode_reproduces_the_workflow(smoke_run, tmp_path):
     workdir, config = smoke_run
     model = config["spatial_encoding"]["figure"]
-    base = workdir / f"results/{model['arena']}"
+    base = seed_dir(workdir, config) / model["arena"]
     activations = pq.read_table(base / f"activations/cnn_k{model['k']}/evaluation.parquet")
     obs_id = int(activations.column("obs_id")[0].as_py())
     observations = pq.read_table(base / "observations.parquet", columns=["obs_id", "rgb_png"]).to_pandas()
@@ -195,7 +200,7 @@ def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
     import cv2
 
     workdir, config = smoke_run
-    cells = workdir / f"results/open/cells/multimodal_k{config['cells']['k'][0]}.parquet"
+    cells = seed_dir(workdir, config) / f"open/cells/multimodal_k{config['cells']['k'][0]}.parquet"
     size = (config["camera"]["width"], config["camera"]["height"])
     vpce = str(SNAKEMAKE.with_name("vpce"))
     not_image = tmp_path / "notes.png"
@@ -225,9 +230,12 @@ def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
 def output_files(workdir) -> dict:
     """Every result file but logs, benchmarks and the report, by path relative to results/."""
     results = workdir / "results"
-    skip = ("logs/", "benchmarks/", "report.html")
     files = {p.relative_to(results).as_posix(): p for p in results.rglob("*") if p.is_file()}
-    return {name: path for name, path in files.items() if not name.startswith(skip)}
+    return {
+        name: path
+        for name, path in files.items()
+        if not {"logs", "benchmarks"} & set(name.split("/")) and name != "report.html"
+    }
 
 
 def assert_same_outputs(first_dir, second_dir) -> None:
@@ -256,7 +264,7 @@ def test_killed_run_resumes_to_the_same_outputs(smoke_run, tmp_path):
     command = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(killed),
                "--configfile", str(killed / "config.yaml"), "--cores", "2"]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    heavy_log = killed / "results/logs/extract_features"
+    heavy_log = seed_dir(killed, config) / "logs/extract_features"
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline and not any(heavy_log.glob("*.cnn.log")):
         time.sleep(0.2)
@@ -276,3 +284,25 @@ def test_slurm_profile_plans_every_job(smoke_run):
     text = result.stdout + result.stderr
     for rule in ("simulate", "extract_features", "fit_cells", "wall_experiment", "paper_comparison"):
         assert rule in text
+
+
+def test_across_seed_tables(smoke_run):
+    """Runs last: adds a second seed to the smoke run and checks the replicate summaries."""
+    workdir, config = smoke_run
+    single = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
+    assert (single["n_seeds"] == 1).all() and single["silhouette_ci95_low"].isna().all()
+    per_seed = pd.read_csv(seed_dir(workdir, config) / "tables/clustering_quality.csv")
+    assert np.allclose(single["silhouette"], per_seed["silhouette"])
+    seeds = [config["seeds"][0], config["seeds"][0] + 1]
+    (workdir / "two_seeds.yaml").write_text(yaml.safe_dump(dict(config, seeds=seeds)))
+    run_snakemake(workdir, "--configfile", str(workdir / "two_seeds.yaml"))
+    summary = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
+    assert (summary["n_seeds"] == 2).all()
+    second = pd.read_csv(workdir / f"results/seed{seeds[1]}/tables/clustering_quality.csv")
+    both = np.vstack([per_seed["silhouette"], second["silhouette"]])
+    np.testing.assert_allclose(summary["silhouette"], both.mean(axis=0), rtol=1e-5)
+    assert (summary["silhouette_ci95_low"] <= summary["silhouette"]).all()
+    assert (summary["silhouette"] <= summary["silhouette_ci95_high"]).all()
+    claims = pd.read_csv(workdir / "results/tables/claims.csv")
+    assert (claims["n_seeds"] == 2).all() and (claims["n_reproduced"] <= claims["n_testable"]).all()
+    assert not np.array_equal(per_seed["silhouette"], second["silhouette"]), "seeds must be independent replicates"

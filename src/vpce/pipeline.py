@@ -310,9 +310,9 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
     }
 
 
-def run_info(observation_files: list[str], feature_files: list[str], config: dict) -> pd.DataFrame:
+def run_info(observation_files: list[str], feature_files: list[str], seed: int) -> pd.DataFrame:
     """Key/value provenance: what every stage used, read from the files it wrote."""
-    rows = [("seed", config["seed"])]
+    rows = [("seed", seed)]
     for path in observation_files:
         meta = read_metadata(path)
         rows += [

@@ -1,6 +1,6 @@
 # Smoke configuration: the whole DAG on tiny data, for tests. Same keys as
 # config/config.yaml; only sizes differ.
-seed: 7
+seeds: [7]
 arenas: [open, walls]
 arena_dir: resources/arenas
 probe_dir: resources/probes

@@ -3,20 +3,20 @@ rule analyse_model:
     input:
         unpack(analysis_inputs),
     output:
-        place_fields=f"{RESULTS}/{{arena}}/analysis/{{method}}_k{{k}}.place_fields.parquet",
-        decoding=f"{RESULTS}/{{arena}}/analysis/{{method}}_k{{k}}.decoding.csv",
-        sparsity=f"{RESULTS}/{{arena}}/analysis/{{method}}_k{{k}}.sparsity.csv",
+        place_fields=f"{RUN}/{{arena}}/analysis/{{method}}_k{{k}}.place_fields.parquet",
+        decoding=f"{RUN}/{{arena}}/analysis/{{method}}_k{{k}}.decoding.csv",
+        sparsity=f"{RUN}/{{arena}}/analysis/{{method}}_k{{k}}.sparsity.csv",
     log:
-        f"{LOGS}/analyse_model/{{arena}}.{{method}}_k{{k}}.log",
+        f"{RUN_LOGS}/analyse_model/{{arena}}.{{method}}_k{{k}}.log",
     benchmark:
-        f"{BENCHMARKS}/analyse_model/{{arena}}.{{method}}_k{{k}}.tsv"
+        f"{RUN_BENCHMARKS}/analyse_model/{{arena}}.{{method}}_k{{k}}.tsv"
     threads: 2
     resources:
         mem_mb=3000,
         runtime=20,
     params:
         analysis=config["analysis"],
-        seed=config["seed"],
+        seed=lambda wildcards: int(wildcards.seed),
         experiments=lambda wildcards: experiments_of_model(wildcards),
     script:
         "../scripts/analyse_model.py"
@@ -25,12 +25,12 @@ rule analyse_model:
 rule decode_raw_features:
     """The decoder on raw features, the no-place-cell baseline."""
     input:
-        observations=f"{RESULTS}/{{arena}}/observations.parquet",
-        features=f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
+        observations=f"{RUN}/{{arena}}/observations.parquet",
+        features=f"{RUN}/{{arena}}/features/{{method}}.parquet",
     output:
-        f"{RESULTS}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
+        f"{RUN}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
     log:
-        f"{LOGS}/decode_raw_features/{{arena}}.{{method}}.log",
+        f"{RUN_LOGS}/decode_raw_features/{{arena}}.{{method}}.log",
     threads: 2
     resources:
         mem_mb=3000,
@@ -46,9 +46,9 @@ rule remapping:
     input:
         unpack(wall_experiment_inputs),
     output:
-        f"{RESULTS}/experiments/walls/{{experiment}}.remapping.csv",
+        f"{RUN}/experiments/walls/{{experiment}}.remapping.csv",
     log:
-        f"{LOGS}/remapping/{{experiment}}.log",
+        f"{RUN_LOGS}/remapping/{{experiment}}.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -60,51 +60,55 @@ rule remapping:
 rule analysis_tables:
     """Place-field, decoding, sparsity and remapping tables over every model, and their figures."""
     input:
-        place_fields=analysis_files("place_fields.parquet"),
-        decoding=analysis_files("decoding.csv"),
-        sparsity=analysis_files("sparsity.csv"),
+        place_fields=model_files(
+            f"{RUN}/{{arena}}/analysis/{{method}}_k{{k}}.place_fields.parquet"
+        ),
+        decoding=model_files(f"{RUN}/{{arena}}/analysis/{{method}}_k{{k}}.decoding.csv"),
+        sparsity=model_files(f"{RUN}/{{arena}}/analysis/{{method}}_k{{k}}.sparsity.csv"),
         raw=expand(
-            f"{RESULTS}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
+            f"{RUN}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
             arena=FIT_ARENAS,
             method=METHODS,
+            allow_missing=True,
         ),
         remapping=expand(
-            f"{RESULTS}/experiments/walls/{{experiment}}.remapping.csv",
+            f"{RUN}/experiments/walls/{{experiment}}.remapping.csv",
             experiment=CHANGE_EXPERIMENTS,
+            allow_missing=True,
         ),
     output:
         place_fields=report(
-            f"{RESULTS}/tables/place_fields.csv",
+            f"{RUN}/tables/place_fields.csv",
             caption="../report/place_fields_table.rst",
             category="Beyond the paper",
         ),
         decoding=report(
-            f"{RESULTS}/tables/decoding.csv",
+            f"{RUN}/tables/decoding.csv",
             caption="../report/decoding_table.rst",
             category="Beyond the paper",
         ),
         sparsity=report(
-            f"{RESULTS}/tables/sparsity.csv",
+            f"{RUN}/tables/sparsity.csv",
             caption="../report/sparsity_table.rst",
             category="Beyond the paper",
         ),
         remapping=report(
-            f"{RESULTS}/tables/remapping.csv",
+            f"{RUN}/tables/remapping.csv",
             caption="../report/remapping_table.rst",
             category="Beyond the paper",
         ),
         statistics_figure=report(
-            f"{RESULTS}/figures/place_fields/statistics.png",
+            f"{RUN}/figures/place_fields/statistics.png",
             caption="../report/place_field_statistics.rst",
             category="Beyond the paper",
         ),
         decoding_figure=report(
-            f"{RESULTS}/figures/decoding.png",
+            f"{RUN}/figures/decoding.png",
             caption="../report/decoding_figure.rst",
             category="Beyond the paper",
         ),
     log:
-        f"{LOGS}/analysis_tables.log",
+        f"{RUN_LOGS}/analysis_tables.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -120,20 +124,20 @@ rule place_field_gallery:
     """Rate maps of the best, median and worst cells by spatial information."""
     input:
         arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
-        observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
-        features=lambda w: model_file(SPATIAL_FIGURE, "features/{method}.parquet"),
-        cells=lambda w: model_file(SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
+        observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
+        features=lambda w: model_file(w, SPATIAL_FIGURE, "features/{method}.parquet"),
+        cells=lambda w: model_file(w, SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
         place_fields=lambda w: model_file(
-            SPATIAL_FIGURE, "analysis/{method}_k{k}.place_fields.parquet"
+            w, SPATIAL_FIGURE, "analysis/{method}_k{k}.place_fields.parquet"
         ),
     output:
         report(
-            f"{RESULTS}/figures/place_fields/gallery.png",
+            f"{RUN}/figures/place_fields/gallery.png",
             caption="../report/place_field_gallery.rst",
             category="Beyond the paper",
         ),
     log:
-        f"{LOGS}/place_field_gallery.log",
+        f"{RUN_LOGS}/place_field_gallery.log",
     threads: 1
     resources:
         mem_mb=2000,

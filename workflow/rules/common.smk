@@ -1,23 +1,38 @@
 from vpce.config import arena_path, probe_path, probe_renders
 from vpce.seeds import integer_seed
 
+# Seed-independent outputs (probe renders and their features, arena drawings, the
+# across-seed tables) live under results/; everything a seed changes lives under
+# results/seed<N>/, one independent branch of the DAG per seed.
 RESULTS = "results"
 LOGS = f"{RESULTS}/logs"
 BENCHMARKS = f"{RESULTS}/benchmarks"
+RUN = f"{RESULTS}/seed{{seed}}"
+RUN_LOGS = f"{RUN}/logs"
+RUN_BENCHMARKS = f"{RUN}/benchmarks"
+SEEDS = config["seeds"]
 ARENAS_IN_USE = list(
     dict.fromkeys([*config["arenas"], *(a for a, _ in probe_renders(config))])
 )
 METHODS = config["features"]["methods"]
 FIT_ARENAS = config["cells"]["arenas"]
 KS = config["cells"]["k"]
+SPATIAL_FIGURE = config["spatial_encoding"]["figure"]
+WALL_EXPERIMENTS = list(config["wall_experiments"])
+CHANGE_EXPERIMENTS = [n for n, e in config["wall_experiments"].items() if "after" in e]
 
 
 wildcard_constraints:
+    seed="|".join(str(s) for s in SEEDS),
     arena="|".join(ARENAS_IN_USE),
     probe_arena="|".join(ARENAS_IN_USE),
     probe_set="|".join(config["probes"]) or "^$",
     method="|".join(METHODS),
     k=r"\d+",
+
+
+def run_dir(wildcards):
+    return f"{RESULTS}/seed{wildcards.seed}"
 
 
 def arena_file(wildcards):
@@ -33,106 +48,9 @@ def feature_threads(wildcards):
     return config["features"]["threads"] if wildcards.method == "cnn" else 1
 
 
-def quality_files():
-    return expand(
-        f"{RESULTS}/{{arena}}/cells/{{method}}_k{{k}}.quality.json",
-        arena=FIT_ARENAS,
-        method=METHODS,
-        k=KS,
-    )
-
-
-def simulation_targets():
-    targets = expand(
-        f"{RESULTS}/{{arena}}/observations.parquet", arena=config["arenas"]
-    )
-    targets += [
-        f"{RESULTS}/{arena}/probes/{probe}.parquet"
-        for arena, probe in probe_renders(config)
-    ]
-    targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=ARENAS_IN_USE)
-    return targets
-
-
-def cells_targets():
-    targets = expand(
-        f"{RESULTS}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
-        arena=FIT_ARENAS,
-        method=METHODS,
-        k=KS,
-    )
-    targets += [
-        f"{RESULTS}/tables/clustering_quality.csv",
-        f"{RESULTS}/figures/clustering_quality.png",
-    ]
-    return targets
-
-
-SPATIAL_FIGURE = config["spatial_encoding"]["figure"]
-WALL_EXPERIMENTS = list(config["wall_experiments"])
-
-
-def model_file(model, suffix):
-    """A file of the model (arena, method, k), e.g. its cells or evaluation activations."""
-    return f"{RESULTS}/{model['arena']}/{suffix.format(**model)}"
-
-
-def wall_conditions(name):
-    """Condition -> arena the probes are rendered in, for one wall experiment."""
-    experiment = config["wall_experiments"][name]
-    return {c: experiment[c] for c in ("before", "after") if c in experiment}
-
-
-def wall_files(name):
-    experiment = config["wall_experiments"][name]
-    files = {}
-    for condition, arena in wall_conditions(name).items():
-        probe_set = experiment["probe_set"]
-        files[f"{condition}_probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
-        files[f"{condition}_activations"] = (
-            f"{RESULTS}/{experiment['cells_arena']}/activations/"
-            f"{experiment['method']}_k{experiment['k']}/probes/{arena}.{probe_set}.parquet"
-        )
-    return files
-
-
-def wall_experiment_inputs(wildcards):
-    return wall_files(wildcards.experiment)
-
-
-def wall_figure_inputs(wildcards):
-    inputs = {}
-    for name in WALL_EXPERIMENTS:
-        inputs.update({f"{name}.{key}": path for key, path in wall_files(name).items()})
-        inputs[f"{name}.values"] = f"{RESULTS}/experiments/walls/{name}.values.parquet"
-        for condition, arena in wall_conditions(name).items():
-            inputs[f"{name}.{condition}_arena"] = str(arena_path(config, arena))
-    return inputs
-
-
-def experiment_targets():
-    return [
-        f"{RESULTS}/tables/spatial_encoding.csv",
-        f"{RESULTS}/figures/spatial_grouping.png",
-        f"{RESULTS}/tables/wall_tests.csv",
-        f"{RESULTS}/figures/walls/probe_positions.png",
-        f"{RESULTS}/figures/walls/walls_matrices.png",
-        f"{RESULTS}/figures/walls/removal_matrices.png",
-        f"{RESULTS}/figures/walls/boxplots.png",
-        f"{RESULTS}/figures/activation_example.png",
-        f"{RESULTS}/figures/pipeline.png",
-    ] + expand(f"{RESULTS}/figures/arena_views/{{arena}}.png", arena=config["arenas"])
-
-
-def report_targets():
-    return [
-        f"{RESULTS}/tables/paper_vs_run_table1.csv",
-        f"{RESULTS}/tables/claims.csv",
-        f"{RESULTS}/tables/run_info.csv",
-    ]
-
-
-CHANGE_EXPERIMENTS = [n for n, e in config["wall_experiments"].items() if "after" in e]
+def model_files(pattern):
+    """`pattern` for every fitted model of one seed (the seed stays a wildcard)."""
+    return expand(pattern, arena=FIT_ARENAS, method=METHODS, k=KS, allow_missing=True)
 
 
 def analysis_models():
@@ -144,11 +62,46 @@ def analysis_models():
     ]
 
 
-def analysis_files(suffix):
-    return [
-        f"{RESULTS}/{m['arena']}/analysis/{m['method']}_k{m['k']}.{suffix}"
-        for m in analysis_models()
-    ]
+def model_file(wildcards, model, suffix):
+    """A file of a model (arena, method, k) of this seed, e.g. its cells."""
+    return f"{run_dir(wildcards)}/{model['arena']}/{suffix.format(**model)}"
+
+
+def wall_conditions(name):
+    """Condition -> arena the probes are rendered in, for one wall experiment."""
+    experiment = config["wall_experiments"][name]
+    return {c: experiment[c] for c in ("before", "after") if c in experiment}
+
+
+def wall_files(wildcards, name):
+    experiment = config["wall_experiments"][name]
+    files = {}
+    for condition, arena in wall_conditions(name).items():
+        probe_set = experiment["probe_set"]
+        files[f"{condition}_probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
+        files[f"{condition}_activations"] = (
+            f"{run_dir(wildcards)}/{experiment['cells_arena']}/activations/"
+            f"{experiment['method']}_k{experiment['k']}/probes/{arena}.{probe_set}.parquet"
+        )
+    return files
+
+
+def wall_experiment_inputs(wildcards):
+    return wall_files(wildcards, wildcards.experiment)
+
+
+def wall_figure_inputs(wildcards):
+    inputs = {}
+    for name in WALL_EXPERIMENTS:
+        inputs.update(
+            {f"{name}.{key}": path for key, path in wall_files(wildcards, name).items()}
+        )
+        inputs[f"{name}.values"] = (
+            f"{run_dir(wildcards)}/experiments/walls/{name}.values.parquet"
+        )
+        for condition, arena in wall_conditions(name).items():
+            inputs[f"{name}.{condition}_arena"] = str(arena_path(config, arena))
+    return inputs
 
 
 def experiments_of_model(wildcards):
@@ -162,7 +115,7 @@ def experiments_of_model(wildcards):
 
 
 def analysis_inputs(wildcards):
-    model = f"{RESULTS}/{wildcards.arena}"
+    model = f"{run_dir(wildcards)}/{wildcards.arena}"
     inputs = {
         "observations": f"{model}/observations.parquet",
         "features": f"{model}/features/{wildcards.method}.parquet",
@@ -178,20 +131,80 @@ def analysis_inputs(wildcards):
     return inputs
 
 
-def analysis_targets():
-    if not config["analysis"]["enabled"]:
-        return []
-    return [
-        f"{RESULTS}/tables/place_fields.csv",
-        f"{RESULTS}/figures/place_fields/gallery.png",
+# Tables of one seed that the replicate summary turns into mean and 95 % CI across
+# seeds: name -> the columns that identify a row.
+SUMMARY_KEYS = {
+    "clustering_quality": ["arena", "method", "k"],
+    "spatial_encoding": ["arena", "method", "k", "grouping", "metric", "pairs"],
+    "wall_tests": ["experiment", "condition", "primary", "metric"],
+    "paper_vs_run_table1": ["arena", "method", "k", "metric", "paper"],
+    "paper_vs_run_table2": ["arena", "method", "k", "grouping", "metric", "paper"],
+    "paper_vs_run_wall_tests": [
+        "experiment",
+        "metric",
+        "paper_t",
+        "paper_p",
+        "condition",
+    ],
+}
+ANALYSIS_SUMMARY_KEYS = {
+    "place_fields": ["arena", "method", "k"],
+    "decoding": ["arena", "method", "k", "decoder"],
+    "sparsity": ["arena", "method", "k", "variant"],
+    "remapping": ["experiment", "side"],
+}
+
+
+def summary_keys():
+    if config["analysis"]["enabled"]:
+        return {**SUMMARY_KEYS, **ANALYSIS_SUMMARY_KEYS}
+    return SUMMARY_KEYS
+
+
+def seed_targets():
+    """Everything one seed's branch produces (the seed stays a wildcard)."""
+    targets = expand(
+        f"{RUN}/{{arena}}/observations.parquet",
+        arena=config["arenas"],
+        allow_missing=True,
+    )
+    targets += model_files(
+        f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet"
+    )
+    targets += [f"{RUN}/tables/{name}.csv" for name in summary_keys()]
+    targets += [
+        f"{RUN}/tables/claims.csv",
+        f"{RUN}/tables/run_info.csv",
+        f"{RUN}/figures/clustering_quality.png",
+        f"{RUN}/figures/spatial_grouping.png",
+        f"{RUN}/figures/walls/probe_positions.png",
+        f"{RUN}/figures/walls/walls_matrices.png",
+        f"{RUN}/figures/walls/removal_matrices.png",
+        f"{RUN}/figures/walls/boxplots.png",
+        f"{RUN}/figures/activation_example.png",
+        f"{RUN}/figures/pipeline.png",
     ]
+    targets += expand(
+        f"{RUN}/figures/arena_views/{{arena}}.png",
+        arena=config["arenas"],
+        allow_missing=True,
+    )
+    if config["analysis"]["enabled"]:
+        targets.append(f"{RUN}/figures/place_fields/gallery.png")
+    return targets
 
 
 def all_targets():
-    return (
-        simulation_targets()
-        + cells_targets()
-        + experiment_targets()
-        + report_targets()
-        + analysis_targets()
-    )
+    targets = [t for seed in SEEDS for t in expand(seed_targets(), seed=seed)]
+    targets += [
+        f"{RESULTS}/{arena}/probes/{probe}.parquet"
+        for arena, probe in probe_renders(config)
+    ]
+    targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=ARENAS_IN_USE)
+    targets += [f"{RESULTS}/tables/{name}.csv" for name in summary_keys()]
+    targets += [f"{RESULTS}/tables/claims.csv", f"{RESULTS}/tables/run_info.csv"]
+    return targets
+
+
+wildcard_constraints:
+    table="|".join(summary_keys()),

@@ -1,11 +1,11 @@
 rule draw_groups:
     """Paper 4.3: seeded references from the evaluation split and their four groups."""
     input:
-        f"{RESULTS}/{{arena}}/observations.parquet",
+        f"{RUN}/{{arena}}/observations.parquet",
     output:
-        f"{RESULTS}/{{arena}}/experiments/spatial_groups.parquet",
+        f"{RUN}/{{arena}}/experiments/spatial_groups.parquet",
     log:
-        f"{LOGS}/draw_groups/{{arena}}.log",
+        f"{RUN_LOGS}/draw_groups/{{arena}}.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -16,7 +16,7 @@ rule draw_groups:
             for key, value in config["spatial_encoding"].items()
             if key != "figure"
         },
-        seed=config["seed"],
+        seed=lambda wildcards: int(wildcards.seed),
     script:
         "../scripts/draw_groups.py"
 
@@ -24,12 +24,12 @@ rule draw_groups:
 rule spatial_encoding:
     """Paper Table 2 for one model: similarity of activation patterns by grouping."""
     input:
-        groups=f"{RESULTS}/{{arena}}/experiments/spatial_groups.parquet",
-        activations=f"{RESULTS}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
+        groups=f"{RUN}/{{arena}}/experiments/spatial_groups.parquet",
+        activations=f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
     output:
-        f"{RESULTS}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+        f"{RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
     log:
-        f"{LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
+        f"{RUN_LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -42,19 +42,20 @@ rule spatial_encoding_table:
     """Paper Table 2, every arena, method and k (including k = 500)."""
     input:
         expand(
-            f"{RESULTS}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+            f"{RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
             arena=FIT_ARENAS,
             method=METHODS,
             k=KS,
+            allow_missing=True,
         ),
     output:
         report(
-            f"{RESULTS}/tables/spatial_encoding.csv",
+            f"{RUN}/tables/spatial_encoding.csv",
             caption="../report/spatial_encoding.rst",
             category="Spatial encoding (Table 2)",
         ),
     log:
-        f"{LOGS}/spatial_encoding_table.log",
+        f"{RUN_LOGS}/spatial_encoding_table.log",
     threads: 1
     resources:
         mem_mb=500,
@@ -66,20 +67,22 @@ rule spatial_encoding_table:
 rule grouping_figure:
     """Paper grouping figure: one reference's four groups on the arena and their 5x5 matrices."""
     input:
-        groups=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/experiments/spatial_groups.parquet",
-        activations=lambda w: model_file(
-            SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
+        groups=lambda w: model_file(
+            w, SPATIAL_FIGURE, "experiments/spatial_groups.parquet"
         ),
-        observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
+        activations=lambda w: model_file(
+            w, SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
+        ),
+        observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
         arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
     output:
         report(
-            f"{RESULTS}/figures/spatial_grouping.png",
+            f"{RUN}/figures/spatial_grouping.png",
             caption="../report/spatial_grouping.rst",
             category="Spatial encoding (Table 2)",
         ),
     log:
-        f"{LOGS}/grouping_figure.log",
+        f"{RUN_LOGS}/grouping_figure.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -93,10 +96,10 @@ rule wall_experiment:
     input:
         unpack(wall_experiment_inputs),
     output:
-        values=f"{RESULTS}/experiments/walls/{{experiment}}.values.parquet",
-        tests=f"{RESULTS}/experiments/walls/{{experiment}}.tests.csv",
+        values=f"{RUN}/experiments/walls/{{experiment}}.values.parquet",
+        tests=f"{RUN}/experiments/walls/{{experiment}}.tests.csv",
     log:
-        f"{LOGS}/wall_experiment/{{experiment}}.log",
+        f"{RUN_LOGS}/wall_experiment/{{experiment}}.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -109,17 +112,18 @@ rule wall_tests_table:
     """All wall experiments' t-tests in one table."""
     input:
         expand(
-            f"{RESULTS}/experiments/walls/{{experiment}}.tests.csv",
+            f"{RUN}/experiments/walls/{{experiment}}.tests.csv",
             experiment=WALL_EXPERIMENTS,
+            allow_missing=True,
         ),
     output:
         report(
-            f"{RESULTS}/tables/wall_tests.csv",
+            f"{RUN}/tables/wall_tests.csv",
             caption="../report/wall_tests.rst",
             category="Walls and environmental change",
         ),
     log:
-        f"{LOGS}/wall_tests_table.log",
+        f"{RUN_LOGS}/wall_tests_table.log",
     threads: 1
     resources:
         mem_mb=500,
@@ -134,27 +138,27 @@ rule wall_figures:
         unpack(wall_figure_inputs),
     output:
         positions=report(
-            f"{RESULTS}/figures/walls/probe_positions.png",
+            f"{RUN}/figures/walls/probe_positions.png",
             caption="../report/wall_positions.rst",
             category="Walls and environmental change",
         ),
         matrices=report(
-            f"{RESULTS}/figures/walls/walls_matrices.png",
+            f"{RUN}/figures/walls/walls_matrices.png",
             caption="../report/wall_matrices.rst",
             category="Walls and environmental change",
         ),
         removal=report(
-            f"{RESULTS}/figures/walls/removal_matrices.png",
+            f"{RUN}/figures/walls/removal_matrices.png",
             caption="../report/wall_removal.rst",
             category="Walls and environmental change",
         ),
         boxplots=report(
-            f"{RESULTS}/figures/walls/boxplots.png",
+            f"{RUN}/figures/walls/boxplots.png",
             caption="../report/wall_boxplots.rst",
             category="Walls and environmental change",
         ),
     log:
-        f"{LOGS}/wall_figures.log",
+        f"{RUN_LOGS}/wall_figures.log",
     threads: 1
     resources:
         mem_mb=1000,
@@ -170,16 +174,16 @@ rule arena_views:
     """Paper Fig. environments: each arena from above with its exploration path and camera images."""
     input:
         arena=arena_file,
-        observations=f"{RESULTS}/{{arena}}/observations.parquet",
+        observations=f"{RUN}/{{arena}}/observations.parquet",
     output:
         report(
-            f"{RESULTS}/figures/arena_views/{{arena}}.png",
+            f"{RUN}/figures/arena_views/{{arena}}.png",
             caption="../report/arena_views.rst",
             category="Arenas",
             labels={"arena": "{arena}", "figure": "views"},
         ),
     log:
-        f"{LOGS}/arena_views/{{arena}}.log",
+        f"{RUN_LOGS}/arena_views/{{arena}}.log",
     threads: 1
     resources:
         mem_mb=500,
@@ -192,25 +196,25 @@ rule model_figures:
     """Paper Figs. activation example and pipeline, drawn from one model's real outputs."""
     input:
         arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
-        observations=lambda w: f"{RESULTS}/{SPATIAL_FIGURE['arena']}/observations.parquet",
-        features=lambda w: model_file(SPATIAL_FIGURE, "features/{method}.parquet"),
-        cells=lambda w: model_file(SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
+        observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
+        features=lambda w: model_file(w, SPATIAL_FIGURE, "features/{method}.parquet"),
+        cells=lambda w: model_file(w, SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
         activations=lambda w: model_file(
-            SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
+            w, SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
         ),
     output:
         activation=report(
-            f"{RESULTS}/figures/activation_example.png",
+            f"{RUN}/figures/activation_example.png",
             caption="../report/activation_example.rst",
             category="The model",
         ),
         pipeline=report(
-            f"{RESULTS}/figures/pipeline.png",
+            f"{RUN}/figures/pipeline.png",
             caption="../report/pipeline.rst",
             category="The model",
         ),
     log:
-        f"{LOGS}/model_figures.log",
+        f"{RUN_LOGS}/model_figures.log",
     threads: 1
     resources:
         mem_mb=2000,

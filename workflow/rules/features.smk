@@ -1,13 +1,13 @@
 rule extract_features:
     """Feature vectors of one arena's observations with one method (paper 3.1.1)."""
     input:
-        f"{RESULTS}/{{arena}}/observations.parquet",
+        f"{RUN}/{{arena}}/observations.parquet",
     output:
-        f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
+        f"{RUN}/{{arena}}/features/{{method}}.parquet",
     log:
-        f"{LOGS}/extract_features/{{arena}}.{{method}}.log",
+        f"{RUN_LOGS}/extract_features/{{arena}}.{{method}}.log",
     benchmark:
-        f"{BENCHMARKS}/extract_features/{{arena}}.{{method}}.tsv"
+        f"{RUN_BENCHMARKS}/extract_features/{{arena}}.{{method}}.tsv"
     threads: feature_threads
     resources:
         mem_mb=3000,

@@ -2,32 +2,32 @@ rule paper_comparison:
     """Paper vs this run: Tables 1 and 2, every t-test, and a verdict for each claim."""
     input:
         published=config["report"]["published"],
-        quality=f"{RESULTS}/tables/clustering_quality.csv",
-        spatial=f"{RESULTS}/tables/spatial_encoding.csv",
-        wall_tests=f"{RESULTS}/tables/wall_tests.csv",
+        quality=f"{RUN}/tables/clustering_quality.csv",
+        spatial=f"{RUN}/tables/spatial_encoding.csv",
+        wall_tests=f"{RUN}/tables/wall_tests.csv",
     output:
         table1=report(
-            f"{RESULTS}/tables/paper_vs_run_table1.csv",
+            f"{RUN}/tables/paper_vs_run_table1.csv",
             caption="../report/paper_vs_run.rst",
             category="Paper vs this run",
         ),
         table2=report(
-            f"{RESULTS}/tables/paper_vs_run_table2.csv",
+            f"{RUN}/tables/paper_vs_run_table2.csv",
             caption="../report/paper_vs_run.rst",
             category="Paper vs this run",
         ),
         wall_tests=report(
-            f"{RESULTS}/tables/paper_vs_run_wall_tests.csv",
+            f"{RUN}/tables/paper_vs_run_wall_tests.csv",
             caption="../report/paper_vs_run.rst",
             category="Paper vs this run",
         ),
         claims=report(
-            f"{RESULTS}/tables/claims.csv",
+            f"{RUN}/tables/claims.csv",
             caption="../report/claims.rst",
             category="Paper vs this run",
         ),
     log:
-        f"{LOGS}/paper_comparison.log",
+        f"{RUN_LOGS}/paper_comparison.log",
     threads: 1
     resources:
         mem_mb=500,
@@ -40,26 +40,83 @@ rule run_info:
     """What this run used: backbone, weights, precision, seeds, arena files, versions."""
     input:
         observations=expand(
-            f"{RESULTS}/{{arena}}/observations.parquet", arena=config["arenas"]
+            f"{RUN}/{{arena}}/observations.parquet",
+            arena=config["arenas"],
+            allow_missing=True,
         ),
         features=expand(
-            f"{RESULTS}/{{arena}}/features/{{method}}.parquet",
+            f"{RUN}/{{arena}}/features/{{method}}.parquet",
             arena=FIT_ARENAS,
             method=METHODS,
+            allow_missing=True,
         ),
     output:
         report(
-            f"{RESULTS}/tables/run_info.csv",
+            f"{RUN}/tables/run_info.csv",
             caption="../report/run_info.rst",
             category="About this run",
         ),
     log:
-        f"{LOGS}/run_info.log",
+        f"{RUN_LOGS}/run_info.log",
     threads: 1
     resources:
         mem_mb=500,
         runtime=5,
     params:
-        config=config,
+        seed=lambda wildcards: int(wildcards.seed),
     script:
         "../scripts/run_info.py"
+
+
+rule summarise_replicates:
+    """Across seeds: one per-seed table as mean and 95 % CI of every number."""
+    input:
+        lambda wildcards: expand(
+            f"{RESULTS}/seed{{seed}}/tables/{wildcards.table}.csv", seed=SEEDS
+        ),
+    output:
+        report(
+            f"{RESULTS}/tables/{{table}}.csv",
+            caption="../report/replicates.rst",
+            category="Across seeds",
+            labels={"table": "{table}"},
+        ),
+    log:
+        f"{LOGS}/summarise_replicates/{{table}}.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        key_columns=lambda wildcards: summary_keys()[wildcards.table],
+        seeds=SEEDS,
+    script:
+        "../scripts/summarise_replicates.py"
+
+
+rule summarise_claims:
+    """Across seeds: in how many seeds each claim of the paper holds; provenance of each seed."""
+    input:
+        claims=expand(f"{RESULTS}/seed{{seed}}/tables/claims.csv", seed=SEEDS),
+        run_info=expand(f"{RESULTS}/seed{{seed}}/tables/run_info.csv", seed=SEEDS),
+    output:
+        claims=report(
+            f"{RESULTS}/tables/claims.csv",
+            caption="../report/claims_across_seeds.rst",
+            category="Across seeds",
+        ),
+        run_info=report(
+            f"{RESULTS}/tables/run_info.csv",
+            caption="../report/run_info.rst",
+            category="Across seeds",
+        ),
+    log:
+        f"{LOGS}/summarise_claims.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        seeds=SEEDS,
+    script:
+        "../scripts/summarise_claims.py"

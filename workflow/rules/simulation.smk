@@ -3,17 +3,17 @@ rule simulate:
     input:
         arena=arena_file,
     output:
-        f"{RESULTS}/{{arena}}/observations.parquet",
+        f"{RUN}/{{arena}}/observations.parquet",
     log:
-        f"{LOGS}/simulate/{{arena}}.log",
+        f"{RUN_LOGS}/simulate/{{arena}}.log",
     benchmark:
-        f"{BENCHMARKS}/simulate/{{arena}}.tsv"
+        f"{RUN_BENCHMARKS}/simulate/{{arena}}.tsv"
     threads: 1
     resources:
         mem_mb=1000,
         runtime=20,
     params:
-        seed=config["seed"],
+        seed=lambda wildcards: int(wildcards.seed),
         camera=config["camera"],
         lidar=config["lidar"],
         robot=config["robot"],

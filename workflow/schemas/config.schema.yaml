@@ -3,7 +3,7 @@ title: VPCE workflow configuration
 description: Keys are documented in config/README.md.
 type: object
 additionalProperties: false
-required: [seed, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells, spatial_encoding, wall_experiments, wall_figures, report, analysis]
+required: [seeds, arenas, arena_dir, probe_dir, camera, lidar, robot, exploration, probes, render, features, cells, spatial_encoding, wall_experiments, wall_figures, report, analysis]
 $defs:
   name:
     type: string
@@ -17,10 +17,12 @@ $defs:
       method: {enum: [multimodal, cnn]}
       k: {type: integer, minimum: 1}
 properties:
-  seed:
-    type: integer
-    minimum: 0
-    description: master seed of every random draw
+  seeds:
+    type: array
+    items: {type: integer, minimum: 0}
+    minItems: 1
+    uniqueItems: true
+    description: master seeds, one independent replicate of the study each
   arenas:
     type: array
     items: {$ref: "#/$defs/name"}

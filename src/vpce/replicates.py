@@ -1,0 +1,52 @@
+"""Across seeds: every per-seed table as mean and 95 % confidence interval, and how many
+seeds each paper claim holds in.
+
+Each seed is an independent replicate of the whole study (exploration, split, reference
+draws, k-means, shuffles). The interval is the t-interval of the mean over seeds; with one
+seed it is undefined (NaN) and the mean is that seed's value.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+
+def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> pd.DataFrame:
+    """Mean, 95 % CI and number of seeds of every numeric column, per row key."""
+    if len(frames) != len(seeds):
+        raise ValueError(f"{len(frames)} tables for {len(seeds)} seeds")
+    stacked = pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)
+    missing = [key for key in keys if key not in stacked.columns]
+    if missing:
+        raise KeyError(f"key columns {missing} not in the table (columns: {list(stacked.columns)})")
+    values = [c for c in stacked.columns if c not in keys and c != "seed" and pd.api.types.is_numeric_dtype(stacked[c])]
+    grouped = stacked.groupby(keys, dropna=False, sort=False)
+    summary = grouped.size().rename("n_seeds").reset_index()
+    for column in values:
+        mean = grouped[column].mean()
+        sd = grouped[column].std(ddof=1)
+        n = grouped[column].count()
+        half = stats.t.ppf(0.975, np.maximum(n - 1, 1)) * sd / np.sqrt(n)
+        half[n < 2] = np.nan
+        summary[column] = mean.to_numpy()
+        summary[f"{column}_ci95_low"] = (mean - half).to_numpy()
+        summary[f"{column}_ci95_high"] = (mean + half).to_numpy()
+    return summary
+
+
+def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
+    """Per claim and scope: in how many seeds it was testable and reproduced."""
+    stacked = pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)
+    verdict = stacked["reproduced"].map({True: True, False: False, "True": True, "False": False})
+    stacked = stacked.assign(testable=verdict.notna(), held=verdict.fillna(False).astype(bool))
+    summary = stacked.groupby(["claim", "text", "scope"], sort=False).agg(
+        n_seeds=("seed", "count"), n_testable=("testable", "sum"), n_reproduced=("held", "sum")
+    )
+    return summary.reset_index()
+
+
+def stack_seeds(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
+    """Per-seed tables that are not numbers to average (e.g. provenance), with a seed column."""
+    return pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)

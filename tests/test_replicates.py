@@ -1,0 +1,50 @@
+"""Across-seed summaries: mean and t-interval per row, claims counted per seed."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from vpce.replicates import summarise, summarise_claims
+
+
+def test_mean_and_t_interval_per_key():
+    frames = [
+        pd.DataFrame({"method": ["a", "b"], "k": [10, 10], "score": [1.0, 5.0]}),
+        pd.DataFrame({"method": ["a", "b"], "k": [10, 10], "score": [2.0, 7.0]}),
+        pd.DataFrame({"method": ["a", "b"], "k": [10, 10], "score": [3.0, 9.0]}),
+    ]
+    summary = summarise(frames, [1, 2, 3], ["method", "k"]).set_index("method")
+    assert summary.loc["a", "score"] == pytest.approx(2.0)
+    half = stats.t.ppf(0.975, 2) * 1.0 / np.sqrt(3)
+    assert summary.loc["a", "score_ci95_low"] == pytest.approx(2.0 - half)
+    assert summary.loc["b", "score_ci95_high"] == pytest.approx(7.0 + 2 * half)
+    assert (summary["n_seeds"] == 3).all()
+
+
+def test_one_seed_has_no_interval():
+    summary = summarise([pd.DataFrame({"m": ["a"], "x": [0.5]})], [4], ["m"])
+    assert summary["x"].iloc[0] == 0.5 and np.isnan(summary["x_ci95_low"].iloc[0])
+
+
+def test_missing_key_is_named():
+    with pytest.raises(KeyError, match="grouping"):
+        summarise([pd.DataFrame({"m": ["a"], "x": [1.0]})], [1], ["m", "grouping"])
+
+
+def test_rows_with_empty_keys_are_kept():
+    frames = [pd.DataFrame({"decoder": ["raw"], "k": [np.nan], "error": [e]}) for e in (1.0, 3.0)]
+    summary = summarise(frames, [1, 2], ["decoder", "k"])
+    assert len(summary) == 1 and summary["error"].iloc[0] == pytest.approx(2.0)
+
+
+def test_claims_counted_per_seed():
+    frames = [
+        pd.DataFrame({"claim": ["c1", "c2"], "text": ["t1", "t2"], "scope": ["open", "open"], "reproduced": [True, None]}),
+        pd.DataFrame({"claim": ["c1", "c2"], "text": ["t1", "t2"], "scope": ["open", "open"], "reproduced": [False, None]}),
+    ]
+    summary = summarise_claims(frames, [1, 2]).set_index("claim")
+    assert summary.loc["c1", ["n_seeds", "n_testable", "n_reproduced"]].tolist() == [2, 2, 1]
+    assert summary.loc["c2", ["n_testable", "n_reproduced"]].tolist() == [0, 0]
