@@ -1,6 +1,9 @@
 """Summarise a run's per-job Snakemake `benchmark:` files into a per-rule table.
 
-Usage: .venv/bin/python benchmarks/summarise_benchmarks.py [results/benchmarks]
+Usage: .venv/bin/python benchmarks/summarise_benchmarks.py [results]
+
+Reads every `benchmarks/<rule>/<job>.tsv` below the folder (the shared ones and each
+seed's).
 
 Prints one row per rule: jobs, total wall seconds, the largest max RSS of its jobs (MB)
 and its share of the summed job time (jobs run two at a time under --cores 2, so the
@@ -17,7 +20,7 @@ import pandas as pd
 
 def summarise(folder: Path) -> pd.DataFrame:
     rows = []
-    for path in sorted(folder.glob("*/*.tsv")):
+    for path in sorted(folder.rglob("benchmarks/*/*.tsv")):
         bench = pd.read_csv(path, sep="\t")
         rows.append({"rule": path.parent.name, "job": path.stem, "s": bench["s"].iloc[-1], "max_rss": bench["max_rss"].iloc[-1]})
     jobs = pd.DataFrame(rows)
@@ -27,7 +30,7 @@ def summarise(folder: Path) -> pd.DataFrame:
 
 
 def main() -> None:
-    folder = Path(sys.argv[1] if len(sys.argv) > 1 else "results/benchmarks")
+    folder = Path(sys.argv[1] if len(sys.argv) > 1 else "results")
     table = summarise(folder)
     print(table.to_markdown(floatfmt=(".0f", ".0f", ".1f", ".0f", ".1%")))
     print(f"\nsum of job wall times: {table['wall_s'].sum():.0f} s; largest job peak RSS: {table['max_rss_mb'].max():.0f} MB")

@@ -10,7 +10,7 @@ rule analyse_model:
         f"{RUN_LOGS}/analyse_model/{{arena}}.{{method}}_k{{k}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/analyse_model/{{arena}}.{{method}}_k{{k}}.tsv"
-    threads: 2
+    threads: 1
     resources:
         mem_mb=3000,
         runtime=20,
@@ -31,7 +31,7 @@ rule decode_raw_features:
         f"{RUN}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
     log:
         f"{RUN_LOGS}/decode_raw_features/{{arena}}.{{method}}.log",
-    threads: 2
+    threads: 1
     resources:
         mem_mb=3000,
         runtime=10,
