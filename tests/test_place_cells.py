@@ -449,3 +449,14 @@ def test_tables_written_before_the_new_options_still_load():
     old = table.replace_schema_metadata({b"vpce": json.dumps(document)})
     restored = cells_from_table(old)
     assert restored.get_params() == model.get_params()
+
+
+@pytest.mark.parametrize("options", [{"sparsity": "threshold", "sparsity_threshold": 0.4}, {"sparsity": "kwta", "sparsity_k": 2}])
+def test_apply_sparsity_equals_transform_with_the_option(options):
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(60, 4))
+    dense = VisualPlaceCells(n_cells=5, random_state=0).fit(X)
+    sparse = VisualPlaceCells(n_cells=5, random_state=0, **options).fit(X)
+    dense_activations = dense.transform(X)
+    np.testing.assert_array_equal(sparse.apply_sparsity(dense_activations), sparse.transform(X))
+    np.testing.assert_array_equal(dense_activations, dense.transform(X))  # input left untouched

@@ -119,13 +119,14 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
     train, test, xy, heading = _train_test(data)
     evaluation_ids = data.poses.loc[test, "obs_id"].to_numpy()
     base = data.cells.get_params()
+    dense_wall_probes = {name: (probes, data.cells.transform(features)) for name, (probes, features) in wall_probes.items()}
     rows = []
     for variant in variants:
         options = {key: value for key, value in variant.items() if key != "name"}
         if options.get("sparsity") == "kwta":
             options["sparsity_k"] = min(options.get("sparsity_k", base["sparsity_k"]), data.cells.n_cells)
         cells = data.cells.set_params(**{**base, **options})
-        activations = data.activations if options["sparsity"] == "none" else cells.transform(data.features)
+        activations = cells.apply_sparsity(data.activations)
         row = {
             "variant": variant["name"],
             "population_sparsity": float(np.nanmean(population_sparsity(activations))),
@@ -142,8 +143,8 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
                 match = table[(table["grouping"] == grouping) & (table["metric"] == "cosine") & (table["pairs"] == "reference")]
                 value = float(match["mean"].iloc[0]) if len(match) else np.nan
             row[f"cosine_{grouping}"] = value
-        for name, (probes, probe_features) in wall_probes.items():
-            probe_activations = cells.transform(probe_features)
+        for name, (probes, dense_probes) in dense_wall_probes.items():
+            probe_activations = cells.apply_sparsity(dense_probes)
             values = side_similarity(side_pairs(probes), probes["obs_id"].to_numpy(), probe_activations)
             tests = same_vs_opposite_tests(values).set_index("metric")
             row[f"{name}_cosine_t"] = float(tests.loc["cosine", "t_student"])

@@ -243,6 +243,12 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             out.append(normalized)
         return self._sparsify(np.concatenate(out))
 
+    def apply_sparsity(self, activations):
+        """This estimator's ``sparsity`` option applied to activations ``transform`` gave
+        without it (a copy), so several sparsity settings can share one ``transform``."""
+        self._check_options()
+        return self._sparsify(np.array(activations, dtype=np.float64, copy=True))
+
     def _sparsify(self, activations):
         """The ``sparsity`` option, applied in place to the output of ``transform``."""
         if self.sparsity == "threshold":
