@@ -16,7 +16,7 @@ import pyarrow.parquet as pq
 
 from vpce.decoding import DecoderSpec, evaluate_decoder, random_centroid_cells, shuffled_positions
 from vpce.experiments import GROUPINGS, same_vs_opposite_tests, side_pairs, side_similarity, similarity, spatial_encoding
-from vpce.io import read_vectors
+from vpce.io import read_aligned_vectors
 from vpce.place_cells import active_fraction, cells_from_table, population_sparsity
 from vpce.place_fields import RateMapSpec, cell_statistics
 from vpce.seeds import stream
@@ -41,9 +41,7 @@ class ModelData:
 
 def load_model(observations_file: str, features_file: str, cells_file: str) -> ModelData:
     poses = pq.read_table(observations_file, columns=["obs_id", "x", "y", "theta", "heading", "split"]).to_pandas()
-    obs_ids, features = read_vectors(features_file, "feature")
-    if not np.array_equal(obs_ids, poses["obs_id"].to_numpy()):
-        raise ValueError(f"{features_file}: obs_id column does not match {observations_file}")
+    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
     return ModelData(poses=poses, features=features, cells=cells_from_table(pq.read_table(cells_file)))
 
 
@@ -102,7 +100,7 @@ def decoding_rows(data: ModelData, spec: DecoderSpec, rng) -> list[dict]:
 def raw_feature_decoding(observations_file: str, features_file: str, spec: DecoderSpec) -> dict:
     """The decoder on the raw features: what the place-cell code keeps or loses."""
     poses = pq.read_table(observations_file, columns=["obs_id", "x", "y", "heading", "split"]).to_pandas()
-    _, features = read_vectors(features_file, "feature")
+    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
     train = (poses["split"] == "formation").to_numpy()
     xy, heading = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
     return {"decoder": "raw_features", **evaluate_decoder(

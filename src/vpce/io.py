@@ -151,3 +151,12 @@ def read_vectors(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]
     table = pq.read_table(path, columns=["obs_id", column])
     return table.column("obs_id").to_numpy(), column_matrix(table, column)
 
+
+def read_aligned_vectors(path: str | Path, column: str, rows, rows_file: str | Path) -> np.ndarray:
+    """The matrix of a features/activations file, checked to be row for row the same
+    observations (obs_id) as `rows`, a table read from `rows_file`."""
+    obs_ids, matrix = read_vectors(path, column)
+    if not np.array_equal(obs_ids, np.asarray(rows["obs_id"])):
+        raise ValueError(f"{path}: obs_id column does not match {rows_file}")
+    return matrix
+

@@ -33,6 +33,7 @@ from vpce.io import (
     decode_rgb_png,
     iter_rgb_batches,
     matrix_column,
+    read_aligned_vectors,
     read_metadata,
     read_vectors,
     with_metadata,
@@ -140,12 +141,10 @@ def extract_features(images_file: str, method: str, options: dict, threads: int,
 
 def formation_features(features_file: str, observations_file: str) -> tuple[np.ndarray, np.ndarray]:
     """(obs_id, X) of the formation split, checking that features and observations line up."""
-    obs_ids, features = read_vectors(features_file, "feature")
     observations = pq.read_table(observations_file, columns=["obs_id", "split"]).to_pandas()
-    if not np.array_equal(obs_ids, observations["obs_id"].to_numpy()):
-        raise ValueError(f"{features_file}: obs_id column does not match {observations_file}")
+    features = read_aligned_vectors(features_file, "feature", observations, observations_file)
     mask = (observations["split"] == "formation").to_numpy()
-    return obs_ids[mask], features[mask]
+    return observations["obs_id"].to_numpy()[mask], features[mask]
 
 
 def fit_cells(features_file: str, observations_file: str, k: int, options: dict, random_state: int):
@@ -229,10 +228,8 @@ def spatial_encoding_rows(groups_file: str, activations_file: str, arena: str, m
 def probe_activations(probes_file: str, activations_file: str) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
     """Probe poses with sides, and their activations (obs_id aligned)."""
     probes = pq.read_table(probes_file, columns=["obs_id", "stop", "x", "y", "theta", "heading", "side"]).to_pandas()
-    obs_ids, activations = read_vectors(activations_file, "activation")
-    if not np.array_equal(obs_ids, probes["obs_id"].to_numpy()):
-        raise ValueError(f"{activations_file}: obs_id column does not match {probes_file}")
-    return probes, obs_ids, activations.astype(np.float64)
+    activations = read_aligned_vectors(activations_file, "activation", probes, probes_file)
+    return probes, probes["obs_id"].to_numpy(), activations.astype(np.float64)
 
 
 def wall_experiment(name: str, files: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -347,14 +344,16 @@ def model_figure_data(observations_file: str, features_file: str, cells_file: st
     """Real outputs for the activation-example and pipeline figures: the first evaluation observation."""
     from sklearn.decomposition import PCA
 
-    formation_ids, X = formation_features(features_file, observations_file)
+    poses = pq.read_table(observations_file, columns=["obs_id", "x", "y", "theta", "split"]).to_pandas()
+    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
+    formation = (poses["split"] == "formation").to_numpy()
+    formation_ids, X = poses["obs_id"].to_numpy()[formation], features[formation]
     model = cells_from_table(pq.read_table(cells_file))
     labels = model.raw_activation(X).argmax(axis=1)
     pca = PCA(n_components=2, random_state=0).fit(X)
     obs_ids, activations = read_vectors(activations_file, "activation")
-    feature_ids, features = read_vectors(features_file, "feature")
     query = int(obs_ids[0])
-    poses = pq.read_table(observations_file, columns=["obs_id", "x", "y", "theta"]).to_pandas().set_index("obs_id")
+    poses = poses.drop(columns="split").set_index("obs_id")
     return {
         "pose": poses.loc[query].to_dict() | {"obs_id": query},
         "query_image": _images_of(observations_file, [query])[0],
@@ -363,5 +362,5 @@ def model_figure_data(observations_file: str, features_file: str, cells_file: st
         "projected": pca.transform(X),
         "labels": labels,
         "projected_centres": pca.transform(model.cluster_centers_),
-        "query_point": pca.transform(features[feature_ids == query])[0],
+        "query_point": pca.transform(features[poses.index.get_loc(query)][None])[0],
     }

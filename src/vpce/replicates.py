@@ -17,7 +17,7 @@ def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> 
     """Mean, 95 % CI and number of seeds of every numeric column, per row key."""
     if len(frames) != len(seeds):
         raise ValueError(f"{len(frames)} tables for {len(seeds)} seeds")
-    stacked = pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)
+    stacked = stack_seeds(frames, seeds)
     missing = [key for key in keys if key not in stacked.columns]
     if missing:
         raise KeyError(f"key columns {missing} not in the table (columns: {list(stacked.columns)})")
@@ -38,7 +38,7 @@ def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> 
 
 def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
     """Per claim and scope: in how many seeds it was testable and reproduced."""
-    stacked = pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)
+    stacked = stack_seeds(frames, seeds)
     verdict = stacked["reproduced"].map({True: True, False: False, "True": True, "False": False})
     stacked = stacked.assign(testable=verdict.notna(), held=verdict.fillna(False).astype(bool))
     summary = stacked.groupby(["claim", "text", "scope"], sort=False).agg(
@@ -48,5 +48,5 @@ def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFra
 
 
 def stack_seeds(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
-    """Per-seed tables that are not numbers to average (e.g. provenance), with a seed column."""
+    """Per-seed tables as one, with a seed column (provenance is reported this way)."""
     return pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)
