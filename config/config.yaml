@@ -7,7 +7,7 @@ seeds: [1]
 
 # Arenas to explore (resources/arenas/<name>.yaml); the wall experiments also render
 # probes in the arenas named under `probes`.
-arenas: [open, walls, open_wall_added, walls_wall1_removed]
+arenas: [open, walls]
 arena_dir: resources/arenas
 probe_dir: resources/probes
 
@@ -34,10 +34,15 @@ exploration:
   sector_half_width_deg: 22.5
   bias_weights: [3.0, 2.0, 1.0, 0.0, 0.0]
   formation_fraction: 0.8
+  # Imperfect actuation, as a physical robot has (not in the paper): normal SDs of each
+  # move's length and heading. Without it 0.3 m moves revisit poses exactly and the
+  # renderer makes identical images. See config/README.md.
+  actuation_noise: {step_m: 0.01, heading_deg: 2.0}
 
 # Probe set (resources/probes/<name>.yaml) -> arenas it is rendered in.
 probes:
   wall1: [walls, walls_wall1_removed, open, open_wall_added]
+  wall1_dense: [walls, walls_wall1_removed, open, open_wall_added]
 
 render:
   batch_size: 256
@@ -83,9 +88,9 @@ spatial_encoding:
 # Paper 4.4-4.5: place cells formed in `cells_arena` (never refitted) encode a probe set
 # rendered in `before` (and, for a change, `after`); same- vs opposite-side tests.
 wall_experiments:
-  walls: {cells_arena: walls, method: multimodal, k: 100, probe_set: wall1, before: walls}
-  wall_addition: {cells_arena: open, method: multimodal, k: 100, probe_set: wall1, before: open, after: open_wall_added}
-  wall_removal: {cells_arena: walls, method: multimodal, k: 100, probe_set: wall1, before: walls, after: walls_wall1_removed}
+  walls: {cells_arena: walls, method: multimodal, k: 100, probe_set: wall1, inference_probe_set: wall1_dense, before: walls}
+  wall_addition: {cells_arena: open, method: multimodal, k: 100, probe_set: wall1, inference_probe_set: wall1_dense, before: open, after: open_wall_added}
+  wall_removal: {cells_arena: walls, method: multimodal, k: 100, probe_set: wall1, inference_probe_set: wall1_dense, before: walls, after: walls_wall1_removed}
 wall_figures:
   matrices: {experiment: walls, headings: [1, 2]}       # theta = 0.79 and 1.57 (paper)
   before_after: {experiment: wall_removal, heading: 6}  # theta = 4.71 (paper)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 
+import numpy as np
 import pytest
 import yaml
 
@@ -42,11 +43,36 @@ def test_perimeter_first_vertex_on_positive_x(repo):
 
 def test_clearance_and_crossing(repo):
     arena = load_arena(repo / "resources/arenas/walls.yaml")
-    # wall1 runs along y = -1.25 with thickness 0.05: its face is 0.225 m from (0, -1.0).
-    assert arena.clearance(0.0, -1.0) == pytest.approx(0.225)
+    # wall1 runs along y = -1.35 with thickness 0.05: its face is 0.325 m from (0, -1.0).
+    assert arena.clearance(0.0, -1.0) == pytest.approx(0.325)
     assert arena.clearance(5.0, 0.0) < 0, "outside the perimeter counts as inside an obstacle"
-    assert arena.move_crosses_wall((0.0, -1.1), (0.0, -1.4))
-    assert not arena.move_crosses_wall((0.0, -0.9), (0.0, -1.1))
+    assert arena.move_crosses_wall((0.0, -1.2), (0.0, -1.5))
+    assert not arena.move_crosses_wall((0.0, -0.9), (0.0, -1.2))
+
+
+def test_vectorised_clearance_matches_the_geometry(repo):
+    """Against a brute-force reference: distance to sampled points of every obstacle's outline."""
+    arena = load_arena(repo / "resources/arenas/walls.yaml")
+    rng = np.random.default_rng(0)
+    points = rng.uniform(-2.3, 2.3, size=(300, 2))
+    outline = []
+    for wall in arena.all_walls():
+        u = np.array([np.cos(wall.yaw), np.sin(wall.yaw)])
+        v = np.array([-u[1], u[0]])
+        s, t = np.meshgrid(np.linspace(-0.5, 0.5, 2000), [-0.5, 0.5])
+        sides = wall.length * s.ravel()[:, None] * u + wall.thickness * t.ravel()[:, None] * v
+        t, s = np.meshgrid(np.linspace(-0.5, 0.5, 100), [-0.5, 0.5])
+        ends = wall.length * s.ravel()[:, None] * u + wall.thickness * t.ravel()[:, None] * v
+        outline.append(np.array(wall.midpoint) + np.vstack([sides, ends]))
+    for lm in arena.landmarks:
+        angle = np.linspace(0, 2 * np.pi, 2000)
+        outline.append(np.array(lm.position) + lm.radius * np.column_stack([np.cos(angle), np.sin(angle)]))
+    outline = np.vstack(outline)
+    inside = np.array([arena.contains(*p) for p in points])
+    free = inside & (arena.clearance_at(points) > 0)
+    nearest = np.min(np.linalg.norm(points[free, None, :] - outline[None], axis=2), axis=1)
+    np.testing.assert_allclose(arena.clearance_at(points[free]), nearest, atol=2e-3)
+    np.testing.assert_allclose(arena.clearance_at(points), [arena.clearance(*p) for p in points], atol=1e-12)
 
 
 def _expect_error(document, *fragments):

@@ -63,7 +63,7 @@ def test_missing_probe_file(config):
 def test_probe_inside_obstacle(config, tmp_path):
     probe = yaml.safe_load((REPO / "resources/probes/wall1.yaml").read_text())
     probe["name"] = "bad"
-    probe["sides"]["north"][0] = [0.0, -1.24]  # inside wall1 (thickness 0.05)
+    probe["sides"]["north"][0] = [0.0, -1.34]  # inside wall1 (thickness 0.05)
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(probe))
     config["probe_dir"] = str(tmp_path)
     config["probes"] = {"bad": ["open", "walls"]}

@@ -13,9 +13,10 @@ from vpce.exploration import (
     ExplorationSpec,
     action_probabilities,
     explore,
+    move_is_feasible,
     observation_table,
-    sample_start,
 )
+from vpce.free_space import free_space, start_position
 from vpce.io import read_metadata, write_parquet_batches
 from vpce.pipeline import simulate_observations
 from vpce.seeds import stream
@@ -47,9 +48,54 @@ def walled_run(repo):
     spec = ExplorationSpec(iterations=300)
     rng = np.random.default_rng(3)
     with Simulator(arena, CameraSpec(width=32, height=32), LidarSpec()) as sim:
-        start = sample_start(arena.clearance, arena.perimeter.circumradius, spec.clearance, rng, 1000)
+        start = start_position(arena, free_space(arena, spec.clearance), rng)
         trace = explore(sim.scan, start, spec, rng)
     return arena, spec, trace
+
+
+@pytest.fixture(scope="module")
+def noisy_run(repo):
+    arena = load_arena(repo / "resources/arenas/walls.yaml")
+    spec = ExplorationSpec(iterations=400, step_noise_m=0.02, heading_noise_deg=4.0)
+    rng = np.random.default_rng(5)
+    with Simulator(arena, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        start = start_position(arena, free_space(arena, spec.clearance), rng)
+        trace = explore(sim.scan, start, spec, rng)
+    return arena, spec, trace
+
+
+def test_actuation_noise_moves_the_pose_within_its_spread(noisy_run):
+    arena, spec, trace = noisy_run
+    path = np.vstack([trace.start, trace.stops])
+    moves = np.diff(path, axis=0)
+    length = np.linalg.norm(moves, axis=1)
+    heading_error = np.degrees(np.angle(np.exp(1j * (np.arctan2(moves[:, 1], moves[:, 0]) - ACTION_HEADINGS[trace.actions]))))
+    assert abs(length.mean() - spec.step) < 0.005 and 0.01 < length.std() < 0.03
+    assert abs(heading_error.mean()) < 1.0 and 2.0 < heading_error.std() < 6.0
+    assert len(np.unique(trace.stops.round(6), axis=0)) == len(trace.stops), "no pose is revisited exactly"
+
+
+def test_realised_stops_keep_the_clearance_they_were_checked_for(noisy_run):
+    arena, spec, trace = noisy_run
+    assert len(trace.stops) > 100
+    assert arena.clearance_at(trace.stops).min() >= spec.clearance
+    path = np.vstack([trace.start, trace.stops])
+    assert not any(arena.move_crosses_wall(a, b) for a, b in zip(path[:-1], path[1:]))
+
+
+def test_without_noise_poses_repeat_exactly(walled_run):
+    _, _, trace = walled_run
+    assert len(np.unique(trace.stops.round(6), axis=0)) < len(trace.stops)
+
+
+def test_a_stop_beside_an_obstacle_can_move_away_from_it():
+    """The path test ignores returns behind the robot: backing away from a close wall is allowed."""
+    spec = ExplorationSpec()
+    angles = 2 * np.pi * np.arange(360) / 360
+    ranges = np.full(360, 10.0)
+    ranges[np.abs(np.angle(np.exp(1j * (angles - np.pi)))) < np.radians(60)] = spec.clearance + 0.001  # wall behind (-x)
+    assert move_is_feasible(ranges, 0, spec)  # straight away from it
+    assert not move_is_feasible(ranges, 4, spec)  # into it
 
 
 def test_every_stop_inside_with_clearance(walled_run):
@@ -118,6 +164,7 @@ def _params(seed):
             "sector_half_width_deg": 22.5,
             "bias_weights": list(WEIGHTS),
             "formation_fraction": 0.8,
+            "actuation_noise": {"step_m": 0.01, "heading_deg": 2.0},
         },
         "batch_size": 50,
     }

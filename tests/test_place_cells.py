@@ -460,3 +460,29 @@ def test_apply_sparsity_equals_transform_with_the_option(options):
     dense_activations = dense.transform(X)
     np.testing.assert_array_equal(sparse.apply_sparsity(dense_activations), sparse.transform(X))
     np.testing.assert_array_equal(dense_activations, dense.transform(X))  # input left untouched
+
+
+def test_coincident_members_get_alpha_zero_not_a_rounding_width():
+    """Identical float32 rows leave k-means' float32 centroid a rounding error away: that is
+    not a width. The cell gets alpha = 0 and fires 1 exactly on its members, whatever the rounding."""
+    rng = np.random.default_rng(0)
+    base = rng.normal(0, 300, size=(3, 50)).astype(np.float32)
+    X = np.vstack([np.repeat(base[:1], 7, 0), np.repeat(base[1:2], 5, 0), base[2:] + rng.normal(0, 1, (20, 50)).astype(np.float32)])
+    from sklearn.cluster import KMeans
+
+    raw = KMeans(3, n_init=1, random_state=0).fit(X)
+    spread = [np.abs(X[raw.labels_ == i] - raw.cluster_centers_[i]).max() for i in range(3)]
+    assert sorted(spread)[:2] > [0, 0], "precondition: k-means' centroids of the duplicates are rounded"
+    model = VisualPlaceCells(n_cells=3, random_state=0).fit(X)
+    duplicate_cells = [model.labels_[0], model.labels_[7]]
+    assert (model.alpha_[duplicate_cells] == 0).all()
+    assert (model.alpha_ > 0).sum() == 1
+    raw_activation = model.raw_activation(X[[0, 7]])
+    assert raw_activation[0, duplicate_cells[0]] == 1.0 and raw_activation[1, duplicate_cells[1]] == 1.0
+    assert model.transform(X[[0, 7]])[[0, 1], duplicate_cells].tolist() == [1.0, 1.0]
+
+
+def test_a_real_small_width_is_kept():
+    X = np.array([[1000.0, 0.0], [1000.0, 0.1], [0.0, 1000.0], [0.0, 1000.1]], dtype=np.float32)
+    model = VisualPlaceCells(n_cells=2, random_state=0).fit(X)
+    np.testing.assert_allclose(sorted(model.alpha_), [0.05, 0.05], rtol=1e-3)

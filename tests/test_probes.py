@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import itertools
+
+import numpy as np
 import pyarrow.parquet as pq
 import pytest
 import yaml
 
+from vpce.arena import load_arena
 from vpce.io import read_metadata, write_parquet_batches
 from vpce.pipeline import render_probe_observations
-from vpce.probes import ProbeSetError, load_probe_set, probe_table
+from vpce.probes import ProbeSet, ProbeSetError, check_probes_fit, load_probe_set, probe_table
 
 
 def test_shipped_probe_set(repo):
@@ -23,7 +27,7 @@ def test_shipped_probe_set(repo):
 
 def test_sides_must_be_on_opposite_sides(repo, tmp_path):
     document = yaml.safe_load((repo / "resources/probes/wall1.yaml").read_text())
-    document["sides"]["south"] = [[0.0, -0.8]]
+    document["sides"]["south"] = [[0.0, -0.9]]
     path = tmp_path / "same.yaml"
     path.write_text(yaml.safe_dump(document))
     with pytest.raises(ProbeSetError, match="same side"):
@@ -43,6 +47,7 @@ def test_rendered_probes_at_the_same_positions_before_and_after(repo, tmp_path):
     params = {
         "camera": {"width": 32, "height": 32, "hfov_deg": 45.0, "mount_height": 0.15, "near": 0.02, "far": 15.0},
         "lidar": {"beams": 360, "min_range": 0.05, "max_range": 12.0, "mount_height": 0.2},
+        "robot": {"collision_radius": 0.25},
         "batch_size": 16,
     }
     tables = {}
@@ -59,3 +64,29 @@ def test_rendered_probes_at_the_same_positions_before_and_after(repo, tmp_path):
     # Looking south from the north side, wall1 is in view before and gone after.
     looking_south = (before["side"] == "north") & (before["heading"] == 6)
     assert (before.loc[looking_south, "rgb_png"].values != after.loc[looking_south, "rgb_png"].values).all()
+
+
+@pytest.mark.parametrize("probe_set", ["wall1", "wall1_dense"])
+@pytest.mark.parametrize("arena", ["open", "walls", "open_wall_added", "walls_wall1_removed"])
+def test_shipped_probes_stand_where_the_robot_can(repo, probe_set, arena):
+    probes = load_probe_set(repo / f"resources/probes/{probe_set}.yaml")
+    check_probes_fit(probes, load_arena(repo / f"resources/arenas/{arena}.yaml"), 0.25)
+
+
+def test_dense_set_separations_overlap_and_allow_exact_permutations(repo):
+    probes = load_probe_set(repo / "resources/probes/wall1_dense.yaml")
+    assert all(len(points) >= 6 for points in probes.sides.values())
+    positions = [(side, np.array(p)) for side, points in probes.sides.items() for p in points]
+    same = [np.linalg.norm(a - b) for (s, a), (t, b) in itertools.combinations(positions, 2) if s == t]
+    opposite = [np.linalg.norm(a - b) for (s, a), (t, b) in itertools.combinations(positions, 2) if s != t]
+    assert max(same) > min(opposite) + 0.3, "same- and opposite-side separations must overlap"
+
+
+def test_probe_too_close_to_an_obstacle_is_named(repo):
+    probes = load_probe_set(repo / "resources/probes/wall1.yaml")
+    probes = ProbeSet(**{**probes.__dict__, "sides": {**probes.sides, "south": ((0.0, -1.55),)}})
+    with pytest.raises(ProbeSetError) as info:
+        check_probes_fit(probes, load_arena(repo / "resources/arenas/walls.yaml"), 0.25, "wall1.yaml")
+    message = str(info.value)
+    for fragment in ("wall1.yaml", "probe set 'wall1'", "side 'south'", "[0.0, -1.55]", "0.175 m", "'walls'", "0.25 m"):
+        assert fragment in message, message

@@ -25,16 +25,16 @@ def open_arena(repo):
 def test_lidar_reads_wall_distance(walls):
     with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
         ranges = sim.scan(0.0, -0.9)
-    # Beam 270 points along -y, at wall1's north face (y = -1.25 + 0.025).
-    assert ranges[270] == pytest.approx(0.325, abs=0.01)
+    # Beam 270 points along -y, at wall1's north face (y = -1.35 + 0.025).
+    assert ranges[270] == pytest.approx(0.425, abs=0.01)
 
 
 def test_lidar_reads_landmark_distance(open_arena):
     red = next(lm for lm in open_arena.landmarks if lm.name == "red")
     with Simulator(open_arena, CameraSpec(width=32, height=32), LidarSpec(beams=16)) as sim:
         ranges = sim.scan(0.0, 0.0)
-    # Beam 1 of 16 points at 22.5 deg, straight at the red cylinder's centre.
-    assert ranges[1] == pytest.approx(math.hypot(*red.position) - red.radius, abs=0.01)
+    # Beam 0 of 16 points along +x, straight at the red cylinder's centre.
+    assert ranges[0] == pytest.approx(math.hypot(*red.position) - red.radius, abs=0.01)
 
 
 def test_wall_between_two_points_blocks_the_move(walls, open_arena):
@@ -45,7 +45,7 @@ def test_wall_between_two_points_blocks_the_move(walls, open_arena):
         assert move_is_feasible(sim.scan(0.0, -0.9), 0, spec)  # east, open space
     with Simulator(open_arena, CameraSpec(width=32, height=32), LidarSpec()) as sim:
         assert move_is_feasible(sim.scan(0.0, -1.0), south, spec)
-    assert walls.move_crosses_wall((0.0, -1.0), (0.0, -1.3))
+    assert walls.move_crosses_wall((0.0, -1.1), (0.0, -1.4))
 
 
 def test_camera_sees_landmark_colour_and_depth(open_arena):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 
 import numpy as np
@@ -85,12 +86,34 @@ def test_tables(smoke_run):
     assert set(spatial["pairs"]) == {"reference", "within"} and set(spatial["k"]) == set(config["cells"]["k"])
     walls = pd.read_csv(seed_dir(workdir, config) / "tables/wall_tests.csv")
     assert set(walls["experiment"]) == set(config["wall_experiments"])
-    assert walls.groupby("experiment")["primary"].sum().eq(3).all()  # one primary row per metric
+    assert not walls.duplicated(["experiment", "probe_set", "condition", "metric", "test"]).any()
+    paper_tests = {"pair_student", "pair_welch", "paper_design", "position_permutation",
+                   "position_permutation_adjusted", "position_model_adjusted"}
+    for (experiment, role), rows in walls.groupby(["experiment", "probe_role"]):
+        expected = {"before", "after", "change"} if "after" in config["wall_experiments"][experiment] else {"before"}
+        assert set(rows["condition"]) == expected
+        primary = rows[rows["primary"]]
+        assert set(primary["condition"]) == {"after" if "after" in expected else "before"}
+        assert set(primary["test"]) == (paper_tests if role == "paper" else paper_tests - {"paper_design"})
+        assert primary.groupby("test")["metric"].nunique().eq(3).all()  # one primary row per metric and test
+        published_metric = primary["metric"].isin(["cosine", "euclidean"])  # the paper tests these two
+        assert primary["paper_d"].notna().equals(published_metric & (role == "paper"))
+    dense = walls[(walls["probe_role"] == "inference") & walls["test"].str.startswith("position_permutation")]
+    assert (dense["n_labelings"] == math.comb(16, 8)).all() and (dense["n_positions"] == 16).all()
+    model = walls[walls["test"] == "position_model_adjusted"]
+    assert (model["ci95_low"] <= model["effect"]).all() and (model["effect"] <= model["ci95_high"]).all()
+    implied = pd.read_csv(seed_dir(workdir, config) / "tables/paper_df_inference.csv")
+    assert implied["paper_implied_df"].between(30, 45).all()
+    coverage = pd.read_csv(seed_dir(workdir, config) / "tables/coverage.csv")
+    assert sorted(coverage["arena"]) == sorted(config["arenas"]) and (coverage["n_free_components"] == 1).all()
+    assert coverage["reached_share"].between(0, 1).all() and (coverage["distinct_pose_share"] == 1).all()
     claims = pd.read_csv(seed_dir(workdir, config) / "tables/claims.csv")
     published = yaml.safe_load(open(workdir / config["report"]["published"]))
     assert set(claims["claim"]) == {c["id"] for c in published["claims"]}
     info = pd.read_csv(seed_dir(workdir, config) / "tables/run_info.csv")
     assert "seed" in set(info["key"]) and any(info["key"].str.endswith("cnn.parquet.backbone"))
+    for arena in config["arenas"]:
+        assert {f"arena.{arena}.reached_share", f"arena.{arena}.distinct_pose_share"} <= set(info["key"])
 
 
 def test_beyond_the_paper_tables(smoke_run):
@@ -108,6 +131,7 @@ def test_beyond_the_paper_tables(smoke_run):
     assert len(sparsity) == n_models * len(config["analysis"]["sparsity_variants"])
     for name in config["wall_experiments"]:
         assert sparsity[f"{name}_cosine_t"].notna().sum() == len(config["analysis"]["sparsity_variants"])
+        assert sparsity[f"{name}_cosine_p_position"].notna().sum() == len(config["analysis"]["sparsity_variants"])
     remapping = pd.read_csv(seed_dir(workdir, config) / "tables/remapping.csv")
     assert set(remapping["experiment"]) == {n for n, e in config["wall_experiments"].items() if "after" in e}
     assert remapping["pv_correlation_mean"].between(-1, 1).all()

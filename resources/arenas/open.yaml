@@ -1,4 +1,6 @@
-# Geometry from shared/design/parameters.md (authors' code where the paper is silent).
+# Geometry: the authors' code (perimeter, colours, sizes, wall lengths) with two changes so
+# that a robot of collision radius 0.25 m can reach every part of the arena (docs/arenas.md):
+# landmarks moved into the octagon's corners, inner walls moved 0.10 m outwards.
 name: open
 description: "Open octagonal arena with eight coloured landmark cylinders (paper Fig. 2a)."
 perimeter: {sides: 8, circumradius: 2.61, height: 0.5, thickness: 0.012, rgba: [0.8, 0.8, 0.8, 1]}
@@ -7,11 +9,15 @@ floor:
   texture: {tile: 0.5, contrast: 0.12, noise: 0.04, seed: 0}
 walls: []
 landmarks:
-  - {name: red, kind: cylinder, position: [1.8478, 0.7654], radius: 0.2, height: 1.0, rgba: [1, 0, 0, 1]}
-  - {name: green, kind: cylinder, position: [0.7654, 1.8478], radius: 0.2, height: 1.0, rgba: [0, 1, 0, 1]}
-  - {name: blue, kind: cylinder, position: [-0.7654, 1.8478], radius: 0.2, height: 1.0, rgba: [0, 0, 1, 1]}
-  - {name: yellow, kind: cylinder, position: [-1.8478, 0.7654], radius: 0.2, height: 1.0, rgba: [1, 1, 0, 1]}
-  - {name: cyan, kind: cylinder, position: [-1.8478, -0.7654], radius: 0.2, height: 1.0, rgba: [0, 1, 1, 1]}
-  - {name: orange, kind: cylinder, position: [-0.7654, -1.8478], radius: 0.2, height: 1.0, rgba: [1, 0.5, 0, 1]}
-  - {name: purple, kind: cylinder, position: [0.7654, -1.8478], radius: 0.2, height: 1.0, rgba: [0.5, 0, 0.5, 1]}
-  - {name: teal, kind: cylinder, position: [1.8478, -0.7654], radius: 0.2, height: 1.0, rgba: [0, 0.5, 0.5, 1]}
+  # In the octagon's corners (bearings 0, 45, ... deg), 2.37 m from the centre, 0.015 m
+  # from the perimeter: the authors' code put them near the wall midpoints (bearing
+  # 22.5 + 45 i deg, 2.0 m), where each inner wall, its two neighbouring landmarks and
+  # the perimeter closed a pocket the robot could not enter (docs/arenas.md).
+  - {name: red, kind: cylinder, position: [2.37, 0.0], radius: 0.2, height: 1.0, rgba: [1, 0, 0, 1]}
+  - {name: green, kind: cylinder, position: [1.6758, 1.6758], radius: 0.2, height: 1.0, rgba: [0, 1, 0, 1]}
+  - {name: blue, kind: cylinder, position: [0.0, 2.37], radius: 0.2, height: 1.0, rgba: [0, 0, 1, 1]}
+  - {name: yellow, kind: cylinder, position: [-1.6758, 1.6758], radius: 0.2, height: 1.0, rgba: [1, 1, 0, 1]}
+  - {name: cyan, kind: cylinder, position: [-2.37, 0.0], radius: 0.2, height: 1.0, rgba: [0, 1, 1, 1]}
+  - {name: orange, kind: cylinder, position: [-1.6758, -1.6758], radius: 0.2, height: 1.0, rgba: [1, 0.5, 0, 1]}
+  - {name: purple, kind: cylinder, position: [0.0, -2.37], radius: 0.2, height: 1.0, rgba: [0.5, 0, 0.5, 1]}
+  - {name: teal, kind: cylinder, position: [1.6758, -1.6758], radius: 0.2, height: 1.0, rgba: [0, 0.5, 0.5, 1]}

@@ -60,12 +60,31 @@ claims:
   - id: cnn_gap_larger
     text: "The Close-Same vs Distant-Different cosine gap is larger for CNN than for multimodal features at k = 10 and 20 (Table 2)"
     check: {rule: gap_larger_for_method, method: cnn, other: multimodal, metric: cosine, high: Close-Same, low: Distant-Different, ks: [10, 20]}
+  # The wall claims form one family, Holm-corrected together. Each names its primary
+  # endpoint: on the inference probe set (8 positions a side), the permutation of whole
+  # positions' side labels of the separation-adjusted effect (p), and the model with
+  # crossed position effects and separation (effect and 95 % CI); both metrics must agree.
   - id: walls_separate
-    text: "Same-side activation patterns are more similar than opposite-side ones across a wall, p < 0.05, cosine and Euclidean (4.4)"
-    check: {rule: significant_difference, experiment: walls}
+    text: "Same-side activation patterns are more similar than opposite-side ones across a wall, beyond what the positions' separation explains (4.4; paper: pair-level t-test, p < 0.05)"
+    check:
+      rule: wall_effect
+      experiment: walls
+      condition: before
+      direction: separates
+      endpoint: {probe_role: inference, test: position_permutation_adjusted, interval: position_model_adjusted, metrics: [cosine, euclidean]}
   - id: wall_addition_separates
-    text: "After a wall is added, same-side patterns are more similar than opposite-side ones, p < 0.05 (4.5)"
-    check: {rule: significant_difference, experiment: wall_addition}
-  - id: wall_removal_preserves
-    text: "After wall 1 is removed, same- and opposite-side patterns no longer differ significantly (p >= 0.05) (4.5)"
-    check: {rule: not_significant, experiment: wall_removal}
+    text: "Adding a wall increases the same- vs opposite-side separation (position-level change after minus before above 0 in similarity, CI excluding 0) (4.5; paper: after the addition, p < 0.05)"
+    check:
+      rule: wall_effect
+      experiment: wall_addition
+      condition: change
+      direction: increase
+      endpoint: {probe_role: inference, test: position_permutation_adjusted, interval: position_model_adjusted, metrics: [cosine, euclidean]}
+  - id: wall_removal_reduces
+    text: "Removing wall 1 reduces the same- vs opposite-side separation (position-level change below 0 in similarity, CI excluding 0) (4.5; paper: after the removal, no longer significant, p >= 0.05)"
+    check:
+      rule: wall_effect
+      experiment: wall_removal
+      condition: change
+      direction: decrease
+      endpoint: {probe_role: inference, test: position_permutation_adjusted, interval: position_model_adjusted, metrics: [cosine, euclidean]}

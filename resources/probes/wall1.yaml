@@ -1,10 +1,11 @@
-# Probe positions on both sides of wall1, the wall at y = -1.25 (x in [-0.75, 0.75]) that is
+# Probe positions on both sides of wall1, the wall at y = -1.35 (x in [-0.75, 0.75]) that is
 # inserted into the open arena (open_wall_added) and removed from the walled arena
 # (walls_wall1_removed). Three positions a side, as in the paper's figures; each is
-# rendered at the 8 headings.
+# rendered at the 8 headings. Every position keeps at least the robot's collision radius
+# (0.25 m) from every wall, landmark and the perimeter in all four arenas.
 name: wall1
-description: "Three positions on each side of wall1, 0.35-0.40 m from it."
-wall: {name: wall1, start: [0.75, -1.25], end: [-0.75, -1.25]}
+description: "Three positions on each side of wall1, 0.35 m from it."
+wall: {name: wall1, start: [0.75, -1.35], end: [-0.75, -1.35]}
 sides:
-  north: [[-0.5, -0.9], [0.0, -0.9], [0.5, -0.9]]
-  south: [[-0.5, -1.6], [0.0, -1.6], [0.5, -1.6]]
+  north: [[-0.5, -1.0], [0.0, -1.0], [0.5, -1.0]]
+  south: [[-0.5, -1.7], [0.0, -1.7], [0.5, -1.7]]

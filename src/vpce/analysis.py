@@ -20,6 +20,7 @@ from vpce.io import read_aligned_vectors
 from vpce.place_cells import active_fraction, cells_from_table, population_sparsity
 from vpce.place_fields import RateMapSpec, cell_statistics
 from vpce.seeds import stream
+from vpce.wall_statistics import dyads, position_permutation, position_sides
 
 
 @dataclass
@@ -108,11 +109,13 @@ def raw_feature_decoding(observations_file: str, features_file: str, spec: Decod
 
 
 def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, spec: DecoderSpec,
-                  wall_probes: dict) -> list[dict]:
+                  wall_probes: dict, permutation_rng) -> list[dict]:
     """Each sparsity mechanism on the same cells: sparseness, decoding, Table 2 and wall tests.
 
     `wall_probes` maps an experiment name to (probe poses, probe features) of its primary
-    condition, for the experiments that use this model.
+    condition (its inference probe set), for the experiments that use this model: the
+    paper's pair-level t-test and, beside it, the position-level separation-adjusted
+    permutation test (`vpce.wall_statistics`).
     """
     train, test, xy, heading = _train_test(data)
     evaluation_ids = data.poses.loc[test, "obs_id"].to_numpy()
@@ -147,6 +150,11 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
             tests = same_vs_opposite_tests(values).set_index("metric")
             row[f"{name}_cosine_t"] = float(tests.loc["cosine", "t_student"])
             row[f"{name}_cosine_p"] = float(tests.loc["cosine", "p_student"])
+            cosine = dyads(values[values["metric"] == "cosine"], probes)
+            position = position_permutation(cosine, position_sides(probes), adjust_separation=True,
+                                            rng=permutation_rng)
+            row[f"{name}_cosine_effect_position"] = position["effect"]
+            row[f"{name}_cosine_p_position"] = position["p_value"]
         rows.append(row)
     data.cells.set_params(**base)
     return rows

@@ -109,6 +109,8 @@ class Arena:
     landmarks: tuple[Landmark, ...]
     floor: Floor = field(default_factory=Floor)
     description: str = ""
+    start: tuple[float, float] | None = None
+    allow_disconnected: bool = False
     sha256: str = ""
 
     def all_walls(self) -> list[Wall]:
@@ -127,11 +129,18 @@ class Arena:
 
     def clearance(self, x: float, y: float) -> float:
         """Distance from (x, y) to the nearest obstacle surface; negative inside one or outside the perimeter."""
-        point = np.array([x, y], dtype=float)
-        distances = [_point_wall_distance(point, w) for w in self.all_walls()]
-        distances += [math.dist((x, y), lm.position) - lm.radius for lm in self.landmarks]
-        nearest = float(min(distances))
-        return nearest if self.contains(x, y) else -abs(nearest)
+        return float(self.clearance_at(np.array([[x, y]], dtype=float))[0])
+
+    def clearance_at(self, points: np.ndarray) -> np.ndarray:
+        """`clearance` of every row of an (n, 2) array of points."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        nearest = np.full(len(points), np.inf)
+        for wall in self.all_walls():
+            nearest = np.minimum(nearest, _points_wall_distance(points, wall))
+        for lm in self.landmarks:
+            nearest = np.minimum(nearest, np.hypot(*(points - np.asarray(lm.position)).T) - lm.radius)
+        inside = _inside_convex_polygon_many(points, self.perimeter.vertices())
+        return np.where(inside, nearest, -np.abs(nearest))
 
     def move_crosses_wall(self, start, end) -> bool:
         """Whether the straight move start -> end crosses the centre line of any wall."""
@@ -174,6 +183,8 @@ def arena_from_dict(document: dict, source: str = "<arena>") -> Arena:
         landmarks=landmarks,
         floor=floor,
         description=document.get("description", ""),
+        start=tuple(document["start"]) if "start" in document else None,
+        allow_disconnected=bool(document.get("allow_disconnected", False)),
     )
     check_geometry(arena, source)
     return arena
@@ -216,10 +227,14 @@ def _tupled(mapping: dict) -> dict:
 
 
 def _inside_convex_polygon(point: np.ndarray, vertices: np.ndarray) -> bool:
+    return bool(_inside_convex_polygon_many(np.asarray(point, dtype=float).reshape(1, 2), vertices)[0])
+
+
+def _inside_convex_polygon_many(points: np.ndarray, vertices: np.ndarray) -> np.ndarray:
     edges = np.roll(vertices, -1, axis=0) - vertices
-    to_point = point - vertices
-    cross = edges[:, 0] * to_point[:, 1] - edges[:, 1] * to_point[:, 0]
-    return bool(np.all(cross > 0))
+    to_point = points[:, None, :] - vertices[None, :, :]
+    cross = edges[None, :, 0] * to_point[..., 1] - edges[None, :, 1] * to_point[..., 0]
+    return np.all(cross > 0, axis=1)
 
 
 def _point_segment_distance(point: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
@@ -237,12 +252,11 @@ def _segments_intersect(a, b, c, d) -> bool:
     return (o1 * o2 < 0) and (o3 * o4 < 0)
 
 
-def _point_wall_distance(point: np.ndarray, wall: Wall) -> float:
-    """Signed distance from a point to the wall's box footprint (negative inside)."""
+def _points_wall_distance(points: np.ndarray, wall: Wall) -> np.ndarray:
+    """Signed distance from points (n, 2) to the wall's box footprint (negative inside)."""
     direction = np.array([math.cos(wall.yaw), math.sin(wall.yaw)])
-    offset = point - np.array(wall.midpoint)
-    u = abs(float(offset @ direction)) - wall.length / 2
-    v = abs(float(offset @ np.array([-direction[1], direction[0]]))) - wall.thickness / 2
-    if u <= 0 and v <= 0:
-        return max(u, v)
-    return math.hypot(max(u, 0.0), max(v, 0.0))
+    offset = points - np.array(wall.midpoint)
+    u = np.abs(offset @ direction) - wall.length / 2
+    v = np.abs(offset @ np.array([-direction[1], direction[0]])) - wall.thickness / 2
+    outside = np.hypot(np.maximum(u, 0.0), np.maximum(v, 0.0))
+    return np.where((u <= 0) & (v <= 0), np.maximum(u, v), outside)

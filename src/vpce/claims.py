@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from vpce.wall_statistics import holm, implied_cohens_d, implied_df
+
 HIGHER_IS_SIMILAR = {"cosine": True, "pearson": True, "euclidean": False}
 
 
@@ -39,25 +41,112 @@ def compare_table2(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
     return merged[["arena", "method", "k", "grouping", "metric", "paper", "this_run", "n_references"]]
 
 
-def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
-    """The paper's t-tests beside ours (primary condition, Student and Welch)."""
+PAPER_DESIGN_N = 20  # values a side that the paper's t values imply (paper_df_inference)
+
+
+def paper_wall_tests(published: dict) -> pd.DataFrame:
+    """The paper's t-tests with what they imply: df of the t reference that gives the
+    published p, and Cohen's d for 20 + 20 values (the design the df points to)."""
     paper = pd.DataFrame(published["wall_tests"]).rename(columns={"t": "paper_t", "p": "paper_p"})
-    mine = ours[ours["primary"]][["experiment", "condition", "metric", "t_student", "p_student", "t_welch", "p_welch", "n_same", "n_opposite"]]
+    paper["paper_implied_df"] = [implied_df(t, p) for t, p in zip(paper["paper_t"], paper["paper_p"])]
+    paper["paper_d"] = [implied_cohens_d(t, PAPER_DESIGN_N, PAPER_DESIGN_N) for t in paper["paper_t"]]
+    return paper
+
+
+def with_paper_effects(tests: pd.DataFrame, published: dict) -> pd.DataFrame:
+    """Our wall tests, with the paper's t, p and implied d beside every test of the paper's
+    probe set in the condition the paper tests."""
+    paper = paper_wall_tests(published)[["experiment", "metric", "paper_t", "paper_p", "paper_d"]]
+    merged = tests.merge(paper, on=["experiment", "metric"], how="left")
+    beside = (merged["probe_role"] == "paper") & merged["primary"].astype(bool)
+    merged.loc[~beside, ["paper_t", "paper_p", "paper_d"]] = np.nan
+    return merged
+
+
+def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
+    """The paper's t-tests beside ours on the paper's probe set and condition: the test on
+    every pair, and the paper's design (a seeded 20 + 20 draw), with effect sizes."""
+    paper = paper_wall_tests(published)
+    mine = ours[(ours["probe_role"] == "paper") & ours["primary"].astype(bool)
+                & ours["test"].isin(["pair_student", "paper_design"])]
+    mine = mine[["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]]
     return paper.merge(mine, on=["experiment", "metric"], how="left")
 
 
 def check_claims(published: dict, quality: pd.DataFrame, spatial: pd.DataFrame, wall_tests: pd.DataFrame) -> pd.DataFrame:
-    """One row per claim (and arena where the claim is about one arena's tables)."""
+    """One row per claim (and arena where the claim is about one arena's tables).
+
+    The wall claims (rule `wall_effect`) form one family: their primary endpoints'
+    p-values are Holm-adjusted together before any of them is judged.
+    """
     alpha = published["alpha"]
+    holm_p = _holm_wall_endpoints(published["claims"], wall_tests)
     rows = []
     for claim in published["claims"]:
         check = dict(claim["check"])
         rule = check.pop("rule")
         if rule not in RULES:
             raise ValueError(f"claim {claim['id']!r}: unknown check rule {rule!r}; known: {', '.join(RULES)}")
+        if rule == "wall_effect":
+            check["holm_p"] = holm_p[claim["id"]]
         for scope, reproduced, evidence in RULES[rule](quality, spatial, wall_tests, alpha=alpha, **check):
             rows.append({"claim": claim["id"], "text": claim["text"], "scope": scope, "reproduced": reproduced, "evidence": evidence})
     return pd.DataFrame(rows, columns=["claim", "text", "scope", "reproduced", "evidence"])
+
+
+def _endpoint_rows(wall_tests: pd.DataFrame, experiment: str, condition: str, endpoint: dict, test_key: str) -> pd.DataFrame:
+    rows = wall_tests[(wall_tests["experiment"] == experiment) & (wall_tests["condition"] == condition)
+                      & (wall_tests["probe_role"] == endpoint["probe_role"]) & (wall_tests["test"] == endpoint[test_key])]
+    return rows.set_index("metric")
+
+
+def _holm_wall_endpoints(claims: list[dict], wall_tests: pd.DataFrame) -> dict:
+    """{claim id: {metric: Holm-adjusted p}} over every metric of every wall claim's endpoint."""
+    keys, p_values = [], []
+    for claim in claims:
+        check = claim["check"]
+        if check["rule"] != "wall_effect":
+            continue
+        rows = _endpoint_rows(wall_tests, check["experiment"], check["condition"], check["endpoint"], "test")
+        for metric in check["endpoint"]["metrics"]:
+            keys.append((claim["id"], metric))
+            p_values.append(rows.loc[metric, "p_value"] if metric in rows.index else np.nan)
+    adjusted = holm(p_values) if p_values else []
+    out = {claim["id"]: {} for claim in claims}
+    for (claim_id, metric), p in zip(keys, adjusted):
+        out[claim_id][metric] = float(p)
+    return out
+
+
+_EXPECTED_SIGN = {"separates": 1.0, "increase": 1.0, "decrease": -1.0}
+
+
+def _wall_effect(quality, spatial, wall_tests, *, alpha, experiment, condition, direction, endpoint, holm_p):
+    """Direction, Holm-adjusted position-level p < alpha, and a 95 % CI that excludes 0,
+    for every metric of the endpoint. Same-minus-opposite effects are > 0 for a separating
+    wall in similarities and < 0 in Euclidean distance; `increase`/`decrease` is the
+    before-to-after change of that separation."""
+    tests = _endpoint_rows(wall_tests, experiment, condition, endpoint, "test")
+    intervals = _endpoint_rows(wall_tests, experiment, condition, endpoint, "interval")
+    if tests.empty or intervals.empty:
+        yield experiment, None, f"{endpoint['test']} / {endpoint['interval']} of condition {condition!r} not in this run"
+        return
+    verdicts, notes = [], []
+    for metric in endpoint["metrics"]:
+        sign = _EXPECTED_SIGN[direction] * (1.0 if HIGHER_IS_SIMILAR[metric] else -1.0)
+        effect, low, high = intervals.loc[metric, ["effect", "ci95_low", "ci95_high"]]
+        p, p_adjusted = tests.loc[metric, "p_value"], holm_p.get(metric, np.nan)
+        excludes_zero = bool(low > 0) if sign > 0 else bool(high < 0)
+        verdicts.append(bool(np.sign(effect) == sign and p_adjusted < alpha and excludes_zero))
+        notes.append(f"{metric}: {condition} effect {effect:.4g} [95% CI {low:.4g}, {high:.4g}], "
+                     f"{endpoint['test']} p={p:.3g} (Holm {p_adjusted:.3g})")
+    if condition == "change":
+        after = wall_tests[(wall_tests["experiment"] == experiment) & (wall_tests["condition"] == "after")
+                           & (wall_tests["probe_role"] == "paper") & (wall_tests["test"] == "pair_student")].set_index("metric")
+        notes.append("after, the paper's pair-level test: " + ", ".join(
+            f"{metric} t={after.loc[metric, 'statistic']:.3f}, p={after.loc[metric, 'p_value']:.3g}"
+            for metric in endpoint["metrics"] if metric in after.index))
+    yield experiment, all(verdicts), "; ".join(notes)
 
 
 def _by_arena(table: pd.DataFrame):
@@ -135,43 +224,11 @@ def _gap_larger_for_method(quality, spatial, wall_tests, *, alpha, method, other
         yield arena, all(verdicts), "; ".join(notes)
 
 
-def _primary(wall_tests, experiment):
-    rows = wall_tests[(wall_tests["experiment"] == experiment) & wall_tests["primary"]]
-    return rows.set_index("metric")
-
-
-def _significant_difference(quality, spatial, wall_tests, *, alpha, experiment):
-    rows = _primary(wall_tests, experiment)
-    if rows.empty:
-        yield experiment, None, "experiment not in this run"
-        return
-    cosine, euclidean = rows.loc["cosine"], rows.loc["euclidean"]
-    ok = bool(cosine["t_student"] > 0 and cosine["p_student"] < alpha and euclidean["t_student"] < 0 and euclidean["p_student"] < alpha)
-    yield experiment, ok, _test_evidence(rows)
-
-
-def _not_significant(quality, spatial, wall_tests, *, alpha, experiment):
-    rows = _primary(wall_tests, experiment)
-    if rows.empty:
-        yield experiment, None, "experiment not in this run"
-        return
-    ok = bool(rows.loc["cosine", "p_student"] >= alpha and rows.loc["euclidean", "p_student"] >= alpha)
-    yield experiment, ok, _test_evidence(rows)
-
-
-def _test_evidence(rows) -> str:
-    return "; ".join(
-        f"{metric}: t={rows.loc[metric, 't_student']:.3f}, p={rows.loc[metric, 'p_student']:.3g}"
-        for metric in ("cosine", "euclidean")
-    )
-
-
 RULES = {
     "method_better_at_every_k": _method_better_at_every_k,
     "extreme_at_largest_k": _extreme_at_largest_k,
     "monotone_in_k": _monotone_in_k,
     "grouping_is_best": _grouping_is_best,
     "gap_larger_for_method": _gap_larger_for_method,
-    "significant_difference": _significant_difference,
-    "not_significant": _not_significant,
+    "wall_effect": _wall_effect,
 }

@@ -10,6 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from vpce.arena import ArenaError, load_arena
+from vpce.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.exploration import ExplorationSpec
 from vpce.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.simulation import CameraSpec, LidarSpec
@@ -43,6 +44,8 @@ def exploration_spec(config: dict) -> ExplorationSpec:
         clearance=config["robot"]["collision_radius"],
         sector_half_width_deg=section["sector_half_width_deg"],
         bias_weights=tuple(section["bias_weights"]),
+        step_noise_m=section["actuation_noise"]["step_m"],
+        heading_noise_deg=section["actuation_noise"]["heading_deg"],
     )
 
 
@@ -81,7 +84,9 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"{key}: arena {name!r}: file {path} does not exist (arena_dir: {config['arena_dir']})")
         try:
             arenas[name] = load_arena(path)
-        except ArenaError as error:
+            space = check_connected(arenas[name], config["robot"]["collision_radius"], source=str(path))
+            check_start(arenas[name], space.radius)
+        except (ArenaError, DisconnectedArenaError) as error:
             raise ConfigError(f"{key}: arena {name!r}: {error}") from error
         if arenas[name].name != name:
             raise ConfigError(f"{key}: arena file {path} declares name {arenas[name].name!r}, expected {name!r}")
@@ -92,7 +97,7 @@ def check_config(config: dict) -> None:
         try:
             probe_set = load_probe_set(path)
             for arena in render_in:
-                check_probes_fit(probe_set, arenas[arena], str(path))
+                check_probes_fit(probe_set, arenas[arena], config["robot"]["collision_radius"], str(path))
         except ProbeSetError as error:
             raise ConfigError(f"probes.{probe_name}: {error}") from error
     _check_models(config)
@@ -122,16 +127,18 @@ def _check_models(config: dict) -> None:
     for name, experiment in config["wall_experiments"].items():
         key = f"wall_experiments.{name}"
         _check_model(config, key, experiment["cells_arena"], experiment["method"], experiment["k"])
-        rendered = config["probes"].get(experiment["probe_set"])
-        if rendered is None:
-            raise ConfigError(f"{key}.probe_set: {experiment['probe_set']!r} is not a key of probes")
-        for condition in ("before", "after"):
-            arena = experiment.get(condition)
-            if arena is not None and arena not in rendered:
-                raise ConfigError(
-                    f"{key}.{condition}: probe set {experiment['probe_set']!r} is not rendered in arena "
-                    f"{arena!r}; add it to probes.{experiment['probe_set']}"
-                )
+        for set_key in ("probe_set", "inference_probe_set"):
+            probe_set = experiment[set_key]
+            rendered = config["probes"].get(probe_set)
+            if rendered is None:
+                raise ConfigError(f"{key}.{set_key}: {probe_set!r} is not a key of probes")
+            for condition in ("before", "after"):
+                arena = experiment.get(condition)
+                if arena is not None and arena not in rendered:
+                    raise ConfigError(
+                        f"{key}.{condition}: probe set {probe_set!r} is not rendered in arena "
+                        f"{arena!r}; add it to probes.{probe_set}"
+                    )
 
 
 def canonical(value):

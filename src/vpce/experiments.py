@@ -40,6 +40,8 @@ import pandas as pd
 from scipy.spatial.distance import cdist
 from scipy.stats import ttest_ind
 
+from vpce.wall_statistics import cohens_d
+
 METRICS = ("cosine", "pearson", "euclidean")
 GROUPINGS = ("Close-Same", "Close-Different", "Distant-Same", "Distant-Different")
 
@@ -367,18 +369,6 @@ def side_similarity(pairs: pd.DataFrame, obs_ids, activations) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
-def _cohens_d(same: np.ndarray, opposite: np.ndarray) -> float:
-    """Pooled-SD Cohen's d of same minus opposite; NaN when undefined (pooled SD 0, n < 3)."""
-    n1, n2 = same.size, opposite.size
-    if n1 < 1 or n2 < 1 or n1 + n2 < 3:
-        return np.nan
-    ss = ((same - same.mean()) ** 2).sum() + ((opposite - opposite.mean()) ** 2).sum()
-    pooled = np.sqrt(ss / (n1 + n2 - 2))
-    if not pooled > 0:
-        return np.nan
-    return float((same.mean() - opposite.mean()) / pooled)
-
-
 def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
     """Per metric, independent two-sample t-tests of same-side vs opposite-side values.
 
@@ -417,7 +407,7 @@ def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
                 welch = ttest_ind(same, opposite, equal_var=False)
             row.update(t_student=float(student.statistic), p_student=float(student.pvalue),
                        t_welch=float(welch.statistic), p_welch=float(welch.pvalue))
-        row["cohens_d"] = _cohens_d(same, opposite)
+        row["cohens_d"] = cohens_d(same, opposite)
         rows.append(row)
     columns = ["metric", "n_same", "n_opposite", "mean_same", "mean_opposite", "sd_same", "sd_opposite",
                "t_student", "p_student", "t_welch", "p_welch", "cohens_d"]

@@ -13,7 +13,18 @@ be tested without a renderer. Reading of Algorithm 1 used here (documented in th
 - A move is feasible when the smallest range in the move's +-sector exceeds
   step + clearance (authors' rule) and every LiDAR return stays further than clearance
   from the straight path, so the robot never ends up closer than its collision radius
-  to an obstacle that the sector test does not look at.
+  to an obstacle that the sector test does not look at. Returns behind the robot (on
+  the far side of the line through it, perpendicular to the move) are not counted:
+  the move only takes the robot away from them. The path test keeps a margin of
+  (step + clearance) tan(pi / beams): the most of an obstacle corner that can hide
+  between two beams at the distances the test looks at, so a realised stop never has
+  less than `clearance` (a stop below it would refuse every move and end the walk).
+- Imperfect actuation (not in the paper; a physical robot has it): each chosen move is
+  realised with a seeded heading error (normal, `heading_noise_deg`) and length error
+  (normal, `step_noise_m`). The path test checks the realised path, so the realised
+  stop keeps the clearance the move was checked for. Without it, 0.3 m moves on 8
+  headings return to the same poses exactly and the renderer produces identical images.
+  The 8 camera headings at a stop stay exact multiples of pi/4.
 """
 
 from __future__ import annotations
@@ -35,6 +46,8 @@ class ExplorationSpec:
     clearance: float = 0.25
     sector_half_width_deg: float = 22.5
     bias_weights: tuple[float, ...] = (3.0, 2.0, 1.0, 0.0, 0.0)
+    step_noise_m: float = 0.0
+    heading_noise_deg: float = 0.0
     max_start_attempts: int = 10000
 
 
@@ -61,8 +74,12 @@ def action_probabilities(previous: int, excluded: set[int], bias_weights) -> np.
     return expd / expd.sum()
 
 
-def move_is_feasible(ranges: np.ndarray, action: int, spec: ExplorationSpec) -> bool:
-    """LiDAR test of one move from the current position (ranges in the world frame, beam 0 on +x)."""
+def move_is_feasible(ranges: np.ndarray, action: int, spec: ExplorationSpec, move=None) -> bool:
+    """LiDAR test of one move from the current position (ranges in the world frame, beam 0 on +x).
+
+    The sector test looks along the commanded heading; the path test along `move` (the
+    realised displacement), by default the commanded one.
+    """
     beams = len(ranges)
     angles = 2 * np.pi * np.arange(beams) / beams
     heading = ACTION_HEADINGS[action]
@@ -70,20 +87,38 @@ def move_is_feasible(ranges: np.ndarray, action: int, spec: ExplorationSpec) -> 
     sector = off <= np.radians(spec.sector_half_width_deg) + 1e-9
     if ranges[sector].min() <= spec.step + spec.clearance:
         return False
+    if move is None:
+        move = commanded_move(action, spec.step)
+    length = float(np.linalg.norm(move))
+    direction = move / length
     points = ranges[:, None] * np.column_stack([np.cos(angles), np.sin(angles)])
-    direction = np.array([np.cos(heading), np.sin(heading)])
-    along = np.clip(points @ direction, 0.0, spec.step)
-    gaps = np.linalg.norm(points - along[:, None] * direction, axis=1)
-    return bool(gaps.min() > spec.clearance)
+    projection = points @ direction
+    ahead = projection > 0  # returns behind the robot only recede as it moves
+    along = np.minimum(projection[ahead], length)
+    gaps = np.linalg.norm(points[ahead] - along[:, None] * direction, axis=1)
+    margin = (spec.step + spec.clearance) * np.tan(np.pi / beams)
+    return bool(gaps.size == 0 or gaps.min() > spec.clearance + margin)
 
 
-def sample_start(clearance_at: Callable[[float, float], float], radius: float, clearance: float, rng, attempts: int):
-    """A uniform random position with at least `clearance` to every obstacle."""
+def commanded_move(action: int, step: float) -> np.ndarray:
+    return step * np.array([np.cos(ACTION_HEADINGS[action]), np.sin(ACTION_HEADINGS[action])])
+
+
+def realised_move(action: int, spec: ExplorationSpec, rng) -> np.ndarray:
+    """The displacement a commanded move produces, with the seeded actuation error."""
+    heading_error, length_error = rng.normal(0.0, 1.0, size=2)
+    heading = ACTION_HEADINGS[action] + np.radians(spec.heading_noise_deg) * heading_error
+    length = max(spec.step + spec.step_noise_m * length_error, 0.0)
+    return length * np.array([np.cos(heading), np.sin(heading)])
+
+
+def sample_start(allowed: Callable[[float, float], bool], radius: float, rng, attempts: int):
+    """A uniform random position in the square of half-side `radius` where `allowed(x, y)`."""
     for _ in range(attempts):
         x, y = rng.uniform(-radius, radius, size=2)
-        if clearance_at(x, y) >= clearance:
+        if allowed(x, y):
             return float(x), float(y)
-    raise RuntimeError(f"no start position with clearance {clearance} m found in {attempts} attempts")
+    raise RuntimeError(f"no allowed start position found in {attempts} uniform draws")
 
 
 def explore(scan: Callable[[float, float], np.ndarray], start, spec: ExplorationSpec, rng) -> ExplorationTrace:
@@ -91,6 +126,7 @@ def explore(scan: Callable[[float, float], np.ndarray], start, spec: Exploration
     position = np.asarray(start, dtype=float)
     previous = int(rng.integers(N_ACTIONS))
     excluded: set[int] = set()
+    noisy = spec.step_noise_m > 0 or spec.heading_noise_deg > 0
     ranges = scan(*position)
     stops, actions, chosen, feasible = [], [], [], []
     for _ in range(spec.iterations):
@@ -101,13 +137,13 @@ def explore(scan: Callable[[float, float], np.ndarray], start, spec: Exploration
             continue
         action = int(rng.choice(N_ACTIONS, p=probabilities))
         chosen.append(action)
-        if not move_is_feasible(ranges, action, spec):
+        move = realised_move(action, spec, rng) if noisy else commanded_move(action, spec.step)
+        if not move_is_feasible(ranges, action, spec, move):
             feasible.append(False)
             excluded.add(action)
             continue
         feasible.append(True)
-        heading = ACTION_HEADINGS[action]
-        position = position + spec.step * np.array([np.cos(heading), np.sin(heading)])
+        position = position + move
         stops.append(position.copy())
         actions.append(action)
         previous, excluded = action, set()

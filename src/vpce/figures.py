@@ -183,6 +183,30 @@ def arena_view_figure(arena: Arena, stops, stop_images: list, stop_pose) -> plt.
     return fig
 
 
+def coverage_figure(panels) -> plt.Figure:
+    """Per explored arena: the robot's free space (reached within one step: green, never
+    reached: red), and the stops the exploration visited."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 5), squeeze=False)
+    for ax, (arena, space, reached_mask, stops, summary) in zip(axes[0], panels):
+        image = np.ones((*space.free.shape, 4))
+        image[..., 3] = 0.0
+        image[space.free & reached_mask] = (0.55, 0.85, 0.55, 0.9)
+        image[space.free & ~reached_mask] = (0.95, 0.45, 0.4, 0.9)
+        half = space.resolution / 2
+        extent = (space.xs[0] - half, space.xs[-1] + half, space.ys[0] - half, space.ys[-1] + half)
+        draw_arena(ax, arena)
+        ax.imshow(image, origin="lower", extent=extent, interpolation="nearest", zorder=1)
+        ax.scatter(stops[:, 0], stops[:, 1], s=2, color="0.2", zorder=3)
+        ax.set_title(
+            f"{arena.name}: {summary['reached_share']:.0%} of {summary['free_area_m2']:.1f} m2 reached\n"
+            f"{summary['n_stops']} stops ({summary['distinct_pose_share']:.0%} distinct), "
+            f"{summary['infeasible_iterations']} refused moves",
+            fontsize=9,
+        )
+    fig.tight_layout()
+    return fig
+
+
 def activation_example_figure(arena: Arena, pose, image, activation, title: str) -> plt.Figure:
     """Paper Fig. activation example: the pose on the arena, the camera image and every cell's activation."""
     fig = plt.figure(figsize=(14, 4.2))

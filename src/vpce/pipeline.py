@@ -21,14 +21,14 @@ from vpce.experiments import (
     GroupingSpec,
     draw_groups,
     group_matrices,
-    same_vs_opposite_tests,
     side_matrices,
     side_pairs,
     side_similarity,
     spatial_encoding,
 )
 from vpce.features import make_extractor
-from vpce.exploration import explore, observation_table, sample_start
+from vpce.exploration import explore, observation_table
+from vpce.free_space import check_connected, coverage, free_space, reached, start_position
 from vpce.io import (
     decode_rgb_png,
     iter_rgb_batches,
@@ -42,6 +42,7 @@ from vpce.observations import observation_schema, render_batches
 from vpce.place_cells import VisualPlaceCells, cells_from_table, cells_to_table, clustering_quality
 from vpce.probes import check_probes_fit, load_probe_set, probe_table
 from vpce.seeds import stream
+from vpce.wall_statistics import TEST_COLUMNS, change_values, condition_tests
 from vpce.simulation import Simulator
 
 log = logging.getLogger("vpce.pipeline")
@@ -53,24 +54,41 @@ def software_versions() -> dict:
     }
 
 
+def explore_arena(arena, simulator: Simulator, spec, seed: int):
+    """Algorithm 1 in one arena, LiDAR only: its free space, the trace, and coverage facts."""
+    space = check_connected(arena, spec.clearance)
+    rng = stream(seed, "exploration", arena.name)
+    start = start_position(arena, space, rng, spec.max_start_attempts)
+    trace = explore(simulator.scan, start, spec, rng)
+    return space, trace, exploration_summary(space, trace, spec)
+
+
+def exploration_summary(space, trace, spec) -> dict:
+    """Coverage and repetition of one exploration, for run_info and the coverage table."""
+    n_feasible = int(trace.feasible.sum())
+    distinct = len(np.unique(np.round(trace.stops, 9), axis=0)) if len(trace.stops) else 0
+    return {
+        "free_area_m2": round(space.area_m2, 4),
+        "n_free_components": len(space.places()),
+        "reached_share": round(coverage(space, trace.stops, spec.step), 4),
+        "n_stops": len(trace.stops),
+        "n_distinct_stops": int(distinct),
+        "distinct_pose_share": round(distinct / len(trace.stops), 4) if len(trace.stops) else float("nan"),
+        "feasible_iterations": n_feasible,
+        "infeasible_iterations": int(len(trace.feasible) - n_feasible),
+    }
+
+
 def simulate_observations(arena_file: str, params: dict):
     """Explore the arena with the seeded policy; return the schema and a generator of rendered batches."""
     arena = load_arena(arena_file)
     camera, lidar, spec = camera_spec(params), lidar_spec(params), exploration_spec(params)
     simulator = Simulator(arena, camera, lidar)
-    rng = stream(params["seed"], "exploration", arena.name)
-    start = sample_start(arena.clearance, arena.perimeter.circumradius, spec.clearance, rng, spec.max_start_attempts)
-    trace = explore(simulator.scan, start, spec, rng)
+    _, trace, summary = explore_arena(arena, simulator, spec, params["seed"])
     poses = observation_table(
         trace.stops, params["exploration"]["formation_fraction"], stream(params["seed"], "split", arena.name)
     )
-    log.info(
-        "arena %s: %d iterations, %d feasible moves, %d observations",
-        arena.name,
-        spec.iterations,
-        len(trace.stops),
-        len(poses),
-    )
+    log.info("arena %s: %d iterations, %d observations, %s", arena.name, spec.iterations, len(poses), summary)
     metadata = {
         "kind": "observations",
         "arena": arena.name,
@@ -81,6 +99,7 @@ def simulate_observations(arena_file: str, params: dict):
         "robot": params["robot"],
         "exploration": params["exploration"],
         "start": list(trace.start),
+        "coverage": summary,
         "n_stops": len(trace.stops),
         "versions": software_versions(),
     }
@@ -92,7 +111,7 @@ def render_probe_observations(arena_file: str, probe_file: str, params: dict):
     """Render a probe set in an arena; return the schema and a generator of batches."""
     arena = load_arena(arena_file)
     probe_set = load_probe_set(probe_file)
-    check_probes_fit(probe_set, arena, probe_file)
+    check_probes_fit(probe_set, arena, params["robot"]["collision_radius"], probe_file)
     poses = probe_table(probe_set)
     simulator = Simulator(arena, camera_spec(params), lidar_spec(params))
     metadata = {
@@ -232,24 +251,45 @@ def probe_activations(probes_file: str, activations_file: str) -> tuple[pd.DataF
     return probes, probes["obs_id"].to_numpy(), activations.astype(np.float64)
 
 
-def wall_experiment(name: str, files: dict) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Pair similarities and same- vs opposite-side t-tests, per condition (before/after)."""
+PROBE_ROLES = {"": "paper", "inference_": "inference"}  # file-key prefix -> role of the probe set
+
+
+def wall_experiment(name: str, files: dict, seed: int) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Pair similarities and every wall test, per probe set and condition (before, after, change).
+
+    The paper's probe set gets the pair-level tests and the paper-design test; the
+    inference set the same and the position-level tests. A change experiment adds the
+    condition `change`: after minus before, pair by pair.
+    """
     values, tests = [], []
-    for condition in ("before", "after"):
-        if f"{condition}_probes" not in files:
-            continue
-        probes, obs_ids, activations = probe_activations(files[f"{condition}_probes"], files[f"{condition}_activations"])
-        condition_values = side_similarity(side_pairs(probes), obs_ids, activations)
-        condition_values.insert(0, "condition", condition)
-        condition_tests = same_vs_opposite_tests(condition_values)
-        condition_tests.insert(0, "condition", condition)
-        values.append(condition_values)
-        tests.append(condition_tests)
+    primary = "after" if "after_probes" in files else "before"
+    for prefix, role in PROBE_ROLES.items():
+        by_condition = {}
+        for condition in ("before", "after"):
+            if f"{prefix}{condition}_probes" not in files:
+                continue
+            probes, obs_ids, activations = probe_activations(files[f"{prefix}{condition}_probes"], files[f"{prefix}{condition}_activations"])
+            by_condition[condition] = (probes, side_similarity(side_pairs(probes), obs_ids, activations))
+        if len(by_condition) == 2:
+            by_condition["change"] = (by_condition["before"][0], change_values(by_condition["before"][1], by_condition["after"][1]))
+        probe_set = read_metadata(files[f"{prefix}before_probes"])["probe_set"]
+        for condition, (probes, condition_values) in by_condition.items():
+            table = condition_tests(
+                condition_values,
+                probes,
+                paper_rng=stream(seed, "paper_design", name, condition) if role == "paper" else None,
+                permutation_rng=stream(seed, "permutation", name, condition, probe_set),
+            )
+            tests.append(table.assign(probe_set=probe_set, probe_role=role, condition=condition))
+            if condition != "change":
+                values.append(condition_values.assign(probe_set=probe_set, condition=condition))
     tests = pd.concat(tests, ignore_index=True)
-    main = "after" if "after_probes" in files else "before"
     tests.insert(0, "experiment", name)
-    tests.insert(2, "primary", tests["condition"] == main)
-    return pd.concat(values, ignore_index=True), tests
+    tests["primary"] = tests["condition"] == primary
+    columns = ["experiment", "probe_set", "probe_role", "condition", "primary"] + [c for c in TEST_COLUMNS if c not in ("probe_set", "condition")]
+    values = pd.concat(values, ignore_index=True)
+    front = ["probe_set", "condition"]
+    return values[front + [c for c in values.columns if c not in front]], tests[columns]
 
 
 def grouping_figure_data(groups_file: str, activations_file: str, observations_file: str):
@@ -285,7 +325,8 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
                 positions.append((f"{name}: {condition} ({arena.name})", arena, probes))
         experiment_values = pq.read_table(inputs[f"{name}.values"]).to_pandas()
         primary = "after" if "after" in experiment else "before"
-        values.append(experiment_values[experiment_values["condition"] == primary].assign(experiment=name))
+        shown = (experiment_values["condition"] == primary) & (experiment_values["probe_set"] == experiment["probe_set"])
+        values.append(experiment_values[shown].assign(experiment=name))
 
     def matrix_row(name, condition, heading):
         arena, probes, obs_ids, activations = condition_data(name, condition)
@@ -307,6 +348,38 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
     }
 
 
+COVERAGE_COLUMNS = [
+    "arena", "free_area_m2", "n_free_components", "reached_share", "n_stops", "n_distinct_stops",
+    "distinct_pose_share", "feasible_iterations", "infeasible_iterations",
+]
+
+
+def coverage_table(observation_files: list[str]) -> pd.DataFrame:
+    """One row per explored arena: its free area and how much of it the exploration reached."""
+    rows = [{"arena": read_metadata(path)["arena"], **read_metadata(path)["coverage"]} for path in observation_files]
+    return pd.DataFrame(rows, columns=COVERAGE_COLUMNS).sort_values("arena").reset_index(drop=True)
+
+
+def coverage_figure_data(arena_files: list[str], observation_files: list[str]):
+    """Per explored arena: the arena, its free space, the reached cells and the stops."""
+    panels = []
+    for arena_file, observations_file in zip(arena_files, observation_files):
+        meta = read_metadata(observations_file)
+        arena = load_arena(arena_file)
+        if arena.name != meta["arena"]:
+            raise ValueError(f"{observations_file} is of arena {meta['arena']!r}, not {arena.name!r} ({arena_file})")
+        space = free_space(arena, meta["robot"]["collision_radius"])
+        stops = stop_positions(observations_file)
+        panels.append((arena, space, reached(space, stops, meta["exploration"]["step"]), stops, meta["coverage"]))
+    return panels
+
+
+def stop_positions(observations_file: str) -> np.ndarray:
+    """(n_stops, 2) positions in visiting order."""
+    poses = pq.read_table(observations_file, columns=["stop", "x", "y"]).to_pandas()
+    return poses.drop_duplicates("stop").sort_values("stop")[["x", "y"]].to_numpy()
+
+
 def run_info(observation_files: list[str], feature_files: list[str], seed: int) -> pd.DataFrame:
     """Key/value provenance: what every stage used, read from the files it wrote."""
     rows = [("seed", seed)]
@@ -316,6 +389,7 @@ def run_info(observation_files: list[str], feature_files: list[str], seed: int) 
             (f"arena.{meta['arena']}.sha256", meta["arena_sha256"]),
             (f"arena.{meta['arena']}.stops", meta["n_stops"]),
         ]
+        rows += [(f"arena.{meta['arena']}.{key}", value) for key, value in meta["coverage"].items() if key != "n_stops"]
     rows += [(f"versions.{name}", value) for name, value in read_metadata(observation_files[0])["versions"].items()]
     for path in feature_files:
         meta = read_metadata(path)
@@ -335,7 +409,7 @@ def _images_of(observations_file: str, obs_ids) -> list[np.ndarray]:
 def arena_view_data(observations_file: str):
     """Stop positions in order, and the 8 images of the middle stop."""
     poses = pq.read_table(observations_file, columns=["obs_id", "stop", "x", "y", "heading"]).to_pandas()
-    stops = poses.drop_duplicates("stop").sort_values("stop")[["x", "y"]].to_numpy()
+    stops = stop_positions(observations_file)
     middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values("heading")
     return stops, _images_of(observations_file, middle["obs_id"]), middle[["x", "y"]].iloc[0].to_numpy()
 

@@ -9,6 +9,10 @@ The paper leaves two cases undefined; this module defines them as follows.
 
 * ``alpha_i == 0`` (a singleton cluster, or members that all coincide): the RBF is taken
   at its limit as ``alpha -> 0``: 1 where the distance to ``c_i`` is exactly 0, else 0.
+  Members that coincide leave a float32 k-means centroid a rounding error away from
+  them, so a width below ``ALPHA_ROUNDING_FLOOR`` times the centroid's norm is rounding,
+  not a width: it is set to 0 and the centroid to the cluster's first member, so that the
+  cell fires 1 exactly at its members and no response is decided by rounding.
 * An observation whose activations are all equal (min-max would be 0/0, e.g. always when
   ``n_cells == 1``): every normalised activation is 1 when the common raw value is
   positive (all cells tie for the strongest response), and 0 when no cell fires at all
@@ -40,6 +44,9 @@ _SPARSITIES = ("none", "threshold", "kwta")
 # memory for the 100352-d flattened CNN features as well as for the 2048-d default.
 _CHUNK_ELEMENTS = 2**23
 _METADATA_KEY = b"vpce"
+# 128 float32 epsilons: far above the rounding of a float32 mean, far below the distance
+# between two distinct images' features.
+ALPHA_ROUNDING_FLOOR = 2.0**-16
 
 
 def _row_batches(n_rows, n_features):
@@ -216,6 +223,13 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         else:
             sums = np.bincount(self.labels_, weights=distances, minlength=self.n_cells)
             np.divide(sums, self.counts_, out=widths, where=self.counts_ > 0)
+        rounding = (widths <= ALPHA_ROUNDING_FLOOR * np.linalg.norm(centers, axis=1)) & (self.counts_ > 0)
+        if rounding.any():
+            first_member = np.full(self.n_cells, -1)
+            order = np.arange(len(self.labels_))[::-1]
+            first_member[self.labels_[order]] = order  # the last write per cell is its first member
+            self.cluster_centers_[rounding] = X[first_member[rounding]]
+            widths[rounding] = 0.0
         return widths
 
     def transform(self, X):

@@ -56,14 +56,17 @@ def load_probe_set(path: str | Path) -> ProbeSet:
     return probe_set
 
 
-def check_probes_fit(probe_set: ProbeSet, arena: Arena, source: str = "") -> None:
-    """Every probe position must be free space in the arena it is rendered in."""
+def check_probes_fit(probe_set: ProbeSet, arena: Arena, radius: float, source: str = "") -> None:
+    """Every probe position must be where the robot can stand: clearance >= its collision radius."""
     for side, points in probe_set.sides.items():
         for x, y in points:
-            if arena.clearance(x, y) <= 0:
+            clearance = arena.clearance(x, y)
+            if clearance < radius:
+                where = "inside an obstacle or outside the perimeter" if clearance <= 0 else f"{clearance:.3f} m from an obstacle"
                 raise ProbeSetError(
-                    f"{source or probe_set.name}: probe ({x}, {y}) on side {side!r} is inside an "
-                    f"obstacle or outside the perimeter of arena {arena.name!r}"
+                    f"{source or probe_set.name}: probe set {probe_set.name!r}, side {side!r}, position "
+                    f"[{x}, {y}] is {where} in arena {arena.name!r}; the robot needs {radius} m "
+                    "(robot.collision_radius)"
                 )
 
 

@@ -13,8 +13,10 @@ exploration:
   sector_half_width_deg: 22.5
   bias_weights: [3.0, 2.0, 1.0, 0.0, 0.0]
   formation_fraction: 0.8
+  actuation_noise: {step_m: 0.01, heading_deg: 2.0}
 probes:
   wall1: [walls, walls_wall1_removed, open, open_wall_added]
+  wall1_dense: [walls, walls_wall1_removed, open, open_wall_added]
 render: {batch_size: 64}
 features:
   methods: [multimodal, cnn]
@@ -40,9 +42,9 @@ spatial_encoding:
   different_min_deg: 90.0
   figure: {arena: open, method: cnn, k: 5}
 wall_experiments:
-  walls: {cells_arena: walls, method: multimodal, k: 5, probe_set: wall1, before: walls}
-  wall_addition: {cells_arena: open, method: multimodal, k: 5, probe_set: wall1, before: open, after: open_wall_added}
-  wall_removal: {cells_arena: walls, method: multimodal, k: 5, probe_set: wall1, before: walls, after: walls_wall1_removed}
+  walls: {cells_arena: walls, method: multimodal, k: 5, probe_set: wall1, inference_probe_set: wall1_dense, before: walls}
+  wall_addition: {cells_arena: open, method: multimodal, k: 5, probe_set: wall1, inference_probe_set: wall1_dense, before: open, after: open_wall_added}
+  wall_removal: {cells_arena: walls, method: multimodal, k: 5, probe_set: wall1, inference_probe_set: wall1_dense, before: walls, after: walls_wall1_removed}
 wall_figures:
   matrices: {experiment: walls, headings: [1, 2]}       # theta = 0.79 and 1.57 (paper)
   before_after: {experiment: wall_removal, heading: 6}  # theta = 4.71 (paper)

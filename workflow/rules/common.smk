@@ -74,15 +74,20 @@ def wall_conditions(name):
 
 
 def wall_files(wildcards, name):
+    """Probe poses and activations per condition: the paper's probe set (keys
+    `<condition>_probes`, `_activations`), the inference set (`inference_...`)."""
     experiment = config["wall_experiments"][name]
     files = {}
-    for condition, arena in wall_conditions(name).items():
-        probe_set = experiment["probe_set"]
-        files[f"{condition}_probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
-        files[f"{condition}_activations"] = (
-            f"{run_dir(wildcards)}/{experiment['cells_arena']}/activations/"
-            f"{experiment['method']}_k{experiment['k']}/probes/{arena}.{probe_set}.parquet"
-        )
+    for prefix, key in (("", "probe_set"), ("inference_", "inference_probe_set")):
+        probe_set = experiment[key]
+        for condition, arena in wall_conditions(name).items():
+            files[f"{prefix}{condition}_probes"] = (
+                f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
+            )
+            files[f"{prefix}{condition}_activations"] = (
+                f"{run_dir(wildcards)}/{experiment['cells_arena']}/activations/"
+                f"{experiment['method']}_k{experiment['k']}/probes/{arena}.{probe_set}.parquet"
+            )
     return files
 
 
@@ -123,7 +128,7 @@ def analysis_inputs(wildcards):
         "groups": f"{model}/experiments/spatial_groups.parquet",
     }
     for name, arena in experiments_of_model(wildcards).items():
-        probe_set = config["wall_experiments"][name]["probe_set"]
+        probe_set = config["wall_experiments"][name]["inference_probe_set"]
         inputs[f"{name}.probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
         inputs[f"{name}.features"] = (
             f"{RESULTS}/{arena}/probes/{probe_set}.{wildcards.method}.parquet"
@@ -134,9 +139,18 @@ def analysis_inputs(wildcards):
 # Tables of one seed that the replicate summary turns into mean and 95 % CI across
 # seeds: name -> the columns that identify a row.
 SUMMARY_KEYS = {
+    "coverage": ["arena"],
     "clustering_quality": ["arena", "method", "k"],
     "spatial_encoding": ["arena", "method", "k", "grouping", "metric", "pairs"],
-    "wall_tests": ["experiment", "condition", "primary", "metric"],
+    "wall_tests": [
+        "experiment",
+        "probe_set",
+        "probe_role",
+        "condition",
+        "primary",
+        "metric",
+        "test",
+    ],
     "paper_vs_run_table1": ["arena", "method", "k", "metric", "paper"],
     "paper_vs_run_table2": ["arena", "method", "k", "grouping", "metric", "paper"],
     "paper_vs_run_wall_tests": [
@@ -144,7 +158,10 @@ SUMMARY_KEYS = {
         "metric",
         "paper_t",
         "paper_p",
+        "paper_implied_df",
+        "paper_d",
         "condition",
+        "test",
     ],
 }
 ANALYSIS_SUMMARY_KEYS = {
@@ -175,7 +192,9 @@ def seed_targets():
     targets += [
         f"{RUN}/tables/claims.csv",
         f"{RUN}/tables/run_info.csv",
+        f"{RUN}/tables/paper_df_inference.csv",
         f"{RUN}/figures/clustering_quality.png",
+        f"{RUN}/figures/coverage.png",
         f"{RUN}/figures/spatial_grouping.png",
         f"{RUN}/figures/walls/probe_positions.png",
         f"{RUN}/figures/walls/walls_matrices.png",

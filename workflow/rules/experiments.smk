@@ -104,18 +104,21 @@ rule wall_experiment:
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        seed=lambda wildcards: int(wildcards.seed),
     script:
         "../scripts/wall_experiment.py"
 
 
 rule wall_tests_table:
-    """All wall experiments' t-tests in one table."""
+    """All wall experiments' tests in one table, the paper's t, p and implied d beside them."""
     input:
-        expand(
+        tests=expand(
             f"{RUN}/experiments/walls/{{experiment}}.tests.csv",
             experiment=WALL_EXPERIMENTS,
             allow_missing=True,
         ),
+        published=config["report"]["published"],
     output:
         report(
             f"{RUN}/tables/wall_tests.csv",
@@ -129,7 +132,7 @@ rule wall_tests_table:
         mem_mb=500,
         runtime=5,
     script:
-        "../scripts/concat_tables.py"
+        "../scripts/wall_tests_table.py"
 
 
 rule wall_figures:

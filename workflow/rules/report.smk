@@ -21,6 +21,11 @@ rule paper_comparison:
             caption="../report/paper_vs_run.rst",
             category="Paper vs this run",
         ),
+        paper_df=report(
+            f"{RUN}/tables/paper_df_inference.csv",
+            caption="../report/paper_df_inference.rst",
+            category="Paper vs this run",
+        ),
         claims=report(
             f"{RUN}/tables/claims.csv",
             caption="../report/claims.rst",
@@ -66,6 +71,36 @@ rule run_info:
         seed=lambda wildcards: int(wildcards.seed),
     script:
         "../scripts/run_info.py"
+
+
+rule coverage:
+    """Free space of each explored arena, the share the exploration reached, the stops."""
+    input:
+        observations=expand(
+            f"{RUN}/{{arena}}/observations.parquet",
+            arena=config["arenas"],
+            allow_missing=True,
+        ),
+        arenas=[str(arena_path(config, arena)) for arena in config["arenas"]],
+    output:
+        table=report(
+            f"{RUN}/tables/coverage.csv",
+            caption="../report/coverage.rst",
+            category="Arenas",
+        ),
+        figure=report(
+            f"{RUN}/figures/coverage.png",
+            caption="../report/coverage.rst",
+            category="Arenas",
+        ),
+    log:
+        f"{RUN_LOGS}/coverage.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/coverage.py"
 
 
 rule summarise_replicates:

@@ -41,6 +41,7 @@ rule render_probes:
     params:
         camera=config["camera"],
         lidar=config["lidar"],
+        robot=config["robot"],
         batch_size=config["render"]["batch_size"],
     script:
         "../scripts/render_probes.py"

@@ -60,8 +60,18 @@ properties:
   exploration:
     type: object
     additionalProperties: false
-    required: [iterations, step, sector_half_width_deg, bias_weights, formation_fraction]
+    required: [iterations, step, sector_half_width_deg, bias_weights, formation_fraction, actuation_noise]
     properties:
+      actuation_noise:
+        type: object
+        additionalProperties: false
+        required: [step_m, heading_deg]
+        description: >-
+          seeded actuation error of each move (normal SDs): its length and its heading;
+          camera headings stay exact multiples of pi/4. 0 and 0 give the paper's exact moves
+        properties:
+          step_m: {type: number, minimum: 0, maximum: 1}
+          heading_deg: {type: number, minimum: 0, maximum: 45}
       iterations: {type: integer, minimum: 1}
       step: {type: number, exclusiveMinimum: 0}
       sector_half_width_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
@@ -162,8 +172,14 @@ properties:
     additionalProperties:
       type: object
       additionalProperties: false
-      required: [cells_arena, method, k, probe_set, before]
+      required: [cells_arena, method, k, probe_set, inference_probe_set, before]
       properties:
+        inference_probe_set:
+          $ref: "#/$defs/name"
+          description: >-
+            probe set of the position-level tests (permutation of whole positions' side
+            labels, model with crossed position effects and separation); at least 6
+            positions a side make an exact permutation informative
         cells_arena: {$ref: "#/$defs/name"}
         method: {enum: [multimodal, cnn]}
         k: {type: integer, minimum: 1}

@@ -36,5 +36,6 @@ for name in snakemake.params.experiments:
     _, probe_features = read_vectors(snakemake.input[f"{name}.features"], "feature")
     wall_probes[name] = (probes, probe_features)
 groups = pq.read_table(snakemake.input.groups).to_pandas()
-sparsity = pd.DataFrame(sparsity_rows(data, settings["sparsity_variants"], groups, decoder, wall_probes))
+sparsity = pd.DataFrame(sparsity_rows(data, settings["sparsity_variants"], groups, decoder, wall_probes,
+                                      model_rng(seed, "sparsity_permutation", arena, method, k)))
 write_csv(snakemake.output.sparsity, sparsity.assign(**model))

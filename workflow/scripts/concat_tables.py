@@ -1,4 +1,4 @@
-"""Rules spatial_encoding_table / wall_tests_table: concatenate per-job CSV tables."""
+"""Rule spatial_encoding_table: concatenate per-job CSV tables."""
 
 import pandas as pd
 

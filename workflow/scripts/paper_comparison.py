@@ -3,7 +3,7 @@
 import pandas as pd
 import yaml
 
-from vpce.claims import check_claims, compare_table1, compare_table2, compare_wall_tests
+from vpce.claims import check_claims, compare_table1, compare_table2, compare_wall_tests, paper_wall_tests
 from vpce.io import log_to_file, write_csv
 
 log_to_file(snakemake.log[0])
@@ -16,3 +16,4 @@ write_csv(snakemake.output.table1, compare_table1(quality, published))
 write_csv(snakemake.output.table2, compare_table2(spatial, published))
 write_csv(snakemake.output.wall_tests, compare_wall_tests(wall_tests, published))
 write_csv(snakemake.output.claims, check_claims(published, quality, spatial, wall_tests))
+write_csv(snakemake.output.paper_df, paper_wall_tests(published))

@@ -6,6 +6,6 @@ from vpce.pipeline import wall_experiment
 import pyarrow as pa
 
 log_to_file(snakemake.log[0])
-values, tests = wall_experiment(snakemake.wildcards.experiment, dict(snakemake.input.items()))
+values, tests = wall_experiment(snakemake.wildcards.experiment, dict(snakemake.input.items()), snakemake.params.seed)
 write_table(snakemake.output["values"], pa.Table.from_pandas(values, preserve_index=False))
 write_csv(snakemake.output.tests, tests)

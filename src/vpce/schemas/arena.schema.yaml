@@ -9,7 +9,7 @@ required: [name, perimeter, walls, landmarks]
 $defs:
   point:
     type: array
-    items: {type: number}
+    items: {type: number, minimum: -1000000, maximum: 1000000}
     minItems: 2
     maxItems: 2
   rgba:
@@ -23,6 +23,16 @@ properties:
     pattern: "^[A-Za-z0-9_-]+$"
   description:
     type: string
+  start:
+    description: >-
+      Where exploration starts, instead of a seeded uniform draw in the largest free
+      component. Must have clearance of at least the robot's collision radius.
+    $ref: "#/$defs/point"
+  allow_disconnected:
+    description: >-
+      Accept a free space that falls into several parts (exploration keeps to the part
+      it starts in); without it such an arena is an error naming the parts and gaps.
+    type: boolean
   perimeter:
     type: object
     additionalProperties: false

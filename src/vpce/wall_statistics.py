@@ -1,0 +1,315 @@
+"""Wall statistics whose unit is the probe position (paper 4.4-4.5, done so they can be trusted).
+
+The paper compares same-side with opposite-side pair similarities by an independent
+two-sample t-test, as if every pair were independent. Pairs that share a probe position
+are not: with 3 positions a side and 8 headings, 120 pair values rest on 6 positions,
+and the pair-level test rejects far more often than its level on null data. Here:
+
+* A *dyad* is an unordered pair of probe positions; its value is the metric averaged over
+  the headings at which both were rendered (NaN values dropped). Its `separation_m` is
+  the distance between the two positions.
+* `position_permutation`: the side labels are exchanged between whole positions (all
+  labelings with the observed side sizes when there are at most `max_exact`, else a
+  seeded random sample of them) and the statistic recomputed. Two-sided p is the share of
+  labelings whose |statistic| is at least the observed one (the observed labeling
+  counts). The statistic is the same-minus-opposite mean difference of dyad values or,
+  with `adjust_separation`, the same-side coefficient of a regression on separation, so
+  that the wall effect is what remains beyond nearness (same-side positions are closer
+  to each other, and nearness alone makes patterns more similar).
+* `dyadic_model`: ordinary least squares of dyad values on [1, same_side(, separation)]
+  with a dyadic cluster-robust covariance (Fafchamps & Gubert 2007; Aronow, Samii &
+  Assenova 2015): two dyads are allowed to be correlated whenever they share a position.
+  Small-sample correction G / (G - 1) and a t reference with G - 1 degrees of freedom,
+  G the number of positions.
+* Before/after: for a change experiment the dyad values are after minus before (the probes
+  stand at the same poses in both conditions), and the same tests give the change in the
+  same-minus-opposite contrast.
+* `paper_design_test`: the paper's t values fit a Student t with about 38 degrees of
+  freedom (`implied_df`), i.e. about 20 + 20 values. That test is reproduced on a seeded
+  draw of 20 same-side and 20 opposite-side pair values, and effect sizes are compared
+  through Cohen's d, which the paper's t implies for 20 + 20 values (`implied_cohens_d`).
+
+Signs: every effect is same-side minus opposite-side, so a wall that separates the codes
+gives > 0 for cosine and Pearson and < 0 for Euclidean distance.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+import pandas as pd
+from scipy import optimize, stats
+
+MAX_EXACT_LABELINGS = 20000
+N_RANDOM_LABELINGS = 10000
+
+
+def dyads(values: pd.DataFrame, probes: pd.DataFrame) -> pd.DataFrame:
+    """Per metric and dyad of positions: side flag, separation and the heading-averaged value.
+
+    `values` has obs_id_a, obs_id_b, same_side, metric, value (as `side_similarity`
+    writes); `probes` has obs_id, stop (the position), x, y, side.
+    """
+    position = probes.set_index("obs_id")["stop"]
+    frame = values.assign(
+        position_a=position.loc[values["obs_id_a"]].to_numpy(),
+        position_b=position.loc[values["obs_id_b"]].to_numpy(),
+    )
+    low = np.minimum(frame["position_a"], frame["position_b"])
+    high = np.maximum(frame["position_a"], frame["position_b"])
+    frame = frame.assign(position_a=low, position_b=high)
+    grouped = (
+        frame.groupby(["metric", "position_a", "position_b"], sort=True)
+        .agg(same_side=("same_side", "first"), value=("value", "mean"), n_headings=("value", "count"))
+        .reset_index()
+    )
+    xy = probes.drop_duplicates("stop").set_index("stop")[["x", "y"]]
+    a, b = xy.loc[grouped["position_a"]].to_numpy(), xy.loc[grouped["position_b"]].to_numpy()
+    grouped["separation_m"] = np.linalg.norm(a - b, axis=1)
+    return grouped
+
+
+def position_sides(probes: pd.DataFrame) -> pd.Series:
+    """Position -> True for the probe set's first side, in position order."""
+    first = probes["side"].iloc[0]
+    return probes.drop_duplicates("stop").set_index("stop")["side"].sort_index().eq(first)
+
+
+def _labelings(sides: pd.Series, max_exact: int, n_random: int, rng) -> tuple[np.ndarray, bool]:
+    """(m, n_positions) bool labelings with the observed side sizes; row 0 is the observed one."""
+    observed = sides.to_numpy(dtype=bool)
+    n, n_first = observed.size, int(observed.sum())
+    if math.comb(n, n_first) <= max_exact:
+        rows = np.zeros((math.comb(n, n_first), n), dtype=bool)
+        for i, chosen in enumerate(itertools.combinations(range(n), n_first)):
+            rows[i, list(chosen)] = True
+        rows = rows[~(rows == observed).all(axis=1)]
+        return np.vstack([observed, rows]), True
+    if rng is None:
+        raise ValueError(f"{math.comb(n, n_first)} labelings exceed max_exact={max_exact}: a seeded rng is needed")
+    random = np.array([rng.permutation(observed) for _ in range(n_random - 1)])
+    return np.vstack([observed, random]), False
+
+
+def _position_effects(frame: pd.DataFrame, positions) -> np.ndarray:
+    """(n_dyads, n_positions) indicators of both positions of each dyad."""
+    index = {position: i for i, position in enumerate(positions)}
+    effects = np.zeros((len(frame), len(index)))
+    rows = np.arange(len(frame))
+    effects[rows, frame["position_a"].map(index).to_numpy()] = 1.0
+    effects[rows, frame["position_b"].map(index).to_numpy()] = 1.0
+    return effects
+
+
+def _covariates(frame: pd.DataFrame, positions, adjust_separation: bool) -> np.ndarray:
+    """Intercept only for the raw contrast; position effects and separation for the adjusted one."""
+    if not adjust_separation:
+        return np.ones((len(frame), 1))
+    return np.column_stack([_position_effects(frame, positions), frame["separation_m"].to_numpy(dtype=float)])
+
+
+def _same_side_statistic(same: np.ndarray, y: np.ndarray, covariates: np.ndarray, studentise: bool) -> np.ndarray:
+    """Same-side coefficient of y ~ covariates + same for each row of `same` (Frisch-Waugh-Lovell),
+    or its classical t statistic."""
+    projection = covariates @ np.linalg.pinv(covariates)
+    same = same.astype(float)
+    same_resid = same - same @ projection
+    y_resid = y - projection @ y
+    sxx = np.einsum("ij,ij->i", same_resid, same_resid)
+    sxy = same_resid @ y_resid
+    with np.errstate(invalid="ignore", divide="ignore"):
+        beta = np.where(sxx > 1e-12, sxy / sxx, np.nan)
+        if not studentise:
+            return beta
+        dof = len(y) - np.linalg.matrix_rank(covariates) - 1
+        residual_variance = (y_resid @ y_resid - sxy * beta) / dof
+        return beta / np.sqrt(residual_variance / sxx)
+
+
+def _finite(dyad_frame: pd.DataFrame) -> pd.DataFrame:
+    return dyad_frame[np.isfinite(dyad_frame["value"].to_numpy(dtype=float))]
+
+
+def position_permutation(dyad_frame: pd.DataFrame, sides: pd.Series, adjust_separation: bool,
+                         rng=None, max_exact: int = MAX_EXACT_LABELINGS,
+                         n_random: int = N_RANDOM_LABELINGS) -> dict:
+    """Exchange side labels between whole positions; the effect and its two-sided p.
+
+    `sides` maps every position to a bool (its side). Dyads with a NaN value are dropped.
+    """
+    frame = _finite(dyad_frame)
+    labelings, exact = _labelings(sides, max_exact, n_random, rng)
+    index = {position: i for i, position in enumerate(sides.index)}
+    same = labelings[:, frame["position_a"].map(index).to_numpy()] == labelings[:, frame["position_b"].map(index).to_numpy()]
+    y, covariates = frame["value"].to_numpy(dtype=float), _covariates(frame, sides.index, adjust_separation)
+    effect = _same_side_statistic(same[:1], y, covariates, studentise=False)[0]
+    statistic = _same_side_statistic(same, y, covariates, studentise=adjust_separation)
+    observed = statistic[0]
+    finite = statistic[np.isfinite(statistic)]
+    p = float(np.mean(np.abs(finite) >= abs(observed) * (1 - 1e-9))) if np.isfinite(observed) else np.nan
+    return {"effect": float(effect), "p_value": p, "n_labelings": int(len(labelings)), "exact": exact,
+            "n_dyads": int(len(frame)), "n_positions": int(len(sides))}
+
+
+def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: float = 0.95) -> dict:
+    """Same-side coefficient beside crossed position effects (and separation): OLS, t test, CI."""
+    frame = _finite(dyad_frame)
+    positions = np.unique(np.concatenate([frame["position_a"], frame["position_b"]]))
+    columns = [_position_effects(frame, positions), frame["same_side"].to_numpy(dtype=float)[:, None]]
+    if adjust_separation:
+        columns.append(frame["separation_m"].to_numpy(dtype=float)[:, None])
+    X = np.hstack(columns)
+    y = frame["value"].to_numpy(dtype=float)
+    result = {"effect": np.nan, "se": np.nan, "statistic": np.nan, "df": np.nan, "p_value": np.nan,
+              "ci95_low": np.nan, "ci95_high": np.nan, "n_dyads": int(len(frame)), "n_positions": int(len(positions))}
+    rank = np.linalg.matrix_rank(X)
+    same_column = len(positions)
+    if rank < X.shape[1] or len(y) - rank < 1:
+        return result
+    beta = np.linalg.lstsq(X, y, rcond=None)[0]
+    resid = y - X @ beta
+    df = len(y) - rank
+    variance = np.linalg.inv(X.T @ X)[same_column, same_column] * (resid @ resid) / df
+    se = math.sqrt(variance)
+    effect = float(beta[same_column])
+    t = effect / se if se > 0 else np.nan
+    half = stats.t.ppf(0.5 + level / 2, df) * se
+    return {**result, "effect": effect, "se": se, "statistic": float(t), "df": float(df),
+            "p_value": float(2 * stats.t.sf(abs(t), df)) if np.isfinite(t) else np.nan,
+            "ci95_low": effect - half, "ci95_high": effect + half}
+
+
+def cohens_d(same: np.ndarray, opposite: np.ndarray) -> float:
+    """Pooled-SD Cohen's d of same minus opposite; NaN when undefined (pooled SD 0, n < 3)."""
+    n1, n2 = same.size, opposite.size
+    if n1 < 1 or n2 < 1 or n1 + n2 < 3:
+        return np.nan
+    ss = ((same - same.mean()) ** 2).sum() + ((opposite - opposite.mean()) ** 2).sum()
+    pooled = np.sqrt(ss / (n1 + n2 - 2))
+    return float((same.mean() - opposite.mean()) / pooled) if pooled > 0 else np.nan
+
+
+def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = 20) -> dict:
+    """The paper's test as its text allows: Student t on a seeded draw of `n_per_side`
+    same-side and opposite-side pair values (fewer if fewer exist)."""
+    finite = pair_values[np.isfinite(pair_values["value"].to_numpy(dtype=float))]
+    same = finite.loc[finite["same_side"], "value"].to_numpy(dtype=float)
+    opposite = finite.loc[~finite["same_side"], "value"].to_numpy(dtype=float)
+    same = rng.choice(same, size=min(n_per_side, same.size), replace=False) if same.size else same
+    opposite = rng.choice(opposite, size=min(n_per_side, opposite.size), replace=False) if opposite.size else opposite
+    result = {"n_same": int(same.size), "n_opposite": int(opposite.size), "effect": np.nan,
+              "statistic": np.nan, "p_value": np.nan, "df": float(same.size + opposite.size - 2),
+              "cohens_d": cohens_d(same, opposite)}
+    if same.size >= 2 and opposite.size >= 2 and (np.ptp(same) > 0 or np.ptp(opposite) > 0):
+        test = stats.ttest_ind(same, opposite, equal_var=True)
+        result.update(effect=float(same.mean() - opposite.mean()), statistic=float(test.statistic),
+                      p_value=float(test.pvalue))
+    return result
+
+
+def implied_df(t: float, p: float) -> float:
+    """Degrees of freedom at which a two-sided Student t test of |t| gives p."""
+    def gap(log_df):
+        return math.log(2 * stats.t.sf(abs(t), math.exp(log_df))) - math.log(p)
+
+    low, high = math.log(1.0), math.log(1e5)
+    if gap(low) * gap(high) > 0:
+        return np.nan
+    return float(math.exp(optimize.brentq(gap, low, high, xtol=1e-10)))
+
+
+def implied_cohens_d(t: float, n_same: int, n_opposite: int) -> float:
+    """Cohen's d that a two-sample Student t implies: t sqrt(1/n1 + 1/n2)."""
+    return float(t * math.sqrt(1 / n_same + 1 / n_opposite))
+
+
+def holm(p_values) -> np.ndarray:
+    """Holm step-down adjusted p-values (NaN stays NaN and is not counted)."""
+    p = np.asarray(p_values, dtype=float)
+    adjusted = np.full_like(p, np.nan)
+    finite = np.flatnonzero(np.isfinite(p))
+    order = finite[np.argsort(p[finite], kind="stable")]
+    m = len(order)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        adjusted[i] = running
+    return adjusted
+
+
+# ----------------------------------------------------------------- one experiment's table
+
+TEST_COLUMNS = [
+    "probe_set", "condition", "metric", "test", "n_same", "n_opposite", "n_positions", "effect",
+    "ci95_low", "ci95_high", "statistic", "df", "p_value", "cohens_d", "n_labelings",
+]
+
+
+def pair_tests(values: pd.DataFrame) -> list[dict]:
+    """The paper's test on every pair (Student) and Welch's, with a t interval of the difference."""
+    v = values["value"].to_numpy(dtype=float)
+    flag = values["same_side"].to_numpy(dtype=bool)
+    same, opposite = v[flag & np.isfinite(v)], v[~flag & np.isfinite(v)]
+    rows = []
+    for test, equal_var in (("pair_student", True), ("pair_welch", False)):
+        row = {"test": test, "n_same": int(same.size), "n_opposite": int(opposite.size), "effect": np.nan,
+               "ci95_low": np.nan, "ci95_high": np.nan, "statistic": np.nan, "df": np.nan, "p_value": np.nan,
+               "cohens_d": cohens_d(same, opposite)}
+        if same.size >= 2 and opposite.size >= 2 and (np.ptp(same) > 0 or np.ptp(opposite) > 0):
+            result = stats.ttest_ind(same, opposite, equal_var=equal_var)
+            interval = result.confidence_interval(0.95)
+            row.update(effect=float(same.mean() - opposite.mean()), ci95_low=float(interval.low),
+                       ci95_high=float(interval.high), statistic=float(result.statistic),
+                       df=float(result.df), p_value=float(result.pvalue))
+        rows.append(row)
+    return rows
+
+
+def position_tests(dyad_frame: pd.DataFrame, sides: pd.Series, rng) -> list[dict]:
+    """Position-level tests of one metric: the permutation of the raw contrast, and the
+    separation-adjusted permutation and model."""
+    finite = _finite(dyad_frame)
+    flag = finite["same_side"].to_numpy(dtype=bool)
+    counts = {"n_same": int(flag.sum()), "n_opposite": int((~flag).sum()), "n_positions": int(len(sides)),
+              "cohens_d": cohens_d(finite["value"].to_numpy()[flag], finite["value"].to_numpy()[~flag])}
+    rows = []
+    for test, adjust in (("position_permutation", False), ("position_permutation_adjusted", True)):
+        result = position_permutation(dyad_frame, sides, adjust, rng)
+        rows.append({**counts, "test": test, "effect": result["effect"], "p_value": result["p_value"],
+                     "n_labelings": result["n_labelings"]})
+    model = position_model(dyad_frame, adjust_separation=True)
+    rows.append({**counts, "test": "position_model_adjusted", **{k: model[k] for k in (
+        "effect", "ci95_low", "ci95_high", "statistic", "df", "p_value")}})
+    return rows
+
+
+def change_values(before: pd.DataFrame, after: pd.DataFrame) -> pd.DataFrame:
+    """Pair values after minus before, pair by pair (the probes stand at the same poses)."""
+    keys = ["obs_id_a", "obs_id_b", "heading", "same_side", "metric"]
+    merged = before[keys + ["value"]].merge(after[keys + ["value"]], on=keys, suffixes=("_before", "_after"),
+                                             how="outer", validate="one_to_one", indicator=True)
+    if (merged["_merge"] != "both").any():
+        raise ValueError("before and after probe pairs differ: the probe sets must be the same poses")
+    return merged.assign(value=merged["value_after"] - merged["value_before"])[keys + ["value"]]
+
+
+def condition_tests(values: pd.DataFrame, probes: pd.DataFrame, paper_rng=None, permutation_rng=None) -> pd.DataFrame:
+    """Every test of one probe set in one condition (or change), one row per metric and test.
+
+    `paper_rng` adds the paper-design test (a seeded 20 + 20 draw); `permutation_rng`
+    draws labelings where there are too many to enumerate.
+    """
+    sides = position_sides(probes)
+    dyad_frame = dyads(values, probes)
+    rows = []
+    for metric in pd.unique(values["metric"]):
+        metric_values = values[values["metric"] == metric]
+        tests = pair_tests(metric_values)
+        if paper_rng is not None:
+            tests.append({"test": "paper_design", **paper_design_test(metric_values, paper_rng)})
+        tests += position_tests(dyad_frame[dyad_frame["metric"] == metric], sides, permutation_rng)
+        rows += [{"metric": metric, "n_positions": int(len(sides)), **test} for test in tests]
+    frame = pd.DataFrame(rows)
+    return frame.reindex(columns=[c for c in TEST_COLUMNS if c not in ("probe_set", "condition")])
