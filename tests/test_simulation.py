@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -83,3 +85,22 @@ def test_rendering_is_deterministic(walls):
 def test_horizontal_field_of_view():
     assert CameraSpec(width=224, height=224, hfov_deg=45).vfov_deg == pytest.approx(45)
     assert CameraSpec(width=200, height=100, hfov_deg=90).vfov_deg == pytest.approx(2 * math.degrees(math.atan(0.5)))
+
+
+def test_a_render_that_never_returns_ends_the_process_with_a_traceback(repo, tmp_path):
+    """pybullet's TinyRenderer loops for ever on this pose (a diagonal's end exactly on the
+    optical axis); the watchdog must turn that into a failed job, not a hung one."""
+    script = tmp_path / "hang.py"
+    script.write_text(
+        "import math\n"
+        "import vpce.simulation as simulation\n"
+        "from vpce.arena import load_arena\n"
+        "simulation.RENDER_TIMEOUT_S = 2.0\n"
+        f"arena = load_arena({str(repo / 'resources/arenas/walls.yaml')!r})\n"
+        "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"
+        "    sim.render(0.0, -1.0, 3 * math.pi / 4)\n"
+        "print('rendered')\n"
+    )
+    result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert "rendered" not in result.stdout, "pybullet no longer hangs here: keep the watchdog, drop this pose"
+    assert result.returncode != 0 and "Timeout" in result.stderr and "in render" in result.stderr

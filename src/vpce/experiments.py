@@ -40,8 +40,6 @@ import pandas as pd
 from scipy.spatial.distance import cdist
 from scipy.stats import ttest_ind
 
-from vpce.wall_statistics import cohens_d
-
 METRICS = ("cosine", "pearson", "euclidean")
 GROUPINGS = ("Close-Same", "Close-Different", "Distant-Same", "Distant-Different")
 
@@ -369,12 +367,23 @@ def side_similarity(pairs: pd.DataFrame, obs_ids, activations) -> pd.DataFrame:
     return pd.concat(frames, ignore_index=True)
 
 
+def cohens_d(same: np.ndarray, opposite: np.ndarray) -> float:
+    """Pooled-SD Cohen's d of same minus opposite; NaN when undefined (pooled SD 0, n < 3)."""
+    n1, n2 = same.size, opposite.size
+    if n1 < 1 or n2 < 1 or n1 + n2 < 3:
+        return np.nan
+    ss = ((same - same.mean()) ** 2).sum() + ((opposite - opposite.mean()) ** 2).sum()
+    pooled = np.sqrt(ss / (n1 + n2 - 2))
+    return float((same.mean() - opposite.mean()) / pooled) if pooled > 0 else np.nan
+
+
 def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
     """Per metric, independent two-sample t-tests of same-side vs opposite-side values.
 
     Student (equal_var=True) and Welch (equal_var=False) via scipy.stats.ttest_ind on
     the NaN-dropped values, signed same minus opposite (paper: cosine t = 5.60, Euclidean
-    t = -6.92). With fewer than 2 values on either side, t and p are NaN. When a side
+    t = -6.92), with their degrees of freedom and the 95 % t interval of the difference.
+    With fewer than 2 values on either side, t and p are NaN. When a side
     has zero variance, t and p are scipy's (+-inf or NaN) without its precision warning;
     Cohen's d is then NaN, never +-inf. Each pair is treated as independent, as in the
     paper, which overstates significance when pairs share probes.
@@ -396,7 +405,7 @@ def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
             "mean_opposite": float(opposite.mean()) if opposite.size else np.nan,
             "sd_same": float(same.std(ddof=1)) if same.size >= 2 else np.nan,
             "sd_opposite": float(opposite.std(ddof=1)) if opposite.size >= 2 else np.nan,
-            "t_student": np.nan, "p_student": np.nan, "t_welch": np.nan, "p_welch": np.nan,
+            **{f"{key}_{test}": np.nan for test in ("student", "welch") for key in ("t", "p", "df", "ci95_low", "ci95_high")},
         }
         if same.size >= 2 and opposite.size >= 2:
             degenerate = np.ptp(same) == 0 or np.ptp(opposite) == 0
@@ -405,12 +414,16 @@ def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
                     warnings.simplefilter("ignore", RuntimeWarning)
                 student = ttest_ind(same, opposite, equal_var=True)
                 welch = ttest_ind(same, opposite, equal_var=False)
-            row.update(t_student=float(student.statistic), p_student=float(student.pvalue),
-                       t_welch=float(welch.statistic), p_welch=float(welch.pvalue))
+            for test, result in (("student", student), ("welch", welch)):
+                interval = result.confidence_interval(0.95)
+                row.update({f"t_{test}": float(result.statistic), f"p_{test}": float(result.pvalue),
+                            f"df_{test}": float(result.df), f"ci95_low_{test}": float(interval.low),
+                            f"ci95_high_{test}": float(interval.high)})
         row["cohens_d"] = cohens_d(same, opposite)
         rows.append(row)
     columns = ["metric", "n_same", "n_opposite", "mean_same", "mean_opposite", "sd_same", "sd_opposite",
-               "t_student", "p_student", "t_welch", "p_welch", "cohens_d"]
+               *(f"{key}_{test}" for test in ("student", "welch") for key in ("t", "p", "df", "ci95_low", "ci95_high")),
+               "cohens_d"]
     return pd.DataFrame(rows, columns=columns)
 
 

@@ -39,6 +39,7 @@ def render_batches(
     pose_columns = [f.name for f in schema if f.name not in ("rgb_png", "depth_png")]
     for first in range(0, total, batch_size):
         chunk = poses.iloc[first : first + batch_size]
+        log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
         rgb_png, depth_png = [], []
         for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"]):
             rgb, depth = simulator.render(x, y, theta)

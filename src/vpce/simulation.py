@@ -8,6 +8,7 @@ needs no GUI or GPU and is deterministic.
 
 from __future__ import annotations
 
+import faulthandler
 import math
 import tempfile
 from dataclasses import dataclass
@@ -21,6 +22,12 @@ from vpce.arena import Arena, Wall
 
 FLOOR_THICKNESS = 0.02
 TEXTURE_PIXELS = 1024
+# pybullet's TinyRenderer (3.2.x) can loop for ever on some exact alignments of a box
+# corner with the optical axis (for example the walled arena from (0, -1.0) at 3 pi / 4 at
+# 224 px). It holds the GIL, so only faulthandler's C watchdog can stop it: a render that
+# takes this long (about 10 ms is normal) ends the process with a traceback instead of a
+# job that never finishes.
+RENDER_TIMEOUT_S = 60.0
 
 
 @dataclass(frozen=True)
@@ -85,17 +92,21 @@ class Simulator:
         eye = [x, y, cam.mount_height]
         target = [x + math.cos(theta), y + math.sin(theta), cam.mount_height]
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1], physicsClientId=self._client)
-        _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
-            cam.width,
-            cam.height,
-            viewMatrix=view,
-            projectionMatrix=self._projection,
-            renderer=pybullet.ER_TINY_RENDERER,
-            shadow=0,
-            lightDirection=[0.3, -0.4, 1.0],
-            flags=pybullet.ER_NO_SEGMENTATION_MASK,
-            physicsClientId=self._client,
-        )
+        faulthandler.dump_traceback_later(RENDER_TIMEOUT_S, exit=True)
+        try:
+            _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
+                cam.width,
+                cam.height,
+                viewMatrix=view,
+                projectionMatrix=self._projection,
+                renderer=pybullet.ER_TINY_RENDERER,
+                shadow=0,
+                lightDirection=[0.3, -0.4, 1.0],
+                flags=pybullet.ER_NO_SEGMENTATION_MASK,
+                physicsClientId=self._client,
+            )
+        finally:
+            faulthandler.cancel_dump_traceback_later()
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[:, :, :3]
         depth_buffer = np.asarray(depth_buffer, dtype=np.float64).reshape(cam.height, cam.width)
         depth = cam.far * cam.near / (cam.far - (cam.far - cam.near) * depth_buffer)

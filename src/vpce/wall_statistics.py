@@ -42,6 +42,8 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, stats
 
+from vpce.experiments import cohens_d, same_vs_opposite_tests
+
 MAX_EXACT_LABELINGS = 20000
 N_RANDOM_LABELINGS = 10000
 
@@ -181,32 +183,16 @@ def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: flo
             "ci95_low": effect - half, "ci95_high": effect + half}
 
 
-def cohens_d(same: np.ndarray, opposite: np.ndarray) -> float:
-    """Pooled-SD Cohen's d of same minus opposite; NaN when undefined (pooled SD 0, n < 3)."""
-    n1, n2 = same.size, opposite.size
-    if n1 < 1 or n2 < 1 or n1 + n2 < 3:
-        return np.nan
-    ss = ((same - same.mean()) ** 2).sum() + ((opposite - opposite.mean()) ** 2).sum()
-    pooled = np.sqrt(ss / (n1 + n2 - 2))
-    return float((same.mean() - opposite.mean()) / pooled) if pooled > 0 else np.nan
-
-
 def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = 20) -> dict:
     """The paper's test as its text allows: Student t on a seeded draw of `n_per_side`
     same-side and opposite-side pair values (fewer if fewer exist)."""
     finite = pair_values[np.isfinite(pair_values["value"].to_numpy(dtype=float))]
-    same = finite.loc[finite["same_side"], "value"].to_numpy(dtype=float)
-    opposite = finite.loc[~finite["same_side"], "value"].to_numpy(dtype=float)
-    same = rng.choice(same, size=min(n_per_side, same.size), replace=False) if same.size else same
-    opposite = rng.choice(opposite, size=min(n_per_side, opposite.size), replace=False) if opposite.size else opposite
-    result = {"n_same": int(same.size), "n_opposite": int(opposite.size), "effect": np.nan,
-              "statistic": np.nan, "p_value": np.nan, "df": float(same.size + opposite.size - 2),
-              "cohens_d": cohens_d(same, opposite)}
-    if same.size >= 2 and opposite.size >= 2 and (np.ptp(same) > 0 or np.ptp(opposite) > 0):
-        test = stats.ttest_ind(same, opposite, equal_var=True)
-        result.update(effect=float(same.mean() - opposite.mean()), statistic=float(test.statistic),
-                      p_value=float(test.pvalue))
-    return result
+    drawn = [
+        group.iloc[np.sort(rng.choice(len(group), size=min(n_per_side, len(group)), replace=False))]
+        for _, group in finite.groupby("same_side", sort=True)
+    ]
+    student = pair_tests(pd.concat(drawn) if drawn else finite)[0]
+    return {key: value for key, value in student.items() if key != "test"}
 
 
 def implied_df(t: float, p: float) -> float:
@@ -248,23 +234,15 @@ TEST_COLUMNS = [
 
 
 def pair_tests(values: pd.DataFrame) -> list[dict]:
-    """The paper's test on every pair (Student) and Welch's, with a t interval of the difference."""
-    v = values["value"].to_numpy(dtype=float)
-    flag = values["same_side"].to_numpy(dtype=bool)
-    same, opposite = v[flag & np.isfinite(v)], v[~flag & np.isfinite(v)]
-    rows = []
-    for test, equal_var in (("pair_student", True), ("pair_welch", False)):
-        row = {"test": test, "n_same": int(same.size), "n_opposite": int(opposite.size), "effect": np.nan,
-               "ci95_low": np.nan, "ci95_high": np.nan, "statistic": np.nan, "df": np.nan, "p_value": np.nan,
-               "cohens_d": cohens_d(same, opposite)}
-        if same.size >= 2 and opposite.size >= 2 and (np.ptp(same) > 0 or np.ptp(opposite) > 0):
-            result = stats.ttest_ind(same, opposite, equal_var=equal_var)
-            interval = result.confidence_interval(0.95)
-            row.update(effect=float(same.mean() - opposite.mean()), ci95_low=float(interval.low),
-                       ci95_high=float(interval.high), statistic=float(result.statistic),
-                       df=float(result.df), p_value=float(result.pvalue))
-        rows.append(row)
-    return rows
+    """The paper's test on every pair (Student) and Welch's, of one metric, as rows."""
+    wide = same_vs_opposite_tests(values).iloc[0]
+    return [
+        {"test": f"pair_{test}", "n_same": int(wide["n_same"]), "n_opposite": int(wide["n_opposite"]),
+         "effect": wide["mean_same"] - wide["mean_opposite"], "ci95_low": wide[f"ci95_low_{test}"],
+         "ci95_high": wide[f"ci95_high_{test}"], "statistic": wide[f"t_{test}"], "df": wide[f"df_{test}"],
+         "p_value": wide[f"p_{test}"], "cohens_d": wide["cohens_d"]}
+        for test in ("student", "welch")
+    ]
 
 
 def position_tests(dyad_frame: pd.DataFrame, sides: pd.Series, rng) -> list[dict]:
