@@ -163,9 +163,10 @@ def test_every_figure_is_written(smoke_run):
 
 def test_report_is_built(smoke_run):
     workdir, _ = smoke_run
-    run_snakemake(workdir, "--report", "results/report.html")
+    result = run_snakemake(workdir, "--report", "results/report.html")
+    assert "(ERROR/" not in result.stdout + result.stderr, "a caption does not parse as reStructuredText"
     html = (workdir / "results/report.html").read_text(errors="replace")
-    assert len(html) > 100_000 and "clustering_quality" in html
+    assert len(html) > 100_000 and "clustering_quality" in html and "coverage" in html
 
 
 def test_forcerun_reruns_only_what_depends_on_it(smoke_run):
