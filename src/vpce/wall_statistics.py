@@ -130,8 +130,8 @@ def _same_side_statistic(same: np.ndarray, y: np.ndarray, covariates: np.ndarray
         return beta / np.sqrt(residual_variance / sxx)
 
 
-def _finite(dyad_frame: pd.DataFrame) -> pd.DataFrame:
-    return dyad_frame[np.isfinite(dyad_frame["value"].to_numpy(dtype=float))]
+def _finite(frame: pd.DataFrame) -> pd.DataFrame:
+    return frame[np.isfinite(frame["value"].to_numpy(dtype=float))]
 
 
 def position_permutation(dyad_frame: pd.DataFrame, sides: pd.Series, adjust_separation: bool,
@@ -156,37 +156,34 @@ def position_permutation(dyad_frame: pd.DataFrame, sides: pd.Series, adjust_sepa
 
 
 def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: float = 0.95) -> dict:
-    """Same-side coefficient beside crossed position effects (and separation): OLS, t test, CI."""
+    """Same-side coefficient beside crossed position effects (and separation): OLS, t test, CI.
+
+    The same regression as the adjusted permutation's statistic, by Frisch-Waugh-Lovell."""
     frame = _finite(dyad_frame)
     positions = np.unique(np.concatenate([frame["position_a"], frame["position_b"]]))
-    columns = [_position_effects(frame, positions), frame["same_side"].to_numpy(dtype=float)[:, None]]
+    covariates = _position_effects(frame, positions)
     if adjust_separation:
-        columns.append(frame["separation_m"].to_numpy(dtype=float)[:, None])
-    X = np.hstack(columns)
+        covariates = np.column_stack([covariates, frame["separation_m"].to_numpy(dtype=float)])
     y = frame["value"].to_numpy(dtype=float)
+    same = frame["same_side"].to_numpy(dtype=bool)[None, :]
+    df = len(y) - np.linalg.matrix_rank(covariates) - 1
     result = {"effect": np.nan, "se": np.nan, "statistic": np.nan, "df": np.nan, "p_value": np.nan,
               "ci95_low": np.nan, "ci95_high": np.nan, "n_dyads": int(len(frame)), "n_positions": int(len(positions))}
-    rank = np.linalg.matrix_rank(X)
-    same_column = len(positions)
-    if rank < X.shape[1] or len(y) - rank < 1:
+    effect = _same_side_statistic(same, y, covariates, studentise=False)[0]
+    if df < 1 or not np.isfinite(effect):
         return result
-    beta = np.linalg.lstsq(X, y, rcond=None)[0]
-    resid = y - X @ beta
-    df = len(y) - rank
-    variance = np.linalg.inv(X.T @ X)[same_column, same_column] * (resid @ resid) / df
-    se = math.sqrt(variance)
-    effect = float(beta[same_column])
-    t = effect / se if se > 0 else np.nan
+    t = _same_side_statistic(same, y, covariates, studentise=True)[0]
+    se = effect / t if t != 0 and np.isfinite(t) else np.nan
     half = stats.t.ppf(0.5 + level / 2, df) * se
-    return {**result, "effect": effect, "se": se, "statistic": float(t), "df": float(df),
+    return {**result, "effect": float(effect), "se": float(se), "statistic": float(t), "df": float(df),
             "p_value": float(2 * stats.t.sf(abs(t), df)) if np.isfinite(t) else np.nan,
-            "ci95_low": effect - half, "ci95_high": effect + half}
+            "ci95_low": float(effect - half), "ci95_high": float(effect + half)}
 
 
 def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = 20) -> dict:
     """The paper's test as its text allows: Student t on a seeded draw of `n_per_side`
     same-side and opposite-side pair values (fewer if fewer exist)."""
-    finite = pair_values[np.isfinite(pair_values["value"].to_numpy(dtype=float))]
+    finite = _finite(pair_values)
     drawn = [
         group.iloc[np.sort(rng.choice(len(group), size=min(n_per_side, len(group)), replace=False))]
         for _, group in finite.groupby("same_side", sort=True)
