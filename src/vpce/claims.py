@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from vpce.wall_statistics import holm, implied_cohens_d, implied_df
+from vpce.wall_statistics import PAPER_DESIGN_N, holm, implied_cohens_d, implied_df
 
 HIGHER_IS_SIMILAR = {"cosine": True, "pearson": True, "euclidean": False}
 
@@ -41,7 +41,6 @@ def compare_table2(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
     return merged[["arena", "method", "k", "grouping", "metric", "paper", "this_run", "n_references"]]
 
 
-PAPER_DESIGN_N = 20  # values a side that the paper's t values imply (paper_df_inference)
 
 
 def paper_wall_tests(published: dict) -> pd.DataFrame:

@@ -46,6 +46,7 @@ from vpce.experiments import cohens_d, same_vs_opposite_tests
 
 MAX_EXACT_LABELINGS = 20000
 N_RANDOM_LABELINGS = 10000
+PAPER_DESIGN_N = 20  # values a side that the paper's t values imply (implied_df: about 38)
 
 
 def dyads(values: pd.DataFrame, probes: pd.DataFrame) -> pd.DataFrame:
@@ -180,7 +181,7 @@ def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: flo
             "ci95_low": float(effect - half), "ci95_high": float(effect + half)}
 
 
-def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = 20) -> dict:
+def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = PAPER_DESIGN_N) -> dict:
     """The paper's test as its text allows: Student t on a seeded draw of `n_per_side`
     same-side and opposite-side pair values (fewer if fewer exist)."""
     finite = _finite(pair_values)
