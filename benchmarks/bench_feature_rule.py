@@ -32,10 +32,10 @@ from vpce.io import read_vectors
 CHILD = """
 import json, resource, sys, time
 from vpce.io import write_parquet_batches
-from vpce.pipeline import extract_features
+from vpce.steps.features import feature_batches
 source, method, options, threads, batch, target = sys.argv[1:]
 started = time.perf_counter()
-schema, batches = extract_features(source, method, json.loads(options), int(threads), int(batch))
+schema, batches = feature_batches(source, method, json.loads(options), int(threads), int(batch))
 loop = time.perf_counter()
 write_parquet_batches(target, schema, batches)
 done = time.perf_counter()
@@ -58,7 +58,7 @@ def run_rule(source: Path, method: str, options: dict, threads: int, batch: int,
 def bare_forward_rate(options: dict, threads: int, n_batches: int = 8) -> tuple[float, dict]:
     import torch
 
-    from vpce.features import make_extractor
+    from vpce.encoding.features import make_extractor
 
     extractor = make_extractor("cnn", options, threads=threads)
     batch = options.get("batch_size", 32)
@@ -117,7 +117,7 @@ def main() -> None:
 
 
 def compare_clustering(bf16: np.ndarray, fp32: np.ndarray, ks) -> None:
-    from vpce.place_cells import VisualPlaceCells, clustering_quality
+    from vpce.encoding.place_cells import VisualPlaceCells, clustering_quality
 
     print("k    precision  silhouette  davies_bouldin  calinski_harabasz")
     for k in ks:

@@ -99,7 +99,7 @@ def bench_cnn(
 ):
     import torch
 
-    from vpce.features.cnn import CNNExtractor, bf16_supported
+    from vpce.encoding.features.cnn import CNNExtractor, bf16_supported
 
     rows = []
     rng = np.random.default_rng(0)
@@ -140,7 +140,7 @@ def bench_cnn(
 def cosine_bf16_fp32(threads: int):
     import torch
 
-    from vpce.features.cnn import CNNExtractor, bf16_supported
+    from vpce.encoding.features.cnn import CNNExtractor, bf16_supported
 
     if not bf16_supported("cuda" if torch.cuda.is_available() else "cpu"):
         print("  bf16 not supported natively here: skipped")
@@ -171,8 +171,8 @@ def main(argv=None) -> int:
 
     import torch
 
-    from vpce.features import make_extractor
-    from vpce.features.cnn import bf16_supported
+    from vpce.encoding.features import make_extractor
+    from vpce.encoding.features.cnn import bf16_supported
 
     cv2.setNumThreads(args.threads)
     torch.set_num_threads(args.threads)

@@ -14,7 +14,7 @@ from sklearn.cluster import KMeans
 from sklearn.metrics.pairwise import euclidean_distances
 from threadpoolctl import threadpool_info
 
-from vpce.place_cells import VisualPlaceCells
+from vpce.encoding.place_cells import VisualPlaceCells
 
 N_FORMATION, N_EVALUATION, N_FEATURES = 6400, 1600, 2048
 N_BLOBS, N_CELLS, SEED = 50, 500, 0

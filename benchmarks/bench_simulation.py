@@ -20,11 +20,11 @@ import pybullet
 import pyarrow.parquet as pq
 import yaml
 
-from vpce.arena import load_arena
+from vpce.world.arena import load_arena
 from vpce.config import arena_path, camera_spec, lidar_spec
 from vpce.io import write_parquet_batches
-from vpce.pipeline import simulate_observations
-from vpce.simulation import Simulator
+from vpce.steps.simulation import simulated_observations
+from vpce.world.simulation import Simulator
 
 
 def bare_camera_rate(arena, camera, lidar, poses) -> float:
@@ -58,7 +58,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         output = Path(tmp) / "observations.parquet"
         started = time.perf_counter()
-        schema, batches = simulate_observations(str(arena_file), params)
+        schema, batches = simulated_observations(str(arena_file), params)
         write_parquet_batches(output, schema, batches)
         elapsed = time.perf_counter() - started
         n_images = pq.read_metadata(output).num_rows

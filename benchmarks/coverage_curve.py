@@ -16,11 +16,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vpce.arena import load_arena
+from vpce.world.arena import load_arena
 from vpce.config import arena_path, exploration_spec, lidar_spec
-from vpce.free_space import coverage
-from vpce.pipeline import explore_arena
-from vpce.simulation import CameraSpec, Simulator
+from vpce.world.free_space import coverage
+from vpce.world.exploration import explore_arena
+from vpce.world.simulation import CameraSpec, Simulator
 
 
 def coverage_curve(config: dict, arenas: list[str], seeds: list[int], iterations: int, every: int) -> pd.DataFrame:
@@ -31,7 +31,7 @@ def coverage_curve(config: dict, arenas: list[str], seeds: list[int], iterations
         arena = load_arena(arena_path(config, name))
         with Simulator(arena, CameraSpec(width=8, height=8), lidar_spec(config)) as simulator:
             for seed in seeds:
-                space, trace, _ = explore_arena(arena, simulator, spec, seed)
+                space, trace, _ = explore_arena(arena, simulator.scan, spec, seed)
                 reached_stops = np.cumsum(trace.feasible)
                 for n in range(every, iterations + 1, every):
                     rows.append({

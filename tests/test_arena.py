@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from vpce.arena import ArenaError, arena_from_dict, load_arena
+from vpce.world.arena import ArenaError, arena_from_dict, load_arena
 
 SHIPPED = ["open", "walls", "open_wall_added", "walls_wall1_removed"]
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from vpce.claims import check_claims, compare_wall_tests, paper_wall_tests, with_paper_effects
+from vpce.analysis.claims import check_claims, compare_wall_tests, paper_wall_tests, with_paper_effects
 
 ENDPOINT = {"probe_role": "inference", "test": "position_permutation_adjusted",
             "interval": "position_model_adjusted", "metrics": ["cosine", "euclidean"]}

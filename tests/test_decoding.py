@@ -1,10 +1,10 @@
-"""Tests for vpce.decoding: known answers from ideal place-cell populations and chance levels."""
+"""Tests for vpce.analysis.decoding: known answers from ideal place-cell populations and chance levels."""
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from vpce.decoding import (
+from vpce.analysis.decoding import (
     DecoderSpec,
     decode,
     decoding_errors,
@@ -15,7 +15,7 @@ from vpce.decoding import (
     recall_key,
     shuffled_positions,
 )
-from vpce.place_cells import VisualPlaceCells, cells_from_table, cells_to_table
+from vpce.encoding.place_cells import VisualPlaceCells, cells_from_table, cells_to_table
 
 ARENA_M = 5.0
 SIGMA_M = 0.5

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from scipy.stats import ttest_ind
 
-from vpce.experiments import (
+from vpce.analysis.experiments import (
     GROUPINGS,
     METRICS,
     GroupingSpec,

@@ -7,8 +7,8 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
-from vpce.arena import load_arena
-from vpce.exploration import (
+from vpce.world.arena import load_arena
+from vpce.world.exploration import (
     ACTION_HEADINGS,
     ExplorationSpec,
     action_probabilities,
@@ -16,11 +16,11 @@ from vpce.exploration import (
     move_is_feasible,
     observation_table,
 )
-from vpce.free_space import free_space, start_position
+from vpce.world.free_space import free_space, start_position
 from vpce.io import read_metadata, write_parquet_batches
-from vpce.pipeline import simulate_observations
+from vpce.steps.simulation import simulated_observations
 from vpce.seeds import stream
-from vpce.simulation import CameraSpec, LidarSpec, Simulator
+from vpce.world.simulation import CameraSpec, LidarSpec, Simulator
 
 WEIGHTS = (3.0, 2.0, 1.0, 0.0, 0.0)
 
@@ -172,7 +172,7 @@ def _params(seed):
 
 def _simulate(repo, tmp_path, seed, name):
     path = tmp_path / f"{name}.parquet"
-    schema, batches = simulate_observations(str(repo / "resources/arenas/open.yaml"), _params(seed))
+    schema, batches = simulated_observations(str(repo / "resources/arenas/open.yaml"), _params(seed))
     write_parquet_batches(path, schema, batches)
     return path
 

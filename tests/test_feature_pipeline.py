@@ -8,7 +8,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from vpce.io import ImageDecodeError, encode_rgb_png, read_metadata, read_vectors, write_parquet_batches
-from vpce.pipeline import extract_features
+from vpce.steps.features import feature_batches
 
 
 def _images_file(path, images, corrupt=None):
@@ -28,7 +28,7 @@ def images():
 
 def test_features_stream_in_batches_and_line_up(tmp_path, images):
     source = _images_file(tmp_path / "images.parquet", images)
-    schema, batches = extract_features(str(source), "multimodal", {}, threads=1, batch_size=3)
+    schema, batches = feature_batches(str(source), "multimodal", {}, threads=1, batch_size=3)
     write_parquet_batches(tmp_path / "features.parquet", schema, batches)
     obs_ids, features = read_vectors(tmp_path / "features.parquet", "feature")
     assert obs_ids.tolist() == list(range(10, 17))
@@ -40,7 +40,7 @@ def test_features_stream_in_batches_and_line_up(tmp_path, images):
 
 def test_corrupt_image_names_obs_id_and_file_and_leaves_nothing(tmp_path, images):
     source = _images_file(tmp_path / "images.parquet", images, corrupt=5)
-    schema, batches = extract_features(str(source), "multimodal", {}, threads=1, batch_size=3)
+    schema, batches = feature_batches(str(source), "multimodal", {}, threads=1, batch_size=3)
     target = tmp_path / "features.parquet"
     with pytest.raises(ImageDecodeError, match=r"images.parquet: obs_id 15: image bytes are not a decodable PNG"):
         write_parquet_batches(target, schema, batches)
@@ -51,6 +51,6 @@ def test_corrupt_image_names_obs_id_and_file_and_leaves_nothing(tmp_path, images
 def test_missing_image_is_named(tmp_path, images):
     source = tmp_path / "images.parquet"
     pq.write_table(pa.table({"obs_id": pa.array([3], pa.int64()), "rgb_png": pa.array([None], pa.binary())}), source)
-    _, batches = extract_features(str(source), "multimodal", {}, threads=1, batch_size=3)
+    _, batches = feature_batches(str(source), "multimodal", {}, threads=1, batch_size=3)
     with pytest.raises(ImageDecodeError, match="obs_id 3: image is missing"):
         next(batches)

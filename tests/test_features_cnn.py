@@ -18,8 +18,8 @@ import skimage.data
 import torch
 import torchvision
 
-from vpce.features import make_extractor
-from vpce.features.cnn import (
+from vpce.encoding.features import make_extractor
+from vpce.encoding.features.cnn import (
     CNNExtractor,
     WeightsUnavailableError,
     bf16_supported,
@@ -220,13 +220,13 @@ def test_resnet50_download_fails_fast_when_dns_hangs(empty_torch_home, monkeypat
 
 
 def test_auto_backbone_falls_back_to_efficientnet(empty_torch_home, caplog):
-    with caplog.at_level(logging.INFO, logger="vpce.features"):
+    with caplog.at_level(logging.INFO, logger="vpce.encoding.features"):
         ext = make_extractor(
             "cnn", {"download": False, "precision": "fp32", "device": "cpu"}, threads=THREADS
         )
     assert ext.backbone == "efficientnet_lite0" and ext.dim == 1280
     assert "ResNet50 ImageNet weights unavailable" in ext.metadata["backbone_reason"]
-    assert any("efficientnet_lite0" in r.getMessage() and r.name == "vpce.features" for r in caplog.records)
+    assert any("efficientnet_lite0" in r.getMessage() and r.name == "vpce.encoding.features" for r in caplog.records)
 
 
 def test_auto_backbone_prefers_resnet50_from_cache(empty_torch_home):

@@ -8,8 +8,8 @@ import cv2
 import numpy as np
 import pytest
 
-from vpce.features import make_extractor
-from vpce.features.multimodal import BLOCK_DIMS, MultimodalExtractor, hog_descriptors
+from vpce.encoding.features import make_extractor
+from vpce.encoding.features.multimodal import BLOCK_DIMS, MultimodalExtractor, hog_descriptors
 
 
 def _images(n=3, h=96, w=120, seed=0):

@@ -1,4 +1,4 @@
-"""Tests for vpce.place_cells: eqs. 3-5 of the paper and the cases the paper leaves open."""
+"""Tests for vpce.encoding.place_cells: eqs. 3-5 of the paper and the cases the paper leaves open."""
 
 import json
 
@@ -9,7 +9,7 @@ import pytest
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
-from vpce.place_cells import (
+from vpce.encoding.place_cells import (
     VisualPlaceCells,
     _k_winners_take_all,
     _squared_distances,

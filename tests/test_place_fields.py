@@ -1,11 +1,11 @@
-"""Tests for vpce.place_fields against answers known in closed form or built by hand."""
+"""Tests for vpce.analysis.place_fields against answers known in closed form or built by hand."""
 
 import numpy as np
 import pandas as pd
 import pytest
 from scipy import integrate
 
-from vpce.place_fields import (
+from vpce.analysis.place_fields import (
     RateMapSpec,
     cell_statistics,
     coherence,
@@ -20,7 +20,7 @@ from vpce.place_fields import (
     sparsity,
     spatial_information,
 )
-from vpce.place_fields import _shuffle_permutations
+from vpce.analysis.place_fields import _shuffle_permutations
 
 SPEC = RateMapSpec()
 

@@ -9,10 +9,10 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from vpce.arena import load_arena
+from vpce.world.arena import load_arena
 from vpce.io import read_metadata, write_parquet_batches
-from vpce.pipeline import render_probe_observations
-from vpce.probes import ProbeSet, ProbeSetError, check_probes_fit, load_probe_set, probe_table
+from vpce.steps.simulation import probe_observations
+from vpce.world.probes import ProbeSet, ProbeSetError, check_probes_fit, load_probe_set, probe_table
 
 
 def test_shipped_probe_set(repo):
@@ -53,7 +53,7 @@ def test_rendered_probes_at_the_same_positions_before_and_after(repo, tmp_path):
     tables = {}
     for arena in ("walls", "walls_wall1_removed"):
         path = tmp_path / f"{arena}.parquet"
-        schema, batches = render_probe_observations(
+        schema, batches = probe_observations(
             str(repo / f"resources/arenas/{arena}.yaml"), str(repo / "resources/probes/wall1.yaml"), params
         )
         write_parquet_batches(path, schema, batches)

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from vpce.replicates import summarise, summarise_claims
+from vpce.analysis.replicates import summarise, summarise_claims
 
 
 def test_mean_and_t_interval_per_key():

@@ -9,9 +9,9 @@ import sys
 import numpy as np
 import pytest
 
-from vpce.arena import load_arena
-from vpce.exploration import ExplorationSpec, move_is_feasible
-from vpce.simulation import CameraSpec, LidarSpec, Simulator
+from vpce.world.arena import load_arena
+from vpce.world.exploration import ExplorationSpec, move_is_feasible
+from vpce.world.simulation import CameraSpec, LidarSpec, Simulator
 
 
 @pytest.fixture(scope="module")
@@ -93,8 +93,8 @@ def test_a_render_that_never_returns_ends_the_process_with_a_traceback(repo, tmp
     script = tmp_path / "hang.py"
     script.write_text(
         "import math\n"
-        "import vpce.simulation as simulation\n"
-        "from vpce.arena import load_arena\n"
+        "import vpce.world.simulation as simulation\n"
+        "from vpce.world.arena import load_arena\n"
         "simulation.RENDER_TIMEOUT_S = 2.0\n"
         f"arena = load_arena({str(repo / 'resources/arenas/walls.yaml')!r})\n"
         "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"

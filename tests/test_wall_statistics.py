@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from vpce.wall_statistics import (
+from vpce.analysis.wall_statistics import (
     change_values,
     dyads,
     holm,

@@ -1,4 +1,4 @@
-# The paper's published numbers (shared/paper/vpce-paper.tex), as data: the report's
+# The paper's published numbers (Hamilton & Weitzenfeld, Visual Place Cell Encoding), as data: the report's
 # "paper vs this run" tables and claim checks read this file; no number lives in code.
 # Methods: MM = multimodal, CNN = cnn (the paper's ResNet50).
 source: "Hamilton & Weitzenfeld, Visual Place Cell Encoding (Neural Networks preprint)"
@@ -36,7 +36,7 @@ wall_tests:  # Independent two-sample t-tests, same side vs opposite side (paper
   - {experiment: wall_removal,  metric: euclidean, t: -1.60, p: 0.119}
 
 # Claims of the paper's text, each checked against this run's tables. `check` names a
-# rule of vpce.claims; its other keys are that rule's parameters.
+# rule of vpce.analysis.claims; its other keys are that rule's parameters.
 alpha: 0.05
 claims:
   - id: mm_silhouette_above_cnn

@@ -5,7 +5,7 @@
 # (0.25 m) from every wall, landmark and the perimeter in all four arenas. The rows are at
 # y = -0.98 and -1.72, not -1.0 and -1.7: from (0, -1.0) at heading 3 pi / 4 the camera looks
 # exactly at the end of a diagonal, where pybullet's TinyRenderer never returns
-# (vpce.simulation.RENDER_TIMEOUT_S).
+# (vpce.world.simulation.RENDER_TIMEOUT_S).
 name: wall1
 description: "Three positions on each side of wall1, 0.37 m from it."
 wall: {name: wall1, start: [0.75, -1.35], end: [-0.75, -1.35]}

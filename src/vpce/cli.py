@@ -20,7 +20,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vpce.io import matrix_column, read_metadata, with_metadata, write_table
-from vpce.place_cells import cells_from_table
+from vpce.encoding.place_cells import cells_from_table
 
 
 class ImageInputError(ValueError):
@@ -55,7 +55,7 @@ def load_image(path: Path, size: tuple[int, int], resize: bool, drop_alpha: bool
 
 def recorded_extractor(cells_metadata: dict, threads: int):
     """The extractor the cells' features were computed with, pinned to what was actually used."""
-    from vpce.features import make_extractor
+    from vpce.encoding.features import make_extractor
 
     features = cells_metadata["features"]
     options = dict(features["options"])

@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from vpce.arena import ArenaError, load_arena
-from vpce.free_space import DisconnectedArenaError, check_connected, check_start
-from vpce.exploration import ExplorationSpec
-from vpce.probes import ProbeSetError, check_probes_fit, load_probe_set
-from vpce.simulation import CameraSpec, LidarSpec
+from vpce.world.arena import ArenaError, load_arena
+from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
+from vpce.world.exploration import ExplorationSpec
+from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
+from vpce.world.simulation import CameraSpec, LidarSpec
 
 
 class ConfigError(ValueError):
@@ -52,6 +52,16 @@ def exploration_spec(config: dict) -> ExplorationSpec:
 def probe_renders(config: dict) -> list[tuple[str, str]]:
     """(arena, probe set) pairs to render, in config order."""
     return [(arena, probe) for probe, arenas in config["probes"].items() for arena in arenas]
+
+
+def wall_conditions(experiment: dict) -> dict[str, str]:
+    """Condition -> arena the probes are rendered in, of one `wall_experiments` entry."""
+    return {condition: experiment[condition] for condition in ("before", "after") if condition in experiment}
+
+
+def primary_condition(experiment: dict) -> str:
+    """The condition the paper reports: `after` in a change experiment, else `before`."""
+    return "after" if "after" in experiment else "before"
 
 
 def check_config(config: dict) -> None:

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
-from vpce.arena import Arena  # noqa: E402
+from vpce.world.arena import Arena  # noqa: E402
 from vpce.io import atomic_output  # noqa: E402
 
 

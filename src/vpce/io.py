@@ -146,6 +146,21 @@ def column_matrix(table: pa.Table, column: str) -> np.ndarray:
     return array.flatten().to_numpy(zero_copy_only=False).reshape(-1, width)
 
 
+OBS_ID_FIELD = pa.field("obs_id", pa.int64())
+
+
+def vector_schema(column: str, width: int, metadata: dict, id_field: pa.Field = OBS_ID_FIELD) -> pa.Schema:
+    """The schema of a features (`feature`) or activations (`activation`) file: an id and a
+    fixed-size float32 vector per row, with the project's metadata."""
+    return with_metadata(pa.schema([id_field, pa.field(column, pa.list_(pa.float32(), width))]), metadata)
+
+
+def vector_table(ids, column: str, matrix: np.ndarray, metadata: dict, id_field: pa.Field = OBS_ID_FIELD) -> pa.Table:
+    """One features/activations table of `vector_schema` from ids and a (n, width) matrix."""
+    schema = vector_schema(column, matrix.shape[1], metadata, id_field)
+    return pa.Table.from_arrays([pa.array(ids, id_field.type), matrix_column(matrix)], schema=schema)
+
+
 def read_vectors(path: str | Path, column: str) -> tuple[np.ndarray, np.ndarray]:
     """(obs_id, matrix) from a features or activations Parquet file."""
     table = pq.read_table(path, columns=["obs_id", column])

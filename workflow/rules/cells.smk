@@ -88,3 +88,36 @@ rule clustering_quality:
         runtime=5,
     script:
         "../scripts/clustering_quality.py"
+
+
+rule model_figures:
+    """Paper Figs. activation example and pipeline, drawn from one model's real outputs."""
+    input:
+        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+        observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
+        features=lambda w: model_file(w, SPATIAL_FIGURE, "features/{method}.parquet"),
+        cells=lambda w: model_file(w, SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
+        activations=lambda w: model_file(
+            w, SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
+        ),
+    output:
+        activation=report(
+            f"{RUN}/figures/activation_example.png",
+            caption="../report/activation_example.rst",
+            category="The model",
+        ),
+        pipeline=report(
+            f"{RUN}/figures/pipeline.png",
+            caption="../report/pipeline.rst",
+            category="The model",
+        ),
+    log:
+        f"{RUN_LOGS}/model_figures.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    params:
+        model=SPATIAL_FIGURE,
+    script:
+        "../scripts/model_figures.py"

@@ -1,4 +1,10 @@
-from vpce.config import arena_path, probe_path, probe_renders
+from vpce.config import (
+    arena_path,
+    primary_condition,
+    probe_path,
+    probe_renders,
+    wall_conditions,
+)
 from vpce.seeds import integer_seed
 
 # Seed-independent outputs (probe renders and their features, arena drawings, the
@@ -19,7 +25,9 @@ FIT_ARENAS = config["cells"]["arenas"]
 KS = config["cells"]["k"]
 SPATIAL_FIGURE = config["spatial_encoding"]["figure"]
 WALL_EXPERIMENTS = list(config["wall_experiments"])
-CHANGE_EXPERIMENTS = [n for n, e in config["wall_experiments"].items() if "after" in e]
+CHANGE_EXPERIMENTS = [
+    n for n, e in config["wall_experiments"].items() if primary_condition(e) == "after"
+]
 
 
 wildcard_constraints:
@@ -67,12 +75,6 @@ def model_file(wildcards, model, suffix):
     return f"{run_dir(wildcards)}/{model['arena']}/{suffix.format(**model)}"
 
 
-def wall_conditions(name):
-    """Condition -> arena the probes are rendered in, for one wall experiment."""
-    experiment = config["wall_experiments"][name]
-    return {c: experiment[c] for c in ("before", "after") if c in experiment}
-
-
 def wall_files(wildcards, name):
     """Probe poses and activations per condition: the paper's probe set (keys
     `<condition>_probes`, `_activations`), the inference set (`inference_...`)."""
@@ -80,7 +82,7 @@ def wall_files(wildcards, name):
     files = {}
     for prefix, key in (("", "probe_set"), ("inference_", "inference_probe_set")):
         probe_set = experiment[key]
-        for condition, arena in wall_conditions(name).items():
+        for condition, arena in wall_conditions(experiment).items():
             files[f"{prefix}{condition}_probes"] = (
                 f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
             )
@@ -104,7 +106,8 @@ def wall_figure_inputs(wildcards):
         inputs[f"{name}.values"] = (
             f"{run_dir(wildcards)}/experiments/walls/{name}.values.parquet"
         )
-        for condition, arena in wall_conditions(name).items():
+        experiment = config["wall_experiments"][name]
+        for condition, arena in wall_conditions(experiment).items():
             inputs[f"{name}.{condition}_arena"] = str(arena_path(config, arena))
     return inputs
 
@@ -112,7 +115,7 @@ def wall_figure_inputs(wildcards):
 def experiments_of_model(wildcards):
     """Wall experiments formed with this model, and the arena of their primary condition."""
     return {
-        name: e.get("after", e["before"])
+        name: e[primary_condition(e)]
         for name, e in config["wall_experiments"].items()
         if (e["cells_arena"], e["method"], str(e["k"]))
         == (wildcards.arena, wildcards.method, wildcards.k)

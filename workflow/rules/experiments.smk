@@ -106,6 +106,7 @@ rule wall_experiment:
         runtime=5,
     params:
         seed=lambda wildcards: int(wildcards.seed),
+        experiment=lambda wildcards: config["wall_experiments"][wildcards.experiment],
     script:
         "../scripts/wall_experiment.py"
 
@@ -171,58 +172,3 @@ rule wall_figures:
         figures=config["wall_figures"],
     script:
         "../scripts/wall_figures.py"
-
-
-rule arena_views:
-    """Paper Fig. environments: each arena from above with its exploration path and camera images."""
-    input:
-        arena=arena_file,
-        observations=f"{RUN}/{{arena}}/observations.parquet",
-    output:
-        report(
-            f"{RUN}/figures/arena_views/{{arena}}.png",
-            caption="../report/arena_views.rst",
-            category="Arenas",
-            labels={"arena": "{arena}", "figure": "views"},
-        ),
-    log:
-        f"{RUN_LOGS}/arena_views/{{arena}}.log",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    script:
-        "../scripts/arena_views.py"
-
-
-rule model_figures:
-    """Paper Figs. activation example and pipeline, drawn from one model's real outputs."""
-    input:
-        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
-        observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
-        features=lambda w: model_file(w, SPATIAL_FIGURE, "features/{method}.parquet"),
-        cells=lambda w: model_file(w, SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
-        activations=lambda w: model_file(
-            w, SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
-        ),
-    output:
-        activation=report(
-            f"{RUN}/figures/activation_example.png",
-            caption="../report/activation_example.rst",
-            category="The model",
-        ),
-        pipeline=report(
-            f"{RUN}/figures/pipeline.png",
-            caption="../report/pipeline.rst",
-            category="The model",
-        ),
-    log:
-        f"{RUN_LOGS}/model_figures.log",
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=5,
-    params:
-        model=SPATIAL_FIGURE,
-    script:
-        "../scripts/model_figures.py"

@@ -73,36 +73,6 @@ rule run_info:
         "../scripts/run_info.py"
 
 
-rule coverage:
-    """Free space of each explored arena, the share the exploration reached, the stops."""
-    input:
-        observations=expand(
-            f"{RUN}/{{arena}}/observations.parquet",
-            arena=config["arenas"],
-            allow_missing=True,
-        ),
-        arenas=[str(arena_path(config, arena)) for arena in config["arenas"]],
-    output:
-        table=report(
-            f"{RUN}/tables/coverage.csv",
-            caption="../report/coverage.rst",
-            category="Arenas",
-        ),
-        figure=report(
-            f"{RUN}/figures/coverage.png",
-            caption="../report/coverage.rst",
-            category="Arenas",
-        ),
-    log:
-        f"{RUN_LOGS}/coverage.log",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    script:
-        "../scripts/coverage.py"
-
-
 rule summarise_replicates:
     """Across seeds: one per-seed table as mean and 95 % CI of every number."""
     input:

@@ -66,3 +66,55 @@ rule draw_arena:
         runtime=5,
     script:
         "../scripts/draw_arena.py"
+
+
+rule arena_views:
+    """Paper Fig. environments: each arena from above with its exploration path and camera images."""
+    input:
+        arena=arena_file,
+        observations=f"{RUN}/{{arena}}/observations.parquet",
+    output:
+        report(
+            f"{RUN}/figures/arena_views/{{arena}}.png",
+            caption="../report/arena_views.rst",
+            category="Arenas",
+            labels={"arena": "{arena}", "figure": "views"},
+        ),
+    log:
+        f"{RUN_LOGS}/arena_views/{{arena}}.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/arena_views.py"
+
+
+rule coverage:
+    """Free space of each explored arena, the share the exploration reached, the stops."""
+    input:
+        observations=expand(
+            f"{RUN}/{{arena}}/observations.parquet",
+            arena=config["arenas"],
+            allow_missing=True,
+        ),
+        arenas=[str(arena_path(config, arena)) for arena in config["arenas"]],
+    output:
+        table=report(
+            f"{RUN}/tables/coverage.csv",
+            caption="../report/coverage.rst",
+            category="Arenas",
+        ),
+        figure=report(
+            f"{RUN}/figures/coverage.png",
+            caption="../report/coverage.rst",
+            category="Arenas",
+        ),
+    log:
+        f"{RUN_LOGS}/coverage.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/coverage.py"

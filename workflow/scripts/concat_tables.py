@@ -1,8 +1,7 @@
 """Rule spatial_encoding_table: concatenate per-job CSV tables."""
 
-import pandas as pd
-
-from vpce.io import log_to_file, write_csv
+from vpce.io import log_to_file
+from vpce.steps.experiments import concat_tables
 
 log_to_file(snakemake.log[0])
-write_csv(snakemake.output[0], pd.concat([pd.read_csv(path) for path in snakemake.input], ignore_index=True))
+concat_tables(list(snakemake.input), snakemake.output[0])

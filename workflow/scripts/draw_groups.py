@@ -1,10 +1,9 @@
 """Rule draw_groups: the spatial-encoding references and groups of one arena."""
 
-from vpce.io import log_to_file, write_table
-from vpce.pipeline import draw_spatial_groups
+from vpce.io import log_to_file
+from vpce.steps.experiments import draw_spatial_groups
 
 log_to_file(snakemake.log[0])
-write_table(
-    snakemake.output[0],
-    draw_spatial_groups(snakemake.input[0], dict(snakemake.params.spec), snakemake.params.seed, snakemake.wildcards.arena),
+draw_spatial_groups(
+    snakemake.input[0], dict(snakemake.params.spec), snakemake.params.seed, snakemake.wildcards.arena, snakemake.output[0]
 )

@@ -1,9 +1,7 @@
 """Rules encode_evaluation / encode_probes: place-cell activations of observations."""
 
-from vpce.io import log_to_file, write_table
-from vpce.pipeline import encode, evaluation_obs_ids
+from vpce.io import log_to_file
+from vpce.steps.cells import encode
 
 log_to_file(snakemake.log[0])
-observations = snakemake.input.get("observations")
-keep = evaluation_obs_ids(observations) if observations else None
-write_table(snakemake.output[0], encode(snakemake.input.cells, snakemake.input.features, keep))
+encode(snakemake.input.cells, snakemake.input.features, snakemake.input.get("observations"), snakemake.output[0])

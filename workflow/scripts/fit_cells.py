@@ -1,19 +1,15 @@
 """Rule fit_cells: k-means place cells on the formation split, plus Table 1 metrics."""
 
-import json
-
-from vpce.io import atomic_output, log_to_file, write_table
-from vpce.pipeline import fit_cells
+from vpce.io import log_to_file
+from vpce.steps.cells import fit_cells
 
 log_to_file(snakemake.log[0])
-cells, quality = fit_cells(
+fit_cells(
     features_file=snakemake.input.features,
     observations_file=snakemake.input.observations,
-    k=int(snakemake.wildcards.k),
+    model={"arena": snakemake.wildcards.arena, "method": snakemake.wildcards.method, "k": int(snakemake.wildcards.k)},
     options=dict(snakemake.params.options),
     random_state=snakemake.params.random_state,
+    cells_output=snakemake.output.cells,
+    quality_output=snakemake.output.quality,
 )
-quality.update(arena=snakemake.wildcards.arena, method=snakemake.wildcards.method, k=int(snakemake.wildcards.k))
-write_table(snakemake.output.cells, cells)
-with atomic_output(snakemake.output.quality) as temporary:
-    temporary.write_text(json.dumps(quality, sort_keys=True, indent=1))

@@ -1,12 +1,7 @@
 """Rule render_probes: render one probe set in one arena to Parquet."""
 
-from vpce.io import log_to_file, write_parquet_batches
-from vpce.pipeline import render_probe_observations
+from vpce.io import log_to_file
+from vpce.steps.simulation import render_probes
 
 log_to_file(snakemake.log[0])
-schema, batches = render_probe_observations(
-    arena_file=snakemake.input.arena,
-    probe_file=snakemake.input.probes,
-    params=dict(snakemake.params),
-)
-write_parquet_batches(snakemake.output[0], schema, batches)
+render_probes(snakemake.input.arena, snakemake.input.probes, dict(snakemake.params), snakemake.output[0])

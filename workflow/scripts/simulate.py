@@ -1,11 +1,7 @@
 """Rule simulate: explore one arena and render its observations to Parquet."""
 
-from vpce.io import log_to_file, write_parquet_batches
-from vpce.pipeline import simulate_observations
+from vpce.io import log_to_file
+from vpce.steps.simulation import simulate
 
 log_to_file(snakemake.log[0])
-schema, batches = simulate_observations(
-    arena_file=snakemake.input.arena,
-    params=dict(snakemake.params),
-)
-write_parquet_batches(snakemake.output[0], schema, batches)
+simulate(snakemake.input.arena, dict(snakemake.params), snakemake.output[0])

@@ -8,10 +8,10 @@ saying exactly what was used). The library does no file I/O except loading weigh
 Methods (see :func:`make_extractor`):
 
 ``"multimodal"``
-    :class:`~vpce.features.multimodal.MultimodalExtractor`: HOG + RGB colour histogram +
+    :class:`~vpce.encoding.features.multimodal.MultimodalExtractor`: HOG + RGB colour histogram +
     "spatial histogram" (eq. 2). Options ``blocks``, ``block_scaling``.
 ``"cnn"``
-    :class:`~vpce.features.cnn.CNNExtractor`: ResNet50 (eq. 1) or EfficientNet-Lite0,
+    :class:`~vpce.encoding.features.cnn.CNNExtractor`: ResNet50 (eq. 1) or EfficientNet-Lite0,
     classifier removed. Options ``backbone``, ``weights``, ``weights_path``, ``download``,
     ``download_timeout``, ``seed``, ``pool``, ``input_size``, ``precision``,
     ``batch_size``, ``device``.

@@ -16,11 +16,10 @@ and the pair-level test rejects far more often than its level on null data. Here
   with `adjust_separation`, the same-side coefficient of a regression on separation, so
   that the wall effect is what remains beyond nearness (same-side positions are closer
   to each other, and nearness alone makes patterns more similar).
-* `dyadic_model`: ordinary least squares of dyad values on [1, same_side(, separation)]
-  with a dyadic cluster-robust covariance (Fafchamps & Gubert 2007; Aronow, Samii &
-  Assenova 2015): two dyads are allowed to be correlated whenever they share a position.
-  Small-sample correction G / (G - 1) and a t reference with G - 1 degrees of freedom,
-  G the number of positions.
+* `position_model`: ordinary least squares of dyad values on same_side beside crossed
+  position effects (one indicator per position, for both ends of a dyad) and, adjusted,
+  separation; a t test and CI of the same-side coefficient. It is the adjusted
+  permutation's statistic (Frisch-Waugh-Lovell), read with a parametric reference.
 * Before/after: for a change experiment the dyad values are after minus before (the probes
   stand at the same poses in both conditions), and the same tests give the change in the
   same-minus-opposite contrast.
@@ -42,7 +41,8 @@ import numpy as np
 import pandas as pd
 from scipy import optimize, stats
 
-from vpce.experiments import cohens_d, same_vs_opposite_tests
+from vpce.analysis.experiments import cohens_d, same_vs_opposite_tests, side_pairs, side_similarity
+from vpce.seeds import stream
 
 MAX_EXACT_LABELINGS = 20000
 N_RANDOM_LABELINGS = 10000
@@ -289,3 +289,44 @@ def condition_tests(values: pd.DataFrame, probes: pd.DataFrame, paper_rng=None, 
         rows += [{"metric": metric, "n_positions": int(len(sides)), **test} for test in tests]
     frame = pd.DataFrame(rows)
     return frame.reindex(columns=[c for c in TEST_COLUMNS if c not in ("probe_set", "condition")])
+
+
+PROBE_ROLES = ("paper", "inference")  # the paper's probe set; the denser set for inference
+
+
+def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, seed: int):
+    """Pair similarities and every wall test of one experiment, per probe set and condition.
+
+    `observed` maps a probe role (`PROBE_ROLES`) to {condition: (probes, obs_ids,
+    activations)} for the conditions `before` and, in a change experiment, `after`;
+    `probe_sets` maps a role to its probe set's name. The paper's probe set gets the
+    pair-level tests and the paper-design test; the inference set the same and the
+    position-level tests. A change experiment adds the condition `change`: after minus
+    before, pair by pair. `primary` is the condition the paper reports.
+    """
+    values, tests = [], []
+    for role in PROBE_ROLES:
+        by_condition = {
+            condition: (probes, side_similarity(side_pairs(probes), obs_ids, activations))
+            for condition, (probes, obs_ids, activations) in observed[role].items()
+        }
+        if len(by_condition) == 2:
+            by_condition["change"] = (by_condition["before"][0], change_values(by_condition["before"][1], by_condition["after"][1]))
+        probe_set = probe_sets[role]
+        for condition, (probes, condition_values) in by_condition.items():
+            table = condition_tests(
+                condition_values,
+                probes,
+                paper_rng=stream(seed, "paper_design", name, condition) if role == "paper" else None,
+                permutation_rng=stream(seed, "permutation", name, condition, probe_set),
+            )
+            tests.append(table.assign(probe_set=probe_set, probe_role=role, condition=condition))
+            if condition != "change":
+                values.append(condition_values.assign(probe_set=probe_set, condition=condition))
+    tests = pd.concat(tests, ignore_index=True)
+    tests.insert(0, "experiment", name)
+    tests["primary"] = tests["condition"] == primary
+    columns = ["experiment", "probe_set", "probe_role", "condition", "primary"] + [c for c in TEST_COLUMNS if c not in ("probe_set", "condition")]
+    values = pd.concat(values, ignore_index=True)
+    front = ["probe_set", "condition"]
+    return values[front + [c for c in values.columns if c not in front]], tests[columns]

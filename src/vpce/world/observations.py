@@ -10,9 +10,9 @@ import pandas as pd
 import pyarrow as pa
 
 from vpce.io import encode_depth_png, encode_rgb_png
-from vpce.simulation import Simulator
+from vpce.world.simulation import Simulator
 
-log = logging.getLogger("vpce.observations")
+log = logging.getLogger("vpce.world.observations")
 
 POSE_FIELDS = [
     pa.field("obs_id", pa.int64()),

@@ -24,7 +24,7 @@ Backbones
     flattened 1280x7x7 map).
 ``auto`` (default)
     ResNet50 when its ImageNet weights can be had (path, cache or download), otherwise
-    EfficientNet-Lite0; the choice and the reason are logged (logger ``vpce.features``)
+    EfficientNet-Lite0; the choice and the reason are logged (logger ``vpce.encoding.features``)
     and recorded in ``metadata["backbone_reason"]``. With ``weights="random"`` ``auto``
     means ResNet50.
 
@@ -104,7 +104,7 @@ __all__ = [
     "tune_cpu_allocator",
 ]
 
-log = logging.getLogger("vpce.features")
+log = logging.getLogger("vpce.encoding.features")
 
 BACKBONES = ("auto", "resnet50", "efficientnet_lite0")
 WEIGHTS = ("imagenet", "random")

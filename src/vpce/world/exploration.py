@@ -35,6 +35,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from vpce.seeds import stream
+from vpce.world.free_space import check_connected, coverage, start_position
+
 N_ACTIONS = 8
 ACTION_HEADINGS = 2 * np.pi * np.arange(N_ACTIONS) / N_ACTIONS
 
@@ -112,15 +115,6 @@ def realised_move(action: int, spec: ExplorationSpec, rng) -> np.ndarray:
     return length * np.array([np.cos(heading), np.sin(heading)])
 
 
-def sample_start(allowed: Callable[[float, float], bool], radius: float, rng, attempts: int):
-    """A uniform random position in the square of half-side `radius` where `allowed(x, y)`."""
-    for _ in range(attempts):
-        x, y = rng.uniform(-radius, radius, size=2)
-        if allowed(x, y):
-            return float(x), float(y)
-    raise RuntimeError(f"no allowed start position found in {attempts} uniform draws")
-
-
 def explore(scan: Callable[[float, float], np.ndarray], start, spec: ExplorationSpec, rng) -> ExplorationTrace:
     """Run Algorithm 1 from `start`; `scan(x, y)` returns the LiDAR ranges at a position."""
     position = np.asarray(start, dtype=float)
@@ -178,3 +172,28 @@ def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.D
             "split": split,
         }
     )
+
+
+def explore_arena(arena, scan: Callable[[float, float], np.ndarray], spec: ExplorationSpec, seed: int):
+    """Algorithm 1 in one arena, LiDAR only: its free space, the trace, and coverage facts."""
+    space = check_connected(arena, spec.clearance)
+    rng = stream(seed, "exploration", arena.name)
+    start = start_position(arena, space, rng, spec.max_start_attempts)
+    trace = explore(scan, start, spec, rng)
+    return space, trace, exploration_summary(space, trace, spec)
+
+
+def exploration_summary(space, trace: ExplorationTrace, spec: ExplorationSpec) -> dict:
+    """Coverage and repetition of one exploration, for run_info and the coverage table."""
+    n_feasible = int(trace.feasible.sum())
+    distinct = len(np.unique(np.round(trace.stops, 9), axis=0)) if len(trace.stops) else 0
+    return {
+        "free_area_m2": round(space.area_m2, 4),
+        "n_free_components": len(space.places()),
+        "reached_share": round(coverage(space, trace.stops, spec.step), 4),
+        "n_stops": len(trace.stops),
+        "n_distinct_stops": int(distinct),
+        "distinct_pose_share": round(distinct / len(trace.stops), 4) if len(trace.stops) else float("nan"),
+        "feasible_iterations": n_feasible,
+        "infeasible_iterations": int(len(trace.feasible) - n_feasible),
+    }

@@ -494,3 +494,20 @@ def cell_statistics(
             "mean_activation": a.mean(axis=0),
         }
     )
+
+
+def ensemble_summary(cells: pd.DataFrame) -> dict:
+    """The ensemble in a few numbers (medians over cells; fractions of cells), from
+    `cell_statistics`' table."""
+    return {
+        "n_cells": len(cells),
+        "fraction_si_significant": float(cells["si_significant"].mean()),
+        "median_spatial_information": float(cells["spatial_information"].median()),
+        "median_sparsity": float(cells["sparsity"].median()),
+        "median_selectivity": float(cells["selectivity"].median()),
+        "median_coherence": float(cells["coherence"].median()),
+        "mean_n_fields": float(cells["n_fields"].mean()),
+        "fraction_multi_field": float((cells["n_fields"] > 1).mean()),
+        "median_field_area_m2": float(cells["total_field_area_m2"].median()),
+        "median_heading_selectivity": float(cells["heading_selectivity"].median()),
+    }

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from vpce.wall_statistics import PAPER_DESIGN_N, holm, implied_cohens_d, implied_df
+from vpce.analysis.wall_statistics import PAPER_DESIGN_N, holm, implied_cohens_d, implied_df
 
 HIGHER_IS_SIMILAR = {"cosine": True, "pearson": True, "euclidean": False}
 

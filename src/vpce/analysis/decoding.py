@@ -30,7 +30,7 @@ import numpy as np
 import pandas as pd
 from sklearn.neighbors import KNeighborsRegressor, NearestNeighbors
 
-from vpce.place_cells import VisualPlaceCells
+from vpce.encoding.place_cells import VisualPlaceCells
 
 N_HEADINGS = 8
 HEADING_STEP = 2.0 * np.pi / N_HEADINGS  # pi / 4
@@ -283,3 +283,21 @@ def random_centroid_cells(formation_features, n_cells, rng, **cell_options):
         n_cells=n_cells, centroids="random-sample", random_state=seed, **cell_options
     )
     return model.fit(formation_features)
+
+
+def decoding_with_baselines(data, spec: DecoderSpec, rng) -> list[dict]:
+    """Pose decoding from a model's activations (`vpce.analysis.model.ModelData`), beside the
+    random-centroid and shuffled-position baselines."""
+    train, test, xy, heading = data.train_test()
+    activations = data.activations
+    rows = [{"decoder": "place_cells", **evaluate_decoder(activations[train], xy[train], heading[train],
+                                                          activations[test], xy[test], heading[test], spec)}]
+    options = {key: value for key, value in data.cells.get_params().items() if key in ("alpha", "normalize")}
+    random_cells = random_centroid_cells(data.features[train], data.cells.n_cells, rng, **options)
+    random_activations = random_cells.transform(data.features)
+    rows.append({"decoder": "random_centroids", **evaluate_decoder(
+        random_activations[train], xy[train], heading[train], random_activations[test], xy[test], heading[test], spec)})
+    shuffled_xy, shuffled_heading = shuffled_positions(xy[train], heading[train], rng)
+    rows.append({"decoder": "shuffled_positions", **evaluate_decoder(
+        activations[train], shuffled_xy, shuffled_heading, activations[test], xy[test], heading[test], spec)})
+    return rows

@@ -1,6 +1,6 @@
 """Multimodal hand-crafted features (paper eq. 2): [HOG, colour histogram, spatial histogram].
 
-Follows the authors' code as recorded in ``shared/design/parameters.md`` ("Features"):
+Follows the authors' code (``docs/parameters.md``, "Features"):
 
 ``hog`` (3780-d)
     OpenCV ``cv2.HOGDescriptor``: window 64x128 (width x height), block 16x16, block

@@ -18,14 +18,14 @@ Conventions:
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import ndimage
 from scipy.spatial import cKDTree
 
-from vpce.arena import Arena
-from vpce.exploration import sample_start
+from vpce.world.arena import Arena
 
 DEFAULT_RESOLUTION_M = 0.02
 _GAP_TOLERANCE_M = 1e-3
@@ -191,6 +191,15 @@ def check_start(arena: Arena, radius: float) -> None:
             f"arena {arena.name!r}: start {list(arena.start)} has clearance "
             f"{arena.clearance(*arena.start):.3f} m, below the robot's collision radius {radius} m"
         )
+
+
+def sample_start(allowed: Callable[[float, float], bool], radius: float, rng, attempts: int):
+    """A uniform random position in the square of half-side `radius` where `allowed(x, y)`."""
+    for _ in range(attempts):
+        x, y = rng.uniform(-radius, radius, size=2)
+        if allowed(x, y):
+            return float(x), float(y)
+    raise RuntimeError(f"no allowed start position found in {attempts} uniform draws")
 
 
 def start_position(arena: Arena, space: FreeSpace, rng, attempts: int = 10000) -> tuple[float, float]:

@@ -9,8 +9,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vpce.arena import Arena
-from vpce.exploration import ACTION_HEADINGS, N_ACTIONS
+from vpce.world.arena import Arena
+from vpce.world.exploration import ACTION_HEADINGS, N_ACTIONS
 from vpce.validation import load_schema, validate_document
 
 

@@ -18,7 +18,7 @@ import cv2
 import numpy as np
 import pybullet
 
-from vpce.arena import Arena, Wall
+from vpce.world.arena import Arena, Wall
 
 FLOOR_THICKNESS = 0.02
 TEXTURE_PIXELS = 1024

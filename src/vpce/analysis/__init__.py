@@ -1,0 +1,1 @@
+"""What the place cells encode: the paper's experiments and the analyses beyond it."""

@@ -1,0 +1,1 @@
+"""From images to place cells: appearance features and the place-cell ensemble."""

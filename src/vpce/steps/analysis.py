@@ -1,0 +1,113 @@
+"""Steps of `rules/analysis.smk`: per model, place-field statistics, decoding against
+baselines and sparsity; remapping across wall changes; the tables over every model."""
+
+from __future__ import annotations
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vpce.analysis.decoding import DecoderSpec, decoding_with_baselines, evaluate_decoder
+from vpce.analysis.place_fields import RateMapSpec, cell_statistics, ensemble_summary, rate_maps
+from vpce.analysis.remapping import remapping as remapping_table
+from vpce.analysis.sparsity import sparsity_rows
+from vpce.figures import decoding_figure, place_field_gallery as gallery_figure, place_field_statistics_figure, save_figure
+from vpce.io import read_aligned_vectors, read_vectors, write_csv, write_table
+from vpce.seeds import stream
+from vpce.steps.files import load_model, probe_activations, read_poses
+from vpce.world.arena import load_arena
+
+
+def decoder_spec(settings: dict) -> DecoderSpec:
+    return DecoderSpec(**{**settings, "recall_radii_m": tuple(settings["recall_radii_m"])})
+
+
+def model_rng(seed: int, purpose: str, model: dict):
+    return stream(seed, purpose, model["arena"], model["method"], str(model["k"]))
+
+
+def place_field_table(data, settings: dict, rng) -> pd.DataFrame:
+    """Per-cell rate-map statistics over every observation of the arena (both splits)."""
+    poses = data.poses
+    return cell_statistics(
+        poses["x"].to_numpy(), poses["y"].to_numpy(), poses["heading"].to_numpy(), poses["obs_id"].to_numpy(),
+        data.activations, RateMapSpec(**settings["rate_maps"]), n_shuffles=settings["n_shuffles"], rng=rng,
+        threshold_fraction=settings["field_threshold_fraction"], min_bins=settings["field_min_bins"],
+        shuffle_mode=settings["shuffle_mode"],
+    )
+
+
+def analyse_model(files: dict, model: dict, settings: dict, seed: int, experiments: dict, outputs: dict) -> None:
+    """One model (`model`: arena, method, k): its place fields, decoding and sparsity tables.
+
+    `files` holds the model's observations, features, cells and spatial groups, and the
+    inference probes and their features of each wall experiment in `experiments`
+    (keys `<name>.probes`, `<name>.features`).
+    """
+    decoder = decoder_spec(settings["decoder"])
+    data = load_model(files["observations"], files["features"], files["cells"])
+    cells = place_field_table(data, settings, model_rng(seed, "shuffles", model))
+    write_table(outputs["place_fields"], pa.Table.from_pandas(cells, preserve_index=False))
+
+    decoding = pd.DataFrame(decoding_with_baselines(data, decoder, model_rng(seed, "decoding", model)))
+    write_csv(outputs["decoding"], decoding.assign(**model))
+
+    wall_probes = {}
+    for name in experiments:
+        probes = read_poses(files[f"{name}.probes"], ["obs_id", "stop", "x", "y", "heading", "side"])
+        _, probe_features = read_vectors(files[f"{name}.features"], "feature")
+        wall_probes[name] = (probes, probe_features)
+    groups = pq.read_table(files["groups"]).to_pandas()
+    sparsity = pd.DataFrame(sparsity_rows(data, settings["sparsity_variants"], groups, decoder, wall_probes,
+                                          model_rng(seed, "sparsity_permutation", model)))
+    write_csv(outputs["sparsity"], sparsity.assign(**model))
+
+
+def decode_raw_features(observations_file: str, features_file: str, settings: dict, source: dict, output: str) -> None:
+    """The decoder on the raw features: what the place-cell code keeps or loses.
+    `source`: the arena and method, recorded in the row."""
+    poses = read_poses(observations_file, ["obs_id", "x", "y", "heading", "split"])
+    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
+    train = (poses["split"] == "formation").to_numpy()
+    xy, heading = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
+    row = {"decoder": "raw_features", **evaluate_decoder(
+        features[train], xy[train], heading[train], features[~train], xy[~train], heading[~train],
+        decoder_spec(settings))}
+    write_csv(output, pd.DataFrame([row]).assign(**source))
+
+
+def remapping(experiment: str, files: dict, output: str) -> None:
+    before_probes, _, before = probe_activations(files["before_probes"], files["before_activations"])
+    after_probes, _, after = probe_activations(files["after_probes"], files["after_activations"])
+    table = remapping_table(before_probes, before, after_probes, after)
+    table.insert(0, "experiment", experiment)
+    write_csv(output, table)
+
+
+def analysis_tables(inputs: dict, models: list[dict], outputs: dict) -> None:
+    """The beyond-the-paper tables over every model, and their figures."""
+    per_cell = pd.concat(
+        [pq.read_table(path).to_pandas().assign(**model) for path, model in zip(inputs["place_fields"], models)],
+        ignore_index=True,
+    )
+    summary = pd.DataFrame(
+        [{**model, **ensemble_summary(per_cell[(per_cell[list(model)] == pd.Series(model)).all(axis=1)])} for model in models]
+    )
+    write_csv(outputs["place_fields"], summary)
+    decoding = pd.concat([pd.read_csv(p) for p in [*inputs["decoding"], *inputs["raw"]]], ignore_index=True)
+    write_csv(outputs["decoding"], decoding)
+    write_csv(outputs["sparsity"], pd.concat([pd.read_csv(p) for p in inputs["sparsity"]], ignore_index=True))
+    remapping_tables = [pd.read_csv(p) for p in inputs["remapping"]]
+    write_csv(outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else pd.DataFrame())
+    save_figure(place_field_statistics_figure(per_cell), outputs["statistics_figure"])
+    save_figure(decoding_figure(decoding), outputs["decoding_figure"])
+
+
+def place_field_gallery(arena_file: str, files: dict, rate_map_settings: dict, model: dict, output: str) -> None:
+    """Rate maps of the best, median and worst cells of one model, by spatial information."""
+    data = load_model(files["observations"], files["features"], files["cells"])
+    spec = RateMapSpec(**rate_map_settings)
+    maps, _ = rate_maps(data.poses["x"].to_numpy(), data.poses["y"].to_numpy(), data.activations, spec)
+    cells = pq.read_table(files["place_fields"]).to_pandas()
+    title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}"
+    save_figure(gallery_figure(load_arena(arena_file), maps, spec, cells, title), output)

@@ -1,0 +1,137 @@
+"""Steps of `rules/cells.smk`: form the place cells, encode observations and probes, Table 1,
+and the figures of one model."""
+
+from __future__ import annotations
+
+import json
+import logging
+import time
+
+import numpy as np
+import pandas as pd
+from threadpoolctl import threadpool_info
+
+from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table, clustering_quality as quality_metrics
+from vpce.figures import activation_example_figure, clustering_quality_figure, pipeline_figure, save_figure
+from vpce.io import (
+    atomic_output,
+    read_aligned_vectors,
+    read_metadata,
+    read_vectors,
+    vector_table,
+    write_csv,
+    write_table,
+)
+from vpce.steps.files import evaluation_obs_ids, formation_features, images_of, read_cells, read_poses
+from vpce.world.arena import load_arena
+
+log = logging.getLogger("vpce.steps.cells")
+
+QUALITY_COLUMNS = ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
+
+
+def fitted_cells(features_file: str, observations_file: str, k: int, options: dict, random_state: int):
+    """Form the place cells on the formation split; return the cells table and the Table 1 metrics."""
+    _, X = formation_features(features_file, observations_file)
+    log.info("k-means: %d formation observations x %d features, k = %d", *X.shape, k)
+    log.info("thread pools: %s", [(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info()])
+    started = time.perf_counter()
+    model = VisualPlaceCells(n_cells=k, random_state=random_state, **options).fit(X)
+    log.info("k-means done in %.1f s (%d iterations)", time.perf_counter() - started, model.n_iter_)
+    metadata = {
+        "kind": "cells",
+        "features": read_metadata(features_file),
+        "n_formation": int(X.shape[0]),
+        "inertia": float(model.inertia_),
+        "n_iter": int(model.n_iter_),
+        "observations": read_metadata(observations_file).get("camera", {}),
+    }
+    quality = quality_metrics(X, model.labels_)
+    quality["n_formation"] = int(X.shape[0])
+    return cells_to_table(model, metadata), quality
+
+
+def fit_cells(features_file: str, observations_file: str, model: dict, options: dict, random_state: int,
+              cells_output: str, quality_output: str) -> None:
+    """`model`: the arena, method and k of the fit, recorded with its Table 1 metrics."""
+    cells, quality = fitted_cells(features_file, observations_file, model["k"], options, random_state)
+    quality.update(model)
+    write_table(cells_output, cells)
+    with atomic_output(quality_output) as temporary:
+        temporary.write_text(json.dumps(quality, sort_keys=True, indent=1))
+
+
+def activations_table(cells_file: str, features_file: str, keep_obs_ids=None):
+    """Activations of the observations in a features file (optionally only `keep_obs_ids`)."""
+    model = read_cells(cells_file)
+    obs_ids, features = read_vectors(features_file, "feature")
+    if keep_obs_ids is not None:
+        mask = np.isin(obs_ids, keep_obs_ids)
+        obs_ids, features = obs_ids[mask], features[mask]
+    metadata = {
+        "kind": "activations",
+        "cells_file": str(cells_file),
+        "features_file": str(features_file),
+        "n_cells": int(model.n_cells),
+    }
+    return vector_table(obs_ids, "activation", model.transform(features), metadata)
+
+
+def encode(cells_file: str, features_file: str, observations_file: str | None, output: str) -> None:
+    """Activations of a features file; of its evaluation split when `observations_file` is given."""
+    keep = evaluation_obs_ids(observations_file) if observations_file else None
+    write_table(output, activations_table(cells_file, features_file, keep))
+
+
+def quality_table(rows: list[dict]) -> pd.DataFrame:
+    return pd.DataFrame(rows)[QUALITY_COLUMNS].sort_values(["arena", "method", "k"]).reset_index(drop=True)
+
+
+def clustering_quality(quality_files: list[str], table_output: str, figure_output: str) -> None:
+    table = quality_table([json.loads(open(path).read()) for path in quality_files])
+    write_csv(table_output, table)
+    save_figure(clustering_quality_figure(table), figure_output)
+
+
+def model_figure_data(observations_file: str, features_file: str, cells_file: str, activations_file: str) -> dict:
+    """Real outputs for the activation-example and pipeline figures: the first evaluation observation."""
+    from sklearn.decomposition import PCA
+
+    poses = read_poses(observations_file, ["obs_id", "x", "y", "theta", "split"])
+    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
+    formation = (poses["split"] == "formation").to_numpy()
+    formation_ids, X = poses["obs_id"].to_numpy()[formation], features[formation]
+    model = read_cells(cells_file)
+    labels = model.raw_activation(X).argmax(axis=1)
+    pca = PCA(n_components=2, random_state=0).fit(X)
+    obs_ids, activations = read_vectors(activations_file, "activation")
+    query = int(obs_ids[0])
+    poses = poses.drop(columns="split").set_index("obs_id")
+    return {
+        "pose": poses.loc[query].to_dict() | {"obs_id": query},
+        "query_image": images_of(observations_file, [query])[0],
+        "activation": activations[0],
+        "sample_images": images_of(observations_file, formation_ids[:4]),
+        "projected": pca.transform(X),
+        "labels": labels,
+        "projected_centres": pca.transform(model.cluster_centers_),
+        "query_point": pca.transform(features[poses.index.get_loc(query)][None])[0],
+    }
+
+
+def model_figures(arena_file: str, files: dict, model: dict, activation_output: str, pipeline_output: str) -> None:
+    """`files`: the model's observations, features, cells and evaluation activations."""
+    data = model_figure_data(files["observations"], files["features"], files["cells"], files["activations"])
+    title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}"
+    arena = load_arena(arena_file)
+    save_figure(
+        activation_example_figure(arena, data["pose"], data["query_image"], data["activation"], title),
+        activation_output,
+    )
+    save_figure(
+        pipeline_figure(
+            data["sample_images"], data["projected"], data["labels"], data["projected_centres"],
+            data["query_image"], data["query_point"], data["activation"], title,
+        ),
+        pipeline_output,
+    )

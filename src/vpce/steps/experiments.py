@@ -1,0 +1,151 @@
+"""Steps of `rules/experiments.smk`: the paper's spatial-encoding groups and Table 2, the
+wall experiments' similarities and tests, and their figures."""
+
+from __future__ import annotations
+
+import json
+import logging
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vpce.analysis.claims import with_paper_effects
+from vpce.analysis.experiments import GroupingSpec, draw_groups, group_matrices, side_matrices, spatial_encoding
+from vpce.analysis.wall_statistics import PROBE_ROLES, wall_experiment as wall_experiment_tables
+from vpce.config import primary_condition, wall_conditions
+from vpce.figures import (
+    grouping_figure as draw_grouping_figure,
+    probe_positions_figure,
+    save_figure,
+    side_boxplots_figure,
+    side_matrices_figure,
+)
+from vpce.io import METADATA_KEY, read_metadata, write_csv, write_table
+from vpce.seeds import stream
+from vpce.steps.files import evaluation_poses, probe_activations, read_activations, read_poses
+from vpce.world.arena import load_arena
+
+log = logging.getLogger("vpce.steps.experiments")
+
+PROBE_FILE_PREFIX = {"paper": "", "inference": "inference_"}  # role -> prefix of its file keys
+
+
+def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) -> pa.Table:
+    """The paper's 200 references and their groups; the same for every method and k of an arena."""
+    groups, summary = draw_groups(evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", arena))
+    log.info("spatial groups of %s: %s", arena, summary)
+    table = pa.Table.from_pandas(groups, preserve_index=False)
+    return table.replace_schema_metadata({METADATA_KEY: json.dumps({"kind": "spatial_groups", **summary}, sort_keys=True).encode()})
+
+
+def draw_spatial_groups(observations_file: str, spec: dict, seed: int, arena: str, output: str) -> None:
+    write_table(output, spatial_groups(observations_file, spec, seed, arena))
+
+
+def spatial_encoding_rows(groups_file: str, activations_file: str, model: dict) -> pd.DataFrame:
+    """Table 2 rows of one model (`model`: its arena, method and k)."""
+    groups = pq.read_table(groups_file).to_pandas()
+    table = spatial_encoding(groups, *read_activations(activations_file))
+    for column in ("k", "method", "arena"):
+        table.insert(0, column, model[column])
+    return table
+
+
+def spatial_encoding_table(groups_file: str, activations_file: str, model: dict, output: str) -> None:
+    write_csv(output, spatial_encoding_rows(groups_file, activations_file, model))
+
+
+def concat_tables(tables: list[str], output: str) -> None:
+    write_csv(output, pd.concat([pd.read_csv(path) for path in tables], ignore_index=True))
+
+
+def grouping_figure_data(groups_file: str, activations_file: str, observations_file: str):
+    """The first used reference: its pose, its groups' poses and member-by-member matrices."""
+    groups = pq.read_table(groups_file).to_pandas()
+    if groups.empty:
+        raise ValueError(f"{groups_file}: no reference had enough candidates for every group")
+    poses = read_poses(observations_file, ["obs_id", "x", "y", "theta"]).set_index("obs_id")
+    obs_ids, activations = read_activations(activations_file)
+    reference = int(groups["reference"].iloc[0])
+    members = groups[groups["reference"] == reference]
+    group_poses = {
+        grouping: poses.loc[rows["member"]].reset_index()
+        for grouping, rows in members.groupby("grouping", sort=False)
+    }
+    return poses.loc[reference], group_poses, group_matrices(groups, reference, obs_ids, activations)
+
+
+def grouping_figure(arena_file: str, groups_file: str, activations_file: str, observations_file: str, output: str) -> None:
+    reference, group_poses, matrices = grouping_figure_data(groups_file, activations_file, observations_file)
+    save_figure(draw_grouping_figure(load_arena(arena_file), reference, group_poses, matrices), output)
+
+
+def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_output: str, tests_output: str) -> None:
+    """Read one experiment's probes and activations (keys `<prefix><condition>_probes` and
+    `_activations`, prefix per probe role) and write its pair values and tests."""
+    observed, probe_sets = {}, {}
+    for role in PROBE_ROLES:
+        prefix = PROBE_FILE_PREFIX[role]
+        observed[role] = {
+            condition: probe_activations(files[f"{prefix}{condition}_probes"], files[f"{prefix}{condition}_activations"])
+            for condition in wall_conditions(experiment)
+        }
+        probe_sets[role] = read_metadata(files[f"{prefix}before_probes"])["probe_set"]
+    values, tests = wall_experiment_tables(name, observed, probe_sets, primary_condition(experiment), seed)
+    write_table(values_output, pa.Table.from_pandas(values, preserve_index=False))
+    write_csv(tests_output, tests)
+
+
+def wall_tests_table(tests_files: list[str], published: dict, output: str) -> None:
+    tests = pd.concat([pd.read_csv(path) for path in tests_files], ignore_index=True)
+    write_csv(output, with_paper_effects(tests, published))
+
+
+def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
+    """Everything the wall figures draw, from the experiments' own files."""
+    def condition_data(name, condition):
+        probes, obs_ids, activations = probe_activations(
+            inputs[f"{name}.{condition}_probes"], inputs[f"{name}.{condition}_activations"]
+        )
+        return load_arena(inputs[f"{name}.{condition}_arena"]), probes, obs_ids, activations
+
+    positions, values = [], []
+    for name, experiment in experiments.items():
+        for condition in wall_conditions(experiment):
+            arena, probes, _, _ = condition_data(name, condition)
+            positions.append((f"{name}: {condition} ({arena.name})", arena, probes))
+        experiment_values = pq.read_table(inputs[f"{name}.values"]).to_pandas()
+        shown = (experiment_values["condition"] == primary_condition(experiment)) & (
+            experiment_values["probe_set"] == experiment["probe_set"]
+        )
+        values.append(experiment_values[shown].assign(experiment=name))
+
+    def matrix_row(name, condition, heading):
+        arena, probes, obs_ids, activations = condition_data(name, condition)
+        rows, matrices = side_matrices(probes, obs_ids, activations, heading)
+        title = f"{name}: {condition} ({arena.name}), theta = {heading * np.pi / 4:.2f}"
+        return title, arena, rows, matrices
+
+    matrices_spec, before_after = figures["matrices"], figures["before_after"]
+    walls_name = matrices_spec["experiment"]
+    walls_condition = primary_condition(experiments[walls_name])
+    return {
+        "positions": positions,
+        "matrices": [matrix_row(walls_name, walls_condition, h) for h in matrices_spec["headings"]],
+        "before_after": [
+            matrix_row(before_after["experiment"], condition, before_after["heading"])
+            for condition in ("before", "after")
+        ],
+        "values": pd.concat(values, ignore_index=True),
+    }
+
+
+def wall_figures(inputs: dict, experiments: dict, figures: dict, outputs: dict) -> None:
+    """`outputs`: paths of the figures `positions`, `matrices`, `removal` and `boxplots`."""
+    data = wall_figure_data(inputs, experiments, figures)
+    save_figure(probe_positions_figure(data["positions"]), outputs["positions"])
+    save_figure(side_matrices_figure(data["matrices"]), outputs["matrices"])
+    save_figure(side_matrices_figure(data["before_after"]), outputs["removal"])
+    save_figure(side_boxplots_figure(data["values"]), outputs["boxplots"])

@@ -1,0 +1,70 @@
+"""Readers of the workflow's own file kinds, shared by the steps (observations, features,
+cells, activations, probes), each checking what it joins."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pyarrow.parquet as pq
+
+from vpce.analysis.model import ModelData
+from vpce.encoding.place_cells import cells_from_table
+from vpce.io import decode_rgb_png, read_aligned_vectors, read_vectors
+
+
+def read_poses(observations_file: str, columns: list[str]) -> pd.DataFrame:
+    return pq.read_table(observations_file, columns=columns).to_pandas()
+
+
+def read_cells(cells_file: str):
+    """The fitted `VisualPlaceCells` of a cells file."""
+    return cells_from_table(pq.read_table(cells_file))
+
+
+def evaluation_obs_ids(observations_file: str) -> np.ndarray:
+    frame = read_poses(observations_file, ["obs_id", "split"])
+    return frame.loc[frame["split"] == "evaluation", "obs_id"].to_numpy()
+
+
+def evaluation_poses(observations_file: str) -> pd.DataFrame:
+    frame = read_poses(observations_file, ["obs_id", "stop", "x", "y", "theta", "heading", "split"])
+    return frame[frame["split"] == "evaluation"].drop(columns="split").reset_index(drop=True)
+
+
+def formation_features(features_file: str, observations_file: str) -> tuple[np.ndarray, np.ndarray]:
+    """(obs_id, X) of the formation split, checking that features and observations line up."""
+    observations = read_poses(observations_file, ["obs_id", "split"])
+    features = read_aligned_vectors(features_file, "feature", observations, observations_file)
+    mask = (observations["split"] == "formation").to_numpy()
+    return observations["obs_id"].to_numpy()[mask], features[mask]
+
+
+def load_model(observations_file: str, features_file: str, cells_file: str) -> ModelData:
+    poses = read_poses(observations_file, ["obs_id", "x", "y", "theta", "heading", "split"])
+    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
+    return ModelData(poses=poses, features=features, cells=read_cells(cells_file))
+
+
+def probe_activations(probes_file: str, activations_file: str) -> tuple[pd.DataFrame, np.ndarray, np.ndarray]:
+    """Probe poses with sides, and their activations (obs_id aligned)."""
+    probes = read_poses(probes_file, ["obs_id", "stop", "x", "y", "theta", "heading", "side"])
+    activations = read_aligned_vectors(activations_file, "activation", probes, probes_file)
+    return probes, probes["obs_id"].to_numpy(), activations.astype(np.float64)
+
+
+def read_activations(activations_file: str) -> tuple[np.ndarray, np.ndarray]:
+    """(obs_id, float64 activations) of an activations file."""
+    obs_ids, activations = read_vectors(activations_file, "activation")
+    return obs_ids, activations.astype(np.float64)
+
+
+def stop_positions(observations_file: str) -> np.ndarray:
+    """(n_stops, 2) positions in visiting order."""
+    poses = read_poses(observations_file, ["stop", "x", "y"])
+    return poses.drop_duplicates("stop").sort_values("stop")[["x", "y"]].to_numpy()
+
+
+def images_of(observations_file: str, obs_ids) -> list[np.ndarray]:
+    table = pq.read_table(observations_file, columns=["obs_id", "rgb_png"], filters=[("obs_id", "in", list(map(int, obs_ids)))])
+    by_id = dict(zip(table.column("obs_id").to_pylist(), table.column("rgb_png").to_pylist()))
+    return [decode_rgb_png(by_id[int(i)], int(i), observations_file) for i in obs_ids]

@@ -1,0 +1,67 @@
+"""Steps of `rules/report.smk`: the paper against this run and the claim checks, the run's
+provenance, and the tables across seeds."""
+
+from __future__ import annotations
+
+from importlib.metadata import version
+
+import pandas as pd
+import yaml
+
+from vpce.analysis.claims import check_claims, compare_table1, compare_table2, compare_wall_tests, paper_wall_tests
+from vpce.analysis.replicates import stack_seeds, summarise, summarise_claims as claims_across_seeds
+from vpce.io import read_metadata, write_csv
+
+
+def read_published(path: str) -> dict:
+    with open(path) as handle:
+        return yaml.safe_load(handle)
+
+
+def paper_comparison(published_file: str, tables: dict, outputs: dict) -> None:
+    """`tables`: this seed's clustering quality, spatial encoding and wall tests (CSV paths)."""
+    published = read_published(published_file)
+    quality = pd.read_csv(tables["quality"])
+    spatial = pd.read_csv(tables["spatial"])
+    wall_tests = pd.read_csv(tables["wall_tests"])
+    write_csv(outputs["table1"], compare_table1(quality, published))
+    write_csv(outputs["table2"], compare_table2(spatial, published))
+    write_csv(outputs["wall_tests"], compare_wall_tests(wall_tests, published))
+    write_csv(outputs["claims"], check_claims(published, quality, spatial, wall_tests))
+    write_csv(outputs["paper_df"], paper_wall_tests(published))
+
+
+def run_info_table(observation_files: list[str], feature_files: list[str], seed: int) -> pd.DataFrame:
+    """Key/value provenance: what every stage used, read from the files it wrote."""
+    rows = [("seed", seed)]
+    for path in observation_files:
+        meta = read_metadata(path)
+        rows += [
+            (f"arena.{meta['arena']}.sha256", meta["arena_sha256"]),
+            (f"arena.{meta['arena']}.stops", meta["n_stops"]),
+        ]
+        rows += [(f"arena.{meta['arena']}.{key}", value) for key, value in meta["coverage"].items() if key != "n_stops"]
+    rows += [(f"versions.{name}", value) for name, value in read_metadata(observation_files[0])["versions"].items()]
+    for path in feature_files:
+        meta = read_metadata(path)
+        for key, value in sorted(meta["extractor"].items()):
+            if isinstance(value, (str, int, float, bool)) or value is None:
+                rows.append((f"features.{path}.{key}", value))
+    rows += [(f"versions.{name}", version(name)) for name in ("torch", "torchvision", "scikit-learn", "scipy", "snakemake")]
+    return pd.DataFrame(rows, columns=["key", "value"]).drop_duplicates()
+
+
+def run_info(observation_files: list[str], feature_files: list[str], seed: int, output: str) -> None:
+    write_csv(output, run_info_table(observation_files, feature_files, seed))
+
+
+def summarise_replicates(tables: list[str], seeds: list[int], key_columns: list[str], output: str) -> None:
+    """One table across seeds (mean, 95 % CI, n_seeds)."""
+    write_csv(output, summarise([pd.read_csv(path) for path in tables], seeds, key_columns))
+
+
+def summarise_claims(claims: list[str], run_infos: list[str], seeds: list[int], claims_output: str,
+                     run_info_output: str) -> None:
+    """Claims held per seed, and every seed's provenance."""
+    write_csv(claims_output, claims_across_seeds([pd.read_csv(p) for p in claims], seeds))
+    write_csv(run_info_output, stack_seeds([pd.read_csv(p) for p in run_infos], seeds))

@@ -1,0 +1,136 @@
+"""Steps of `rules/simulation.smk`: explore and render arenas, render probe sets, and the
+figures and table of the world (arena drawings, arena views, coverage)."""
+
+from __future__ import annotations
+
+import logging
+from importlib.metadata import version
+
+import pandas as pd
+import pyarrow as pa
+
+import vpce
+from vpce.config import camera_spec, exploration_spec, lidar_spec
+from vpce.figures import arena_figure, arena_view_figure, coverage_figure, save_figure
+from vpce.io import read_metadata, with_metadata, write_csv, write_parquet_batches
+from vpce.seeds import stream
+from vpce.steps.files import images_of, read_poses, stop_positions
+from vpce.world.arena import load_arena
+from vpce.world.exploration import explore_arena, observation_table
+from vpce.world.free_space import free_space, reached
+from vpce.world.observations import observation_schema, render_batches
+from vpce.world.probes import check_probes_fit, load_probe_set, probe_table
+from vpce.world.simulation import Simulator
+
+log = logging.getLogger("vpce.steps.simulation")
+
+COVERAGE_COLUMNS = [
+    "arena", "free_area_m2", "n_free_components", "reached_share", "n_stops", "n_distinct_stops",
+    "distinct_pose_share", "feasible_iterations", "infeasible_iterations",
+]
+
+
+def software_versions() -> dict:
+    return {name: version(name) for name in ("numpy", "pyarrow", "pybullet", "opencv-python-headless")} | {
+        "vpce": vpce.__version__
+    }
+
+
+def simulated_observations(arena_file: str, params: dict):
+    """Explore the arena with the seeded policy; return the schema and a generator of rendered batches."""
+    arena = load_arena(arena_file)
+    camera, lidar, spec = camera_spec(params), lidar_spec(params), exploration_spec(params)
+    simulator = Simulator(arena, camera, lidar)
+    _, trace, summary = explore_arena(arena, simulator.scan, spec, params["seed"])
+    poses = observation_table(
+        trace.stops, params["exploration"]["formation_fraction"], stream(params["seed"], "split", arena.name)
+    )
+    log.info("arena %s: %d iterations, %d observations, %s", arena.name, spec.iterations, len(poses), summary)
+    metadata = {
+        "kind": "observations",
+        "arena": arena.name,
+        "arena_sha256": arena.sha256,
+        "seed": params["seed"],
+        "camera": params["camera"],
+        "lidar": params["lidar"],
+        "robot": params["robot"],
+        "exploration": params["exploration"],
+        "start": list(trace.start),
+        "coverage": summary,
+        "n_stops": len(trace.stops),
+        "versions": software_versions(),
+    }
+    schema = with_metadata(observation_schema(), metadata)
+    return schema, _closing(simulator, render_batches(simulator, poses, schema, params["batch_size"]))
+
+
+def simulate(arena_file: str, params: dict, output: str) -> None:
+    write_parquet_batches(output, *simulated_observations(arena_file, params))
+
+
+def probe_observations(arena_file: str, probe_file: str, params: dict):
+    """Render a probe set in an arena; return the schema and a generator of batches."""
+    arena = load_arena(arena_file)
+    probe_set = load_probe_set(probe_file)
+    check_probes_fit(probe_set, arena, params["robot"]["collision_radius"], probe_file)
+    poses = probe_table(probe_set)
+    simulator = Simulator(arena, camera_spec(params), lidar_spec(params))
+    metadata = {
+        "kind": "probes",
+        "arena": arena.name,
+        "arena_sha256": arena.sha256,
+        "probe_set": probe_set.name,
+        "wall": {"name": probe_set.wall_name, "start": list(probe_set.wall_start), "end": list(probe_set.wall_end)},
+        "camera": params["camera"],
+        "versions": software_versions(),
+    }
+    schema = with_metadata(observation_schema([pa.field("side", pa.string())]), metadata)
+    return schema, _closing(simulator, render_batches(simulator, poses, schema, params["batch_size"]))
+
+
+def render_probes(arena_file: str, probe_file: str, params: dict, output: str) -> None:
+    write_parquet_batches(output, *probe_observations(arena_file, probe_file, params))
+
+
+def _closing(simulator: Simulator, batches):
+    with simulator:
+        yield from batches
+
+
+def draw_arena(arena_file: str, output: str) -> None:
+    save_figure(arena_figure(load_arena(arena_file)), output)
+
+
+def arena_views(arena_file: str, observations_file: str, output: str) -> None:
+    """The arena from above with the stops in order, and the 8 images of the middle stop."""
+    poses = read_poses(observations_file, ["obs_id", "stop", "x", "y", "heading"])
+    middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values("heading")
+    images = images_of(observations_file, middle["obs_id"])
+    figure = arena_view_figure(load_arena(arena_file), stop_positions(observations_file), images,
+                               middle[["x", "y"]].iloc[0].to_numpy())
+    save_figure(figure, output)
+
+
+def coverage_table(observation_files: list[str]) -> pd.DataFrame:
+    """One row per explored arena: its free area and how much of it the exploration reached."""
+    rows = [{"arena": read_metadata(path)["arena"], **read_metadata(path)["coverage"]} for path in observation_files]
+    return pd.DataFrame(rows, columns=COVERAGE_COLUMNS).sort_values("arena").reset_index(drop=True)
+
+
+def coverage_panels(arena_files: list[str], observation_files: list[str]):
+    """Per explored arena: the arena, its free space, the reached cells and the stops."""
+    panels = []
+    for arena_file, observations_file in zip(arena_files, observation_files):
+        meta = read_metadata(observations_file)
+        arena = load_arena(arena_file)
+        if arena.name != meta["arena"]:
+            raise ValueError(f"{observations_file} is of arena {meta['arena']!r}, not {arena.name!r} ({arena_file})")
+        space = free_space(arena, meta["robot"]["collision_radius"])
+        stops = stop_positions(observations_file)
+        panels.append((arena, space, reached(space, stops, meta["exploration"]["step"]), stops, meta["coverage"]))
+    return panels
+
+
+def coverage(arena_files: list[str], observation_files: list[str], table_output: str, figure_output: str) -> None:
+    write_csv(table_output, coverage_table(observation_files))
+    save_figure(coverage_figure(coverage_panels(arena_files, observation_files)), figure_output)
