@@ -5,8 +5,9 @@ Usage:
 
 Prints, in one run:
 1. images/s of the CNN rule's code path (Parquet read, PNG decode, resize/normalise,
-   forward pass, Parquet write; the one-off model construction is printed apart) against the bare model forward pass on random tensors at
-   the same batch, precision and threads (target ratio >= 0.9);
+   forward pass, Parquet write; the one-off model construction is printed apart) against
+   the bare model forward pass on random tensors at the same batch, precision and threads
+   (target ratio >= 0.9);
 2. images/s of the multimodal rule's code path;
 3. peak RSS of the CNN rule on all images and on a quarter of them (each in its own
    process), to show that memory does not grow with the number of images;
@@ -93,17 +94,24 @@ def main() -> None:
         bare, metadata = bare_forward_rate(cnn, args.threads)
         rule = run_rule(args.observations, "cnn", cnn, args.threads, args.read_batch, tmp / "bf16.parquet")
         rate = n_images / rule["seconds"]
-        print(f"{n_images} images of {args.observations}; backbone {metadata['backbone']}, {args.threads} threads, batch 32")
+        print(
+            f"{n_images} images of {args.observations}; backbone {metadata['backbone']}, "
+            f"{args.threads} threads, batch 32"
+        )
         print(f"CNN bf16 bare forward (random tensors) : {bare:7.1f} img/s")
-        print(f"CNN bf16 rule code path               : {rate:7.1f} img/s  ratio {rate / bare:.2f} (target >= 0.9);"
-              f" plus {rule['setup_seconds']:.1f} s once to build the model")
+        print(
+            f"CNN bf16 rule code path               : {rate:7.1f} img/s  ratio {rate / bare:.2f} (target >= 0.9);"
+            f" plus {rule['setup_seconds']:.1f} s once to build the model"
+        )
         mm = run_rule(args.observations, "multimodal", {}, 1, args.read_batch, tmp / "mm.parquet")
         print(f"multimodal rule code path             : {n_images / mm['seconds']:7.1f} img/s (1 thread)")
 
         quarter_rows = subset(args.observations, 0.25, tmp / "quarter.parquet")
         quarter = run_rule(tmp / "quarter.parquet", "cnn", cnn, args.threads, args.read_batch, tmp / "q.parquet")
-        print(f"CNN rule peak RSS: {rule['max_rss_mb']:.0f} MB for {n_images} images, "
-              f"{quarter['max_rss_mb']:.0f} MB for {quarter_rows} images")
+        print(
+            f"CNN rule peak RSS: {rule['max_rss_mb']:.0f} MB for {n_images} images, "
+            f"{quarter['max_rss_mb']:.0f} MB for {quarter_rows} images"
+        )
 
         fp32 = dict(cnn, precision="fp32")
         fp32_run = run_rule(args.observations, "cnn", fp32, args.threads, args.read_batch, tmp / "fp32.parquet")
@@ -124,7 +132,10 @@ def compare_clustering(bf16: np.ndarray, fp32: np.ndarray, ks) -> None:
         for name, X in (("bf16", bf16), ("fp32", fp32)):
             model = VisualPlaceCells(n_cells=k, random_state=0).fit(X)
             q = clustering_quality(X, model.labels_)
-            print(f"{k:<4} {name:<10} {q['silhouette']:10.4f}  {q['davies_bouldin']:14.4f}  {q['calinski_harabasz']:17.2f}")
+            print(
+                f"{k:<4} {name:<10} {q['silhouette']:10.4f}  {q['davies_bouldin']:14.4f}  "
+                f"{q['calinski_harabasz']:17.2f}"
+            )
 
 
 if __name__ == "__main__":

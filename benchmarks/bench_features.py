@@ -104,9 +104,7 @@ def bench_cnn(
     rows = []
     rng = np.random.default_rng(0)
     images = rng.integers(0, 256, size=(batch, input_hw, input_hw, 3), dtype=np.uint8)
-    precisions = ["fp32"] + (
-        ["bf16"] if bf16_supported("cuda" if torch.cuda.is_available() else "cpu") else []
-    )
+    precisions = ["fp32"] + (["bf16"] if bf16_supported("cuda" if torch.cuda.is_available() else "cpu") else [])
     for precision in precisions:
         ext = CNNExtractor(
             backbone=backbone,

@@ -77,9 +77,7 @@ def main():
     )
     seconds, _ = timed(lambda: model.raw_activation(evaluation), REPEATS)
     print(f"VisualPlaceCells.raw_activation{seconds:8.3f} s")
-    seconds, _ = timed(
-        lambda: euclidean_distances(evaluation, model.cluster_centers_, squared=True), REPEATS
-    )
+    seconds, _ = timed(lambda: euclidean_distances(evaluation, model.cluster_centers_, squared=True), REPEATS)
     print(f"baseline euclidean_distances   {seconds:8.3f} s  (float32 in, squared)")
     print(
         f"cells: alpha median {np.median(model.alpha_):.2f}, "

@@ -16,14 +16,14 @@ import tempfile
 import time
 from pathlib import Path
 
-import pybullet
 import pyarrow.parquet as pq
+import pybullet
 import yaml
 
-from vpce.world.arena import load_arena
 from vpce.config import arena_path, camera_spec, lidar_spec
 from vpce.io import write_parquet_batches
 from vpce.steps.simulation import simulated_observations
+from vpce.world.arena import load_arena
 from vpce.world.simulation import Simulator
 
 
@@ -34,10 +34,17 @@ def bare_camera_rate(arena, camera, lidar, poses) -> float:
         started = time.perf_counter()
         for x, y, theta in poses:
             eye = [x, y, camera.mount_height]
-            view = pybullet.computeViewMatrix(eye, [x + math.cos(theta), y + math.sin(theta), camera.mount_height], [0, 0, 1])
+            view = pybullet.computeViewMatrix(
+                eye, [x + math.cos(theta), y + math.sin(theta), camera.mount_height], [0, 0, 1]
+            )
             pybullet.getCameraImage(
-                camera.width, camera.height, viewMatrix=view, projectionMatrix=projection,
-                renderer=pybullet.ER_TINY_RENDERER, shadow=0, flags=pybullet.ER_NO_SEGMENTATION_MASK,
+                camera.width,
+                camera.height,
+                viewMatrix=view,
+                projectionMatrix=projection,
+                renderer=pybullet.ER_TINY_RENDERER,
+                shadow=0,
+                flags=pybullet.ER_NO_SEGMENTATION_MASK,
             )
         return len(poses) / (time.perf_counter() - started)
 

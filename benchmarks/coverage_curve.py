@@ -16,10 +16,10 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vpce.world.arena import load_arena
 from vpce.config import arena_path, exploration_spec, lidar_spec
-from vpce.world.free_space import coverage
+from vpce.world.arena import load_arena
 from vpce.world.exploration import explore_arena
+from vpce.world.free_space import coverage
 from vpce.world.simulation import CameraSpec, Simulator
 
 
@@ -34,10 +34,14 @@ def coverage_curve(config: dict, arenas: list[str], seeds: list[int], iterations
                 space, trace, _ = explore_arena(arena, simulator.scan, spec, seed)
                 reached_stops = np.cumsum(trace.feasible)
                 for n in range(every, iterations + 1, every):
-                    rows.append({
-                        "arena": name, "seed": seed, "iterations": n,
-                        "reached_share": coverage(space, trace.stops[: reached_stops[n - 1]], spec.step),
-                    })
+                    rows.append(
+                        {
+                            "arena": name,
+                            "seed": seed,
+                            "iterations": n,
+                            "reached_share": coverage(space, trace.stops[: reached_stops[n - 1]], spec.step),
+                        }
+                    )
     return pd.DataFrame(rows)
 
 
@@ -51,7 +55,9 @@ def main() -> None:
     config = yaml.safe_load(open("config/config.yaml"))
     if args.configfile:
         config.update(yaml.safe_load(open(args.configfile)))
-    arenas = args.arenas or list(dict.fromkeys([*config["arenas"], *(a for arenas in config["probes"].values() for a in arenas)]))
+    arenas = args.arenas or list(
+        dict.fromkeys([*config["arenas"], *(a for arenas in config["probes"].values() for a in arenas)])
+    )
     curve = coverage_curve(config, arenas, config["seeds"], args.iterations, args.every)
     wide = curve.pivot_table(index=["arena", "iterations"], columns="seed", values="reached_share")
     wide["min"], wide["median"] = wide.min(axis=1), wide.median(axis=1)

@@ -22,7 +22,9 @@ def summarise(folder: Path) -> pd.DataFrame:
     rows = []
     for path in sorted(folder.rglob("benchmarks/*/*.tsv")):
         bench = pd.read_csv(path, sep="\t")
-        rows.append({"rule": path.parent.name, "job": path.stem, "s": bench["s"].iloc[-1], "max_rss": bench["max_rss"].iloc[-1]})
+        rows.append(
+            {"rule": path.parent.name, "job": path.stem, "s": bench["s"].iloc[-1], "max_rss": bench["max_rss"].iloc[-1]}
+        )
     jobs = pd.DataFrame(rows)
     table = jobs.groupby("rule").agg(jobs=("job", "count"), wall_s=("s", "sum"), max_rss_mb=("max_rss", "max"))
     table["share"] = table["wall_s"] / table["wall_s"].sum()
@@ -33,7 +35,10 @@ def main() -> None:
     folder = Path(sys.argv[1] if len(sys.argv) > 1 else "results")
     table = summarise(folder)
     print(table.to_markdown(floatfmt=(".0f", ".0f", ".1f", ".0f", ".1%")))
-    print(f"\nsum of job wall times: {table['wall_s'].sum():.0f} s; largest job peak RSS: {table['max_rss_mb'].max():.0f} MB")
+    print(
+        f"\nsum of job wall times: {table['wall_s'].sum():.0f} s; "
+        f"largest job peak RSS: {table['max_rss_mb'].max():.0f} MB"
+    )
 
 
 if __name__ == "__main__":

@@ -66,4 +66,3 @@ def workdir_factory(tmp_path):
         return make_workdir(tmp_path / name, config)
 
     return factory
-

@@ -9,8 +9,12 @@ import yaml
 
 from vpce.analysis.claims import check_claims, compare_wall_tests, paper_wall_tests, with_paper_effects
 
-ENDPOINT = {"probe_role": "inference", "test": "position_permutation_adjusted",
-            "interval": "position_model_adjusted", "metrics": ["cosine", "euclidean"]}
+ENDPOINT = {
+    "probe_role": "inference",
+    "test": "position_permutation_adjusted",
+    "interval": "position_model_adjusted",
+    "metrics": ["cosine", "euclidean"],
+}
 
 
 def _published(repo):
@@ -23,26 +27,67 @@ def _rows(experiment, condition, effects, p_values, half_width=0.01):
     """Endpoint rows of one experiment and condition: {metric: effect}, {metric: p}."""
     rows = []
     for metric, effect in effects.items():
-        common = {"experiment": experiment, "probe_set": "wall1_dense", "probe_role": "inference",
-                  "condition": condition, "primary": condition != "change", "metric": metric}
-        rows.append({**common, "test": "position_permutation_adjusted", "effect": effect, "p_value": p_values[metric],
-                     "ci95_low": np.nan, "ci95_high": np.nan, "statistic": np.nan})
-        rows.append({**common, "test": "position_model_adjusted", "effect": effect, "p_value": p_values[metric],
-                     "ci95_low": effect - half_width, "ci95_high": effect + half_width, "statistic": np.nan})
+        common = {
+            "experiment": experiment,
+            "probe_set": "wall1_dense",
+            "probe_role": "inference",
+            "condition": condition,
+            "primary": condition != "change",
+            "metric": metric,
+        }
+        rows.append(
+            {
+                **common,
+                "test": "position_permutation_adjusted",
+                "effect": effect,
+                "p_value": p_values[metric],
+                "ci95_low": np.nan,
+                "ci95_high": np.nan,
+                "statistic": np.nan,
+            }
+        )
+        rows.append(
+            {
+                **common,
+                "test": "position_model_adjusted",
+                "effect": effect,
+                "p_value": p_values[metric],
+                "ci95_low": effect - half_width,
+                "ci95_high": effect + half_width,
+                "statistic": np.nan,
+            }
+        )
     if condition == "change":
         for metric in effects:
-            rows.append({"experiment": experiment, "probe_set": "wall1", "probe_role": "paper", "condition": "after",
-                         "primary": True, "metric": metric, "test": "pair_student", "effect": 0.1, "p_value": 0.2,
-                         "ci95_low": -0.1, "ci95_high": 0.3, "statistic": 1.2})
+            rows.append(
+                {
+                    "experiment": experiment,
+                    "probe_set": "wall1",
+                    "probe_role": "paper",
+                    "condition": "after",
+                    "primary": True,
+                    "metric": metric,
+                    "test": "pair_student",
+                    "effect": 0.1,
+                    "p_value": 0.2,
+                    "ci95_low": -0.1,
+                    "ci95_high": 0.3,
+                    "statistic": 1.2,
+                }
+            )
     return rows
 
 
 def _table(walls=(0.02, -0.2), addition=(0.03, -0.4), removal=(-0.03, 0.4), p=0.001, half_width=0.01):
     rows = []
-    for experiment, condition, (cosine, euclidean) in (("walls", "before", walls), ("wall_addition", "change", addition),
-                                                        ("wall_removal", "change", removal)):
-        rows += _rows(experiment, condition, {"cosine": cosine, "euclidean": euclidean},
-                      {"cosine": p, "euclidean": p}, half_width)
+    for experiment, condition, (cosine, euclidean) in (
+        ("walls", "before", walls),
+        ("wall_addition", "change", addition),
+        ("wall_removal", "change", removal),
+    ):
+        rows += _rows(
+            experiment, condition, {"cosine": cosine, "euclidean": euclidean}, {"cosine": p, "euclidean": p}, half_width
+        )
     return pd.DataFrame(rows)
 
 
@@ -85,12 +130,36 @@ def test_the_papers_implied_effect_sizes_stand_beside_the_paper_condition(repo):
     published = yaml.safe_load((repo / "resources/paper/published.yaml").read_text())
     paper = paper_wall_tests(published).set_index(["experiment", "metric"])
     assert paper.loc[("walls", "cosine"), "paper_d"] == pytest.approx(5.60 * np.sqrt(0.1))
-    tests = pd.DataFrame([
-        {"experiment": "walls", "probe_role": "paper", "primary": True, "metric": "cosine", "condition": "before",
-         "test": "paper_design", "statistic": 3.0, "p_value": 0.005, "cohens_d": 0.9, "n_same": 20, "n_opposite": 20},
-        {"experiment": "walls", "probe_role": "inference", "primary": True, "metric": "cosine", "condition": "before",
-         "test": "position_model_adjusted", "statistic": 3.0, "p_value": 0.005, "cohens_d": 0.9, "n_same": 56, "n_opposite": 64},
-    ])
+    tests = pd.DataFrame(
+        [
+            {
+                "experiment": "walls",
+                "probe_role": "paper",
+                "primary": True,
+                "metric": "cosine",
+                "condition": "before",
+                "test": "paper_design",
+                "statistic": 3.0,
+                "p_value": 0.005,
+                "cohens_d": 0.9,
+                "n_same": 20,
+                "n_opposite": 20,
+            },
+            {
+                "experiment": "walls",
+                "probe_role": "inference",
+                "primary": True,
+                "metric": "cosine",
+                "condition": "before",
+                "test": "position_model_adjusted",
+                "statistic": 3.0,
+                "p_value": 0.005,
+                "cohens_d": 0.9,
+                "n_same": 56,
+                "n_opposite": 64,
+            },
+        ]
+    )
     beside = with_paper_effects(tests, published)
     assert beside["paper_d"].notna().tolist() == [True, False]
     compared = compare_wall_tests(tests, published)

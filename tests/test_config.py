@@ -9,9 +9,8 @@ import yaml
 from snakemake.utils import validate
 from snakemake_interface_common.exceptions import WorkflowError
 
-from vpce.config import ConfigError, check_config
-
 from conftest import REPO, run_snakemake
+from vpce.config import ConfigError, check_config
 
 
 @pytest.fixture
@@ -50,7 +49,9 @@ def test_fraction_out_of_range(config):
 
 def test_missing_arena_file_names_the_key(config):
     config["arenas"] = config["arenas"] + ["atlantis"]
-    with pytest.raises(ConfigError, match=r"arenas: arena 'atlantis': file resources/arenas/atlantis.yaml does not exist"):
+    with pytest.raises(
+        ConfigError, match=r"arenas: arena 'atlantis': file resources/arenas/atlantis.yaml does not exist"
+    ):
         check_config(config)
 
 

@@ -160,9 +160,7 @@ def test_recall_at_1_is_one_for_training_vectors_and_grows_with_radius(ideal):
     test_vectors, test_xy, test_h = ideal["test"]
     spec = DecoderSpec(recall_radii_m=(0.05, 0.1, 0.3, 0.5, 1.0))
     rows = np.arange(0, 2000, 7)
-    same = evaluate_decoder(
-        train_vectors, train_xy, train_h, train_vectors[rows], train_xy[rows], train_h[rows], spec
-    )
+    same = evaluate_decoder(train_vectors, train_xy, train_h, train_vectors[rows], train_xy[rows], train_h[rows], spec)
     for r in spec.recall_radii_m:
         assert same[recall_key(r)] == 1.0
     result = evaluate_decoder(train_vectors, train_xy, train_h, test_vectors, test_xy, test_h, spec)
@@ -223,9 +221,7 @@ def test_shuffled_decoder_is_at_chance(ideal, n_neighbors):
     test_vectors, test_xy, test_h = ideal["test"]
     spec = DecoderSpec(n_neighbors=n_neighbors)
     xy_shuffled, h_shuffled = shuffled_positions(train_xy, train_h, np.random.default_rng(11))
-    chance = evaluate_decoder(
-        train_vectors, xy_shuffled, h_shuffled, test_vectors, test_xy, test_h, spec
-    )
+    chance = evaluate_decoder(train_vectors, xy_shuffled, h_shuffled, test_vectors, test_xy, test_h, spec)
     real = evaluate_decoder(train_vectors, train_xy, train_h, test_vectors, test_xy, test_h, spec)
     # With one neighbour the decoded position is one random training position, so the
     # error is the distance between two random points of the arena (median about 2.5 m).

@@ -123,8 +123,12 @@ def test_groups_respect_thresholds(grid, grid_groups):
     g = groups["grouping"].to_numpy()
     close, distant = dist <= spec.close_max_m, dist >= spec.distant_min_m
     same, different = dhead <= spec.same_max_deg, dhead >= spec.different_min_deg
-    expected = {"Close-Same": close & same, "Close-Different": close & different,
-                "Distant-Same": distant & same, "Distant-Different": distant & different}
+    expected = {
+        "Close-Same": close & same,
+        "Close-Different": close & different,
+        "Distant-Same": distant & same,
+        "Distant-Different": distant & different,
+    }
     for grouping, ok in expected.items():
         assert (g == grouping).any()
         assert ok[g == grouping].all(), grouping
@@ -138,8 +142,9 @@ def test_groups_respect_thresholds(grid, grid_groups):
 def test_scarce_close_candidates_are_skipped_and_counted():
     # two 3x3 blocks 0.3 m apart within, 5 m apart between: a corner position has only 3
     # same-heading neighbours within 0.5 m (2 at 0.3 m, 1 at 0.42 m), so Close-Same fails
-    poses = pd.concat([lattice_poses(extent=0.6), lattice_poses(extent=0.6, origin=(5.0, 0.0), start_id=72)],
-                      ignore_index=True)
+    poses = pd.concat(
+        [lattice_poses(extent=0.6), lattice_poses(extent=0.6, origin=(5.0, 0.0), start_id=72)], ignore_index=True
+    )
     spec = GroupingSpec(n_references=1000)
     groups, summary = draw_groups(poses, spec, np.random.default_rng(0))
     assert summary["n_references_drawn"] == len(poses) == 144
@@ -147,8 +152,12 @@ def test_scarce_close_candidates_are_skipped_and_counted():
     corners = 2 * 4 * 8
     assert summary["n_references_skipped"] == corners
     assert summary["n_references_used"] == 144 - corners
-    assert summary["skipped_by_grouping"] == {"Close-Same": corners, "Close-Different": 0,
-                                              "Distant-Same": 0, "Distant-Different": 0}
+    assert summary["skipped_by_grouping"] == {
+        "Close-Same": corners,
+        "Close-Different": 0,
+        "Distant-Same": 0,
+        "Distant-Different": 0,
+    }
     # never padded: every used reference has exactly group_size members in every group
     sizes = groups.groupby(["reference", "grouping"]).size()
     assert (sizes == spec.group_size).all() and len(sizes) == 4 * (144 - corners)
@@ -198,9 +207,15 @@ def test_spatial_encoding_orders_groupings_on_place_tuned_code(grid, grid_groups
 def test_spatial_encoding_reference_and_within_by_hand():
     obs_ids = np.array([10, 11, 12, 20, 21, 22, 99])
     activations = np.array(
-        [[0.0, 0.0], [3.0, 4.0], [0.0, 1.0],  # reference 10, members 11, 12
-         [1.0, 1.0], [1.0, 2.0], [1.0, 3.0],  # reference 20, members 21, 22
-         [5.0, 5.0]]  # unused
+        [
+            [0.0, 0.0],
+            [3.0, 4.0],
+            [0.0, 1.0],  # reference 10, members 11, 12
+            [1.0, 1.0],
+            [1.0, 2.0],
+            [1.0, 3.0],  # reference 20, members 21, 22
+            [5.0, 5.0],
+        ]  # unused
     )
     rows = []
     for g in GROUPINGS:
@@ -318,8 +333,13 @@ def test_null_data_is_significant_at_about_the_nominal_rate():
     n_seeds = 200
     for seed in range(n_seeds):
         rng = np.random.default_rng(seed)
-        values = pd.DataFrame({"same_side": rng.permutation(np.r_[np.ones(20, bool), np.zeros(30, bool)]),
-                               "metric": "cosine", "value": rng.normal(size=50)})
+        values = pd.DataFrame(
+            {
+                "same_side": rng.permutation(np.r_[np.ones(20, bool), np.zeros(30, bool)]),
+                "metric": "cosine",
+                "value": rng.normal(size=50),
+            }
+        )
         result = same_vs_opposite_tests(values).iloc[0]
         hits_student += result["p_student"] < 0.05
         hits_welch += result["p_welch"] < 0.05
@@ -329,8 +349,9 @@ def test_null_data_is_significant_at_about_the_nominal_rate():
 
 def test_tests_agree_with_scipy_and_cohens_d_by_hand():
     same, opposite = np.array([1.0, 2.0, 3.0, np.nan]), np.array([2.0, 4.0, 6.0, 3.0])
-    values = pd.DataFrame({"same_side": [True] * 4 + [False] * 4, "metric": "euclidean",
-                           "value": np.r_[same, opposite]})
+    values = pd.DataFrame(
+        {"same_side": [True] * 4 + [False] * 4, "metric": "euclidean", "value": np.r_[same, opposite]}
+    )
     row = same_vs_opposite_tests(values).iloc[0]
     clean = same[~np.isnan(same)]
     assert row["n_same"] == 3 and row["n_opposite"] == 4
@@ -346,8 +367,9 @@ def test_tests_agree_with_scipy_and_cohens_d_by_hand():
 
 def test_cohens_d_is_nan_not_inf_when_pooled_sd_is_zero():
     for same, opposite in (([1.0, 1.0, 1.0], [1.0, 1.0]), ([1.0, 1.0], [2.0, 2.0])):
-        values = pd.DataFrame({"same_side": [True] * len(same) + [False] * len(opposite),
-                               "metric": "cosine", "value": same + opposite})
+        values = pd.DataFrame(
+            {"same_side": [True] * len(same) + [False] * len(opposite), "metric": "cosine", "value": same + opposite}
+        )
         with warnings.catch_warnings():
             warnings.simplefilter("error")
             row = same_vs_opposite_tests(values).iloc[0]

@@ -7,9 +7,12 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from vpce.io import read_metadata, write_parquet_batches
+from vpce.seeds import stream
+from vpce.steps.simulation import simulated_observations
 from vpce.world.arena import load_arena
 from vpce.world.exploration import (
-    ACTION_HEADINGS,
+    HEADING_ANGLES,
     ExplorationSpec,
     action_probabilities,
     explore,
@@ -17,9 +20,6 @@ from vpce.world.exploration import (
     observation_table,
 )
 from vpce.world.free_space import free_space, start_position
-from vpce.io import read_metadata, write_parquet_batches
-from vpce.steps.simulation import simulated_observations
-from vpce.seeds import stream
 from vpce.world.simulation import CameraSpec, LidarSpec, Simulator
 
 WEIGHTS = (3.0, 2.0, 1.0, 0.0, 0.0)
@@ -69,7 +69,9 @@ def test_actuation_noise_moves_the_pose_within_its_spread(noisy_run):
     path = np.vstack([trace.start, trace.stops])
     moves = np.diff(path, axis=0)
     length = np.linalg.norm(moves, axis=1)
-    heading_error = np.degrees(np.angle(np.exp(1j * (np.arctan2(moves[:, 1], moves[:, 0]) - ACTION_HEADINGS[trace.actions]))))
+    heading_error = np.degrees(
+        np.angle(np.exp(1j * (np.arctan2(moves[:, 1], moves[:, 0]) - HEADING_ANGLES[trace.actions])))
+    )
     assert abs(length.mean() - spec.step) < 0.005 and 0.01 < length.std() < 0.03
     assert abs(heading_error.mean()) < 1.0 and 2.0 < heading_error.std() < 6.0
     assert len(np.unique(trace.stops.round(6), axis=0)) == len(trace.stops), "no pose is revisited exactly"
@@ -93,7 +95,9 @@ def test_a_stop_beside_an_obstacle_can_move_away_from_it():
     spec = ExplorationSpec()
     angles = 2 * np.pi * np.arange(360) / 360
     ranges = np.full(360, 10.0)
-    ranges[np.abs(np.angle(np.exp(1j * (angles - np.pi)))) < np.radians(60)] = spec.clearance + 0.001  # wall behind (-x)
+    ranges[np.abs(np.angle(np.exp(1j * (angles - np.pi)))) < np.radians(60)] = (
+        spec.clearance + 0.001
+    )  # wall behind (-x)
     assert move_is_feasible(ranges, 0, spec)  # straight away from it
     assert not move_is_feasible(ranges, 4, spec)  # into it
 
@@ -111,7 +115,9 @@ def test_consecutive_stops_one_step_along_a_heading(walled_run):
     path = np.vstack([trace.start, trace.stops])
     moves = np.diff(path, axis=0)
     np.testing.assert_allclose(np.linalg.norm(moves, axis=1), spec.step, atol=1e-9)
-    expected = spec.step * np.column_stack([np.cos(ACTION_HEADINGS[trace.actions]), np.sin(ACTION_HEADINGS[trace.actions])])
+    expected = spec.step * np.column_stack(
+        [np.cos(HEADING_ANGLES[trace.actions]), np.sin(HEADING_ANGLES[trace.actions])]
+    )
     np.testing.assert_allclose(moves, expected, atol=1e-9)
 
 

@@ -15,7 +15,9 @@ def _images_file(path, images, corrupt=None):
     data = [encode_rgb_png(im) for im in images]
     if corrupt is not None:
         data[corrupt] = b"\x89PNG broken"
-    table = pa.table({"obs_id": pa.array(np.arange(10, 10 + len(images)), pa.int64()), "rgb_png": pa.array(data, pa.binary())})
+    table = pa.table(
+        {"obs_id": pa.array(np.arange(10, 10 + len(images)), pa.int64()), "rgb_png": pa.array(data, pa.binary())}
+    )
     pq.write_table(table, path)
     return path
 

@@ -32,9 +32,7 @@ NATURAL = ("astronaut", "chelsea", "coffee", "rocket")
 
 
 def _natural(size=224, names=NATURAL):
-    return np.stack(
-        [cv2.resize(getattr(skimage.data, n)(), (size, size), interpolation=cv2.INTER_AREA) for n in names]
-    )
+    return np.stack([cv2.resize(getattr(skimage.data, n)(), (size, size), interpolation=cv2.INTER_AREA) for n in names])
 
 
 @pytest.fixture(scope="module")
@@ -197,9 +195,7 @@ def test_resnet50_missing_weights_raise_documented_error(tmp_path, empty_torch_h
     missing = tmp_path / "nowhere" / "resnet50.pth"
     t0 = time.perf_counter()
     with pytest.raises(WeightsUnavailableError) as info:
-        CNNExtractor(
-            backbone="resnet50", weights_path=str(missing), download=False, device="cpu", threads=THREADS
-        )
+        CNNExtractor(backbone="resnet50", weights_path=str(missing), download=False, device="cpu", threads=THREADS)
     assert time.perf_counter() - t0 < 5
     msg = str(info.value)
     assert str(resnet50_cache_path()) in msg
@@ -220,13 +216,11 @@ def test_resnet50_download_fails_fast_when_dns_hangs(empty_torch_home, monkeypat
 
 
 def test_auto_backbone_falls_back_to_efficientnet(empty_torch_home, caplog):
-    with caplog.at_level(logging.INFO, logger="vpce.encoding.features"):
-        ext = make_extractor(
-            "cnn", {"download": False, "precision": "fp32", "device": "cpu"}, threads=THREADS
-        )
+    with caplog.at_level(logging.INFO, logger="vpce.features"):
+        ext = make_extractor("cnn", {"download": False, "precision": "fp32", "device": "cpu"}, threads=THREADS)
     assert ext.backbone == "efficientnet_lite0" and ext.dim == 1280
     assert "ResNet50 ImageNet weights unavailable" in ext.metadata["backbone_reason"]
-    assert any("efficientnet_lite0" in r.getMessage() and r.name == "vpce.encoding.features" for r in caplog.records)
+    assert any("efficientnet_lite0" in r.getMessage() and r.name == "vpce.features" for r in caplog.records)
 
 
 def test_auto_backbone_prefers_resnet50_from_cache(empty_torch_home):
@@ -236,9 +230,7 @@ def test_auto_backbone_prefers_resnet50_from_cache(empty_torch_home):
     torch.save(torchvision.models.resnet50(weights=None).state_dict(), cache)
     ext = CNNExtractor(download=False, precision="fp32", input_size=64, device="cpu", threads=THREADS)
     md = ext.metadata
-    assert (
-        md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == cache.name
-    )
+    assert md["backbone"] == "resnet50" and md["weights_source"] == "cache" and md["weights_file"] == cache.name
 
 
 def test_resnet50_random_is_seeded_and_pool_none_dim():
@@ -334,6 +326,4 @@ def test_corrupt_weights_file_is_an_error_not_a_fallback(tmp_path, empty_torch_h
     bad.write_bytes(b"not a torch file")
     for backbone in ("resnet50", "auto"):
         with pytest.raises(ValueError, match="cannot load the weights file"):
-            CNNExtractor(
-                backbone=backbone, weights_path=str(bad), download=False, device="cpu", threads=THREADS
-            )
+            CNNExtractor(backbone=backbone, weights_path=str(bad), download=False, device="cpu", threads=THREADS)

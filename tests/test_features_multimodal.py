@@ -106,10 +106,7 @@ def test_hog_block_is_grey_resized_window():
     imgs = _images(2, 150, 90)
     ext = make_extractor("multimodal", {"blocks": ["hog"]})
     grey = np.stack(
-        [
-            cv2.resize(cv2.cvtColor(im, cv2.COLOR_RGB2GRAY), (64, 128), interpolation=cv2.INTER_AREA)
-            for im in imgs
-        ]
+        [cv2.resize(cv2.cvtColor(im, cv2.COLOR_RGB2GRAY), (64, 128), interpolation=cv2.INTER_AREA) for im in imgs]
     )
     assert np.array_equal(ext.transform(imgs), hog_descriptors(grey))
 
@@ -146,9 +143,7 @@ def test_block_scaling_unit():
         ratio = raw[:, sl] / np.linalg.norm(raw[:, sl], axis=1, keepdims=True)
         assert np.allclose(unit[:, sl], ratio, atol=1e-6)
     # An all-zero block (HOG of a flat image) stays zero instead of becoming NaN.
-    flat = make_extractor("multimodal", {"block_scaling": "unit"}).transform(
-        np.full((1, 64, 64, 3), 9, np.uint8)
-    )
+    flat = make_extractor("multimodal", {"block_scaling": "unit"}).transform(np.full((1, 64, 64, 3), 9, np.uint8))
     assert np.isfinite(flat).all() and not np.any(flat[0, :3780])
     assert ext.metadata["block_scaling"] == "unit"
 
@@ -189,9 +184,7 @@ def test_input_validation_and_edge_cases():
     ext = MultimodalExtractor()
     assert ext.transform(np.zeros((0, 10, 10, 3), np.uint8)).shape == (0, 7364)
     imgs = _images(2, 80, 80)
-    assert np.array_equal(
-        ext.transform(imgs[:, ::2, ::2]), ext.transform(np.ascontiguousarray(imgs[:, ::2, ::2]))
-    )
+    assert np.array_equal(ext.transform(imgs[:, ::2, ::2]), ext.transform(np.ascontiguousarray(imgs[:, ::2, ::2])))
     with pytest.raises(TypeError):
         ext.transform(imgs.astype(np.float32))
     with pytest.raises(ValueError):

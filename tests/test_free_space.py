@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 import yaml
 
-from vpce.world.arena import arena_from_dict, load_arena
 from vpce.config import ConfigError, check_config, exploration_spec, lidar_spec
-from vpce.world.free_space import DisconnectedArenaError, check_connected, coverage, free_space, start_position
+from vpce.world.arena import arena_from_dict, load_arena
 from vpce.world.exploration import explore_arena
+from vpce.world.free_space import DisconnectedArenaError, check_connected, coverage, free_space, start_position
 from vpce.world.simulation import CameraSpec, Simulator
 
 SHIPPED = ["open", "walls", "open_wall_added", "walls_wall1_removed"]
@@ -141,5 +141,8 @@ def test_algorithm_1_covers_every_arena_at_the_defaults(repo, default_config, na
     arena = load_arena(repo / f"resources/arenas/{name}.yaml")
     spec = exploration_spec(default_config)
     with Simulator(arena, CameraSpec(width=8, height=8), lidar_spec(default_config)) as simulator:
-        shares = {seed: explore_arena(arena, simulator.scan, spec, seed)[2]["reached_share"] for seed in default_config["seeds"]}
+        shares = {
+            seed: explore_arena(arena, simulator.scan, spec, seed)[2]["reached_share"]
+            for seed in default_config["seeds"]
+        }
     assert min(shares.values()) >= COVERAGE_TARGETS[name], shares

@@ -30,9 +30,7 @@ def blobs(n_per_blob=15, centres=BLOB_CENTRES, offset=0.0, dtype=np.float64, see
 
 
 def hand_alpha(X, centers, labels, reduce):
-    return np.array(
-        [reduce(np.linalg.norm(X[labels == i] - centers[i], axis=1)) for i in range(len(centers))]
-    )
+    return np.array([reduce(np.linalg.norm(X[labels == i] - centers[i], axis=1)) for i in range(len(centers))])
 
 
 def hand_raw(Q, centers, alpha):
@@ -231,10 +229,7 @@ def test_cells_table_round_trip(tmp_path, dtype):
     assert table.schema.field("alpha").type == pa.float64()
     document = json.loads(table.schema.metadata[b"vpce"])
     assert document == {**metadata, "params": model.get_params(), "n_features_in": 2}
-    assert (
-        table.schema.metadata
-        == cells_to_table(model, dict(reversed(metadata.items()))).schema.metadata
-    )
+    assert table.schema.metadata == cells_to_table(model, dict(reversed(metadata.items()))).schema.metadata
 
     pq.write_table(table, tmp_path / "cells.parquet")
     restored = cells_from_table(pq.read_table(tmp_path / "cells.parquet"))
@@ -250,9 +245,7 @@ def test_cells_table_round_trip(tmp_path, dtype):
         rtol=tolerance,
         atol=tolerance,
     )
-    np.testing.assert_allclose(
-        restored.transform(queries), model.transform(queries), rtol=tolerance, atol=tolerance
-    )
+    np.testing.assert_allclose(restored.transform(queries), model.transform(queries), rtol=tolerance, atol=tolerance)
 
 
 def test_cells_table_rejects_reserved_metadata_keys():
@@ -451,7 +444,9 @@ def test_tables_written_before_the_new_options_still_load():
     assert restored.get_params() == model.get_params()
 
 
-@pytest.mark.parametrize("options", [{"sparsity": "threshold", "sparsity_threshold": 0.4}, {"sparsity": "kwta", "sparsity_k": 2}])
+@pytest.mark.parametrize(
+    "options", [{"sparsity": "threshold", "sparsity_threshold": 0.4}, {"sparsity": "kwta", "sparsity_k": 2}]
+)
 def test_apply_sparsity_equals_transform_with_the_option(options):
     rng = np.random.default_rng(5)
     X = rng.normal(size=(60, 4))
@@ -467,7 +462,13 @@ def test_coincident_members_get_alpha_zero_not_a_rounding_width():
     not a width. The cell gets alpha = 0 and fires 1 exactly on its members, whatever the rounding."""
     rng = np.random.default_rng(0)
     base = rng.normal(0, 300, size=(3, 50)).astype(np.float32)
-    X = np.vstack([np.repeat(base[:1], 7, 0), np.repeat(base[1:2], 5, 0), base[2:] + rng.normal(0, 1, (20, 50)).astype(np.float32)])
+    X = np.vstack(
+        [
+            np.repeat(base[:1], 7, 0),
+            np.repeat(base[1:2], 5, 0),
+            base[2:] + rng.normal(0, 1, (20, 50)).astype(np.float32),
+        ]
+    )
     from sklearn.cluster import KMeans
 
     raw = KMeans(3, n_init=1, random_state=0).fit(X)

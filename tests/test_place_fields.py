@@ -7,6 +7,7 @@ from scipy import integrate
 
 from vpce.analysis.place_fields import (
     RateMapSpec,
+    _shuffle_permutations,
     cell_statistics,
     coherence,
     field_statistics,
@@ -20,7 +21,6 @@ from vpce.analysis.place_fields import (
     sparsity,
     spatial_information,
 )
-from vpce.analysis.place_fields import _shuffle_permutations
 
 SPEC = RateMapSpec()
 
@@ -300,9 +300,7 @@ def test_heading_selectivity_known_values():
     assert r[2] == pytest.approx(0.3, abs=1e-12)
     # Means, not sums: unequal sampling per heading does not create tuning.
     uneven = np.concatenate([heading, np.zeros(100, dtype=int)])
-    assert heading_selectivity(uneven, np.full(uneven.shape, 0.4))[0] == pytest.approx(
-        0.0, abs=1e-9
-    )
+    assert heading_selectivity(uneven, np.full(uneven.shape, 0.4))[0] == pytest.approx(0.0, abs=1e-9)
 
 
 # ------------------------------------------------------------------------- coherence

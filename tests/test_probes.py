@@ -9,9 +9,9 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from vpce.world.arena import load_arena
 from vpce.io import read_metadata, write_parquet_batches
 from vpce.steps.simulation import probe_observations
+from vpce.world.arena import load_arena
 from vpce.world.probes import ProbeSet, ProbeSetError, check_probes_fit, load_probe_set, probe_table
 
 

@@ -42,8 +42,12 @@ def test_rows_with_empty_keys_are_kept():
 
 def test_claims_counted_per_seed():
     frames = [
-        pd.DataFrame({"claim": ["c1", "c2"], "text": ["t1", "t2"], "scope": ["open", "open"], "reproduced": [True, None]}),
-        pd.DataFrame({"claim": ["c1", "c2"], "text": ["t1", "t2"], "scope": ["open", "open"], "reproduced": [False, None]}),
+        pd.DataFrame(
+            {"claim": ["c1", "c2"], "text": ["t1", "t2"], "scope": ["open", "open"], "reproduced": [True, None]}
+        ),
+        pd.DataFrame(
+            {"claim": ["c1", "c2"], "text": ["t1", "t2"], "scope": ["open", "open"], "reproduced": [False, None]}
+        ),
     ]
     summary = summarise_claims(frames, [1, 2]).set_index("claim")
     assert summary.loc["c1", ["n_seeds", "n_testable", "n_reproduced"]].tolist() == [2, 2, 1]

@@ -31,8 +31,11 @@ HEADINGS = 8
 
 
 def _probes() -> pd.DataFrame:
-    rows = [(i * HEADINGS + h, i, x, y, "north" if SIDES[i] else "south", h)
-            for i, (x, y) in enumerate(POSITIONS) for h in range(HEADINGS)]
+    rows = [
+        (i * HEADINGS + h, i, x, y, "north" if SIDES[i] else "south", h)
+        for i, (x, y) in enumerate(POSITIONS)
+        for h in range(HEADINGS)
+    ]
     return pd.DataFrame(rows, columns=["obs_id", "stop", "x", "y", "side", "heading"])
 
 
@@ -70,8 +73,16 @@ def _distance_values(rng) -> pd.DataFrame:
         separation = np.linalg.norm(POSITIONS[i] - POSITIONS[j])
         shared = 0.6 * np.exp(-separation / 0.4) + own[i] + own[j] + rng.normal(0, 0.05)
         for h in range(HEADINGS):
-            rows.append((i * HEADINGS + h, j * HEADINGS + h, h, bool(SIDES[i] == SIDES[j]), "cosine",
-                         shared + rng.normal(0, 0.05)))
+            rows.append(
+                (
+                    i * HEADINGS + h,
+                    j * HEADINGS + h,
+                    h,
+                    bool(SIDES[i] == SIDES[j]),
+                    "cosine",
+                    shared + rng.normal(0, 0.05),
+                )
+            )
     return pd.DataFrame(rows, columns=["obs_id_a", "obs_id_b", "heading", "same_side", "metric", "value"])
 
 
@@ -133,9 +144,15 @@ def test_a_real_wall_effect_is_found():
 
 
 def test_exact_permutation_enumerates_every_labeling_and_its_smallest_p():
-    frame = pd.DataFrame({"position_a": [0, 0, 1, 0, 1, 2], "position_b": [1, 2, 2, 3, 3, 3],
-                          "same_side": [True, False, False, False, False, True],
-                          "separation_m": [1.0] * 6, "value": [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]})
+    frame = pd.DataFrame(
+        {
+            "position_a": [0, 0, 1, 0, 1, 2],
+            "position_b": [1, 2, 2, 3, 3, 3],
+            "same_side": [True, False, False, False, False, True],
+            "separation_m": [1.0] * 6,
+            "value": [1.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+        }
+    )
     result = position_permutation(frame, pd.Series([True, True, False, False]), False)
     assert result["exact"] and result["n_labelings"] == math.comb(4, 2)
     # The observed split and its mirror image give the largest |contrast|: p = 2 / 6.

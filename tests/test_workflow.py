@@ -11,11 +11,11 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from vpce.io import column_matrix, decode_depth_png, decode_rgb_png, read_vectors
-
 from conftest import REPO, SNAKEMAKE, load_smoke_config, make_workdir, run_snakemake
+from vpce.io import column_matrix, decode_depth_png, decode_rgb_png, read_metadata, read_vectors
 
 pytestmark = pytest.mark.workflow
+
 
 def seed_dir(workdir, config):
     """The branch of the smoke run's (only) seed."""
@@ -70,25 +70,45 @@ def test_features_line_up_with_observations(smoke_run):
     for arena in config["cells"]["arenas"]:
         observations = pq.read_table(seed_dir(workdir, config) / f"{arena}/observations.parquet", columns=["obs_id"])
         for method, dim in (("multimodal", 7364), ("cnn", 1280)):
-            obs_ids, features = read_vectors(seed_dir(workdir, config) / f"{arena}/features/{method}.parquet", "feature")
+            obs_ids, features = read_vectors(
+                seed_dir(workdir, config) / f"{arena}/features/{method}.parquet", "feature"
+            )
             assert np.array_equal(obs_ids, observations.column("obs_id").to_numpy())
             assert features.shape == (len(obs_ids), dim) and features.dtype == np.float32
-            assert (seed_dir(workdir, config) / f"logs/extract_features/{arena}.{method}.log").read_text().count("img/s") >= 1
+            assert (seed_dir(workdir, config) / f"logs/extract_features/{arena}.{method}.log").read_text().count(
+                "img/s"
+            ) >= 1
 
 
 def test_tables(smoke_run):
     workdir, config = smoke_run
     quality = pd.read_csv(seed_dir(workdir, config) / "tables/clustering_quality.csv")
-    assert len(quality) == len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
-    assert list(quality.columns) == ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
+    assert len(quality) == len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(
+        config["cells"]["k"]
+    )
+    assert list(quality.columns) == [
+        "arena",
+        "method",
+        "k",
+        "silhouette",
+        "davies_bouldin",
+        "calinski_harabasz",
+        "n_formation",
+    ]
     spatial = pd.read_csv(seed_dir(workdir, config) / "tables/spatial_encoding.csv")
     assert set(spatial["grouping"]) == {"Close-Same", "Close-Different", "Distant-Same", "Distant-Different"}
     assert set(spatial["pairs"]) == {"reference", "within"} and set(spatial["k"]) == set(config["cells"]["k"])
     walls = pd.read_csv(seed_dir(workdir, config) / "tables/wall_tests.csv")
     assert set(walls["experiment"]) == set(config["wall_experiments"])
     assert not walls.duplicated(["experiment", "probe_set", "condition", "metric", "test"]).any()
-    paper_tests = {"pair_student", "pair_welch", "paper_design", "position_permutation",
-                   "position_permutation_adjusted", "position_model_adjusted"}
+    paper_tests = {
+        "pair_student",
+        "pair_welch",
+        "paper_design",
+        "position_permutation",
+        "position_permutation_adjusted",
+        "position_model_adjusted",
+    }
     for (experiment, role), rows in walls.groupby(["experiment", "probe_role"]):
         expected = {"before", "after", "change"} if "after" in config["wall_experiments"][experiment] else {"before"}
         assert set(rows["condition"]) == expected
@@ -125,7 +145,9 @@ def test_beyond_the_paper_tables(smoke_run):
     assert (place_fields["n_cells"] == place_fields["k"]).all()
     decoding = pd.read_csv(seed_dir(workdir, config) / "tables/decoding.csv")
     assert set(decoding["decoder"]) == {"place_cells", "random_centroids", "shuffled_positions", "raw_features"}
-    assert {"median_error_m", "p95_error_m", "heading_accuracy", "recall_at_1_0.3m", "recall_at_1_1.0m"} <= set(decoding.columns)
+    assert {"median_error_m", "p95_error_m", "heading_accuracy", "recall_at_1_0.3m", "recall_at_1_1.0m"} <= set(
+        decoding.columns
+    )
     sparsity = pd.read_csv(seed_dir(workdir, config) / "tables/sparsity.csv")
     assert set(sparsity["variant"]) == {v["name"] for v in config["analysis"]["sparsity_variants"]}
     assert len(sparsity) == n_models * len(config["analysis"]["sparsity_variants"])
@@ -135,8 +157,32 @@ def test_beyond_the_paper_tables(smoke_run):
     remapping = pd.read_csv(seed_dir(workdir, config) / "tables/remapping.csv")
     assert set(remapping["experiment"]) == {n for n, e in config["wall_experiments"].items() if "after" in e}
     assert remapping["pv_correlation_mean"].between(-1, 1).all()
-    per_cell = pq.read_table(seed_dir(workdir, config) / f"open/analysis/cnn_k{config['cells']['k'][0]}.place_fields.parquet").to_pandas()
+    per_cell = pq.read_table(
+        seed_dir(workdir, config) / f"open/analysis/cnn_k{config['cells']['k'][0]}.place_fields.parquet"
+    ).to_pandas()
     assert len(per_cell) == config["cells"]["k"][0] and per_cell["si_p_value"].between(0, 1).all()
+
+
+def test_every_parquet_file_says_what_it_is(smoke_run):
+    """README: every Parquet file carries `vpce` metadata; a per-model one names its model."""
+    workdir, config = smoke_run
+    files = sorted((workdir / "results").rglob("*.parquet"))
+    assert len(files) > 20
+    for path in files:
+        metadata = read_metadata(path)
+        assert metadata["kind"], path
+        relative = (
+            path.relative_to(seed_dir(workdir, config)).parts if seed_dir(workdir, config) in path.parents else ()
+        )
+        if len(relative) > 2 and relative[1] in ("cells", "activations", "analysis"):
+            method_k = relative[2] if relative[1] == "activations" else path.name.split(".")[0]
+            method, k = method_k.rsplit("_k", 1)
+            assert metadata["model"] == {
+                "arena": relative[0],
+                "method": method,
+                "k": int(k),
+                "seed": config["seeds"][0],
+            }, path
 
 
 def test_every_figure_is_written(smoke_run):
@@ -212,11 +258,32 @@ def test_clean_checkout_dry_run_lists_every_job(tmp_path, smoke_config):
     result = run_snakemake(workdir, "-n", "--quiet", "rules")
     text = result.stdout + result.stderr
     for rule in (
-        "simulate", "render_probes", "draw_arena", "extract_features", "extract_probe_features", "fit_cells",
-        "encode_evaluation", "encode_probes", "clustering_quality", "draw_groups", "spatial_encoding",
-        "spatial_encoding_table", "grouping_figure", "wall_experiment", "wall_tests_table", "wall_figures",
-        "arena_views", "model_figures", "paper_comparison", "run_info", "analyse_model", "decode_raw_features",
-        "remapping", "analysis_tables", "place_field_gallery", "all",
+        "simulate",
+        "render_probes",
+        "draw_arena",
+        "extract_features",
+        "extract_probe_features",
+        "fit_cells",
+        "encode_evaluation",
+        "encode_probes",
+        "clustering_quality",
+        "draw_groups",
+        "spatial_encoding",
+        "spatial_encoding_table",
+        "grouping_figure",
+        "wall_experiment",
+        "wall_tests_table",
+        "wall_figures",
+        "arena_views",
+        "model_figures",
+        "paper_comparison",
+        "run_info",
+        "analyse_model",
+        "decode_raw_features",
+        "remapping",
+        "analysis_tables",
+        "place_field_gallery",
+        "all",
     ):
         assert rule in text, rule
 
@@ -240,12 +307,29 @@ def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
         (large, "pass --resize"),
         (tmp_path / "missing.png", "no such file"),
     ):
-        result = subprocess.run([vpce, "encode", "--cells", str(cells), str(path), "-o", str(tmp_path / "o.parquet")],
-                                capture_output=True, text=True)
+        result = subprocess.run(
+            [vpce, "encode", "--cells", str(cells), str(path), "-o", str(tmp_path / "o.parquet")],
+            capture_output=True,
+            text=True,
+        )
         assert result.returncode == 2 and str(path) in result.stderr and message in result.stderr, result.stderr
         assert not (tmp_path / "o.parquet").exists()
-    ok = subprocess.run([vpce, "encode", "--cells", str(cells), str(large), str(alpha), "--resize", "--drop-alpha",
-                         "-o", str(tmp_path / "o.parquet")], capture_output=True, text=True)
+    ok = subprocess.run(
+        [
+            vpce,
+            "encode",
+            "--cells",
+            str(cells),
+            str(large),
+            str(alpha),
+            "--resize",
+            "--drop-alpha",
+            "-o",
+            str(tmp_path / "o.parquet"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert ok.returncode == 0, ok.stderr
     table = pq.read_table(tmp_path / "o.parquet")
     assert table.column("image").to_pylist() == [str(large), str(alpha)]
@@ -286,8 +370,17 @@ def test_killed_run_resumes_to_the_same_outputs(smoke_run, tmp_path):
 
     workdir, config = smoke_run
     killed = make_workdir(tmp_path / "killed", config)
-    command = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(killed),
-               "--configfile", str(killed / "config.yaml"), "--cores", "2"]
+    command = [
+        str(SNAKEMAKE),
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(killed),
+        "--configfile",
+        str(killed / "config.yaml"),
+        "--cores",
+        "2",
+    ]
     process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     heavy_log = seed_dir(killed, config) / "logs/extract_features"
     deadline = time.monotonic() + 240
@@ -311,9 +404,13 @@ def test_slurm_profile_plans_every_job(smoke_run):
         assert rule in text
 
 
-def test_across_seed_tables(smoke_run):
-    """Runs last: adds a second seed to the smoke run and checks the replicate summaries."""
-    workdir, config = smoke_run
+def test_across_seed_tables(smoke_run, tmp_path):
+    """A second seed added to a copy of the smoke run (the shared run stays as it was)."""
+    import shutil
+
+    workdir = tmp_path / "two_seeds"
+    shutil.copytree(smoke_run[0], workdir, symlinks=True)  # copy2 keeps mtimes: nothing reruns
+    config = smoke_run[1]
     single = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (single["n_seeds"] == 1).all() and single["silhouette_ci95_low"].isna().all()
     per_seed = pd.read_csv(seed_dir(workdir, config) / "tables/clustering_quality.csv")

@@ -1,6 +1,6 @@
 """`vpce` command line: the paper's deployment stage (Fig. pipeline (b)) on new images.
 
-    vpce encode --cells results/open/cells/cnn_k100.parquet IMAGE... -o out.parquet
+    vpce encode --cells results/seed1/open/cells/cnn_k100.parquet IMAGE... -o out.parquet
 
 runs the feature pipeline recorded in the cells file on each image and writes the
 place-cell activations. Images must be 8-bit RGB of the size the cells were formed on;
@@ -19,8 +19,10 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from vpce.io import matrix_column, read_metadata, with_metadata, write_table
 from vpce.encoding.place_cells import cells_from_table
+from vpce.io import read_metadata, vector_table, write_table
+
+IMAGE_FIELD = pa.field("image", pa.string())  # activations of new images are keyed by their path
 
 
 class ImageInputError(ValueError):
@@ -69,17 +71,15 @@ def recorded_extractor(cells_metadata: dict, threads: int):
 def encode_images(cells_file: Path, images: list[Path], resize: bool, drop_alpha: bool, threads: int) -> pa.Table:
     cells_table = pq.read_table(cells_file)
     model = cells_from_table(cells_table)
-    metadata = read_metadata(cells_file)
-    camera = metadata["observations"]
+    metadata_of_cells = read_metadata(cells_file)
+    camera = metadata_of_cells["observations"]
     size = (camera["width"], camera["height"])
     pixels = np.stack([load_image(path, size, resize, drop_alpha) for path in images])
-    features = recorded_extractor(metadata, threads).transform(pixels)
-    activations = model.transform(features)
-    schema = with_metadata(
-        pa.schema([pa.field("image", pa.string()), pa.field("activation", pa.list_(pa.float32(), model.n_cells))]),
-        {"kind": "activations", "cells_file": str(cells_file), "n_cells": int(model.n_cells)},
-    )
-    return pa.Table.from_arrays([pa.array([str(p) for p in images]), matrix_column(activations)], schema=schema)
+    features = recorded_extractor(metadata_of_cells, threads).transform(pixels)
+    metadata = {"kind": "activations", "cells_file": str(cells_file), "n_cells": int(model.n_cells)}
+    if "model" in metadata_of_cells:
+        metadata["model"] = metadata_of_cells["model"]
+    return vector_table([str(p) for p in images], "activation", model.transform(features), metadata, IMAGE_FIELD)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -101,7 +101,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"vpce encode: {error}", file=sys.stderr)
         return 2
     write_table(args.output, table)
-    print(f"wrote {table.num_rows} activation rows of {table.schema.field('activation').type.list_size} cells to {args.output}")
+    print(
+        f"wrote {table.num_rows} activation rows of {table.schema.field('activation').type.list_size} cells "
+        f"to {args.output}"
+    )
     return 0
 
 

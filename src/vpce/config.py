@@ -10,8 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from vpce.world.arena import ArenaError, load_arena
-from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.exploration import ExplorationSpec
+from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
+from vpce.world.headings import N_HEADINGS
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.simulation import CameraSpec, LidarSpec
 
@@ -78,7 +79,7 @@ def check_config(config: dict) -> None:
     missing = [a for a in config["cells"]["arenas"] if a not in config["arenas"]]
     if missing:
         raise ConfigError(f"cells.arenas: {missing} are not explored; add them to `arenas`")
-    most_formation = int(8 * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
+    most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
     too_many = [k for k in config["cells"]["k"] if k > most_formation]
     if too_many:
         raise ConfigError(

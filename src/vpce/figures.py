@@ -12,8 +12,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
-from vpce.world.arena import Arena  # noqa: E402
 from vpce.io import atomic_output  # noqa: E402
+from vpce.world.arena import Arena  # noqa: E402
+from vpce.world.headings import HEADING_STEP  # noqa: E402
 
 
 def draw_arena(ax, arena: Arena, wall_colour="0.35") -> None:
@@ -80,8 +81,18 @@ SIDE_COLOURS = ("tab:blue", "tab:orange")
 
 
 def _pose_arrows(ax, x, y, theta, colour, length=0.25, **kwargs):
-    ax.quiver(x, y, np.cos(theta), np.sin(theta), color=colour, angles="xy", scale_units="xy",
-              scale=1 / length, width=0.006, **kwargs)
+    ax.quiver(
+        x,
+        y,
+        np.cos(theta),
+        np.sin(theta),
+        color=colour,
+        angles="xy",
+        scale_units="xy",
+        scale=1 / length,
+        width=0.006,
+        **kwargs,
+    )
 
 
 def _matrix_panel(ax, matrix, metric, labels):
@@ -114,9 +125,9 @@ def grouping_figure(arena: Arena, reference_pose, group_poses: dict, matrices: d
 def probe_positions_figure(panels: list[tuple[str, Arena, object]]):
     """Probe positions on each arena they are rendered in, coloured by side of the wall."""
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
-    for ax, (title, arena, probes) in zip(axes[0], panels):
+    for ax, (title, arena, probes) in zip(axes[0], panels, strict=True):
         draw_arena(ax, arena)
-        for colour, (side, group) in zip(SIDE_COLOURS, probes.groupby("side", sort=True)):
+        for colour, (side, group) in zip(SIDE_COLOURS, probes.groupby("side", sort=True), strict=False):
             positions = group.drop_duplicates("stop")
             ax.scatter(positions["x"], positions["y"], color=colour, s=30, label=side, zorder=3)
         ax.set_title(title, fontsize=9)
@@ -131,11 +142,11 @@ def side_matrices_figure(rows: list[tuple[str, Arena, object, dict]]):
     for row, (title, arena, poses, matrices) in enumerate(rows):
         ax = axes[row, 0]
         draw_arena(ax, arena)
-        for colour, (side, group) in zip(SIDE_COLOURS, poses.groupby("side", sort=True)):
+        for colour, (side, group) in zip(SIDE_COLOURS, poses.groupby("side", sort=True), strict=False):
             _pose_arrows(ax, group["x"], group["y"], group["theta"], colour, label=side)
         ax.set_title(title, fontsize=8)
         ax.legend(fontsize=6)
-        labels = [f"{s[0]}{i}" for s, i in zip(poses["side"], poses["stop"])]
+        labels = [f"{s[0]}{i}" for s, i in zip(poses["side"], poses["stop"], strict=True)]
         for col, metric in enumerate(METRIC_LABELS, start=1):
             _matrix_panel(axes[row, col], matrices[metric], metric, labels)
     fig.tight_layout()
@@ -147,15 +158,24 @@ def side_boxplots_figure(values, metrics=("cosine", "euclidean")):
     import seaborn as sns
 
     experiments = list(dict.fromkeys(values["experiment"]))
-    fig, axes = plt.subplots(len(metrics), len(experiments), figsize=(3.6 * len(experiments), 3.4 * len(metrics)),
-                             squeeze=False)
+    fig, axes = plt.subplots(
+        len(metrics), len(experiments), figsize=(3.6 * len(experiments), 3.4 * len(metrics)), squeeze=False
+    )
     for col, experiment in enumerate(experiments):
         for row, metric in enumerate(metrics):
             ax = axes[row, col]
             subset = values[(values["experiment"] == experiment) & (values["metric"] == metric)].copy()
             subset["side"] = np.where(subset["same_side"], "same side", "opposite side")
-            sns.boxplot(data=subset, x="side", y="value", order=["same side", "opposite side"], ax=ax,
-                        hue="side", palette=dict(zip(["same side", "opposite side"], SIDE_COLOURS)), legend=False)
+            sns.boxplot(
+                data=subset,
+                x="side",
+                y="value",
+                order=["same side", "opposite side"],
+                ax=ax,
+                hue="side",
+                palette=dict(zip(["same side", "opposite side"], SIDE_COLOURS, strict=False)),
+                legend=False,
+            )
             ax.set_title(f"{experiment}", fontsize=9)
             ax.set_xlabel("")
             ax.set_ylabel(METRIC_LABELS[metric])
@@ -177,7 +197,7 @@ def arena_view_figure(arena: Arena, stops, stop_images: list, stop_pose) -> plt.
     for heading, image in enumerate(stop_images):
         image_ax = fig.add_subplot(grid[heading // 4, 1 + heading % 4])
         image_ax.imshow(image)
-        image_ax.set_title(f"heading {heading} (theta {heading * np.pi / 4:.2f})", fontsize=7)
+        image_ax.set_title(f"heading {heading} (theta {heading * HEADING_STEP:.2f})", fontsize=7)
         image_ax.axis("off")
     fig.tight_layout()
     return fig
@@ -187,7 +207,7 @@ def coverage_figure(panels) -> plt.Figure:
     """Per explored arena: the robot's free space (reached within one step: green, never
     reached: red), and the stops the exploration visited."""
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 5), squeeze=False)
-    for ax, (arena, space, reached_mask, stops, summary) in zip(axes[0], panels):
+    for ax, (arena, space, reached_mask, stops, summary) in zip(axes[0], panels, strict=True):
         image = np.ones((*space.free.shape, 4))
         image[..., 3] = 0.0
         image[space.free & reached_mask] = (0.55, 0.85, 0.55, 0.9)
@@ -214,7 +234,9 @@ def activation_example_figure(arena: Arena, pose, image, activation, title: str)
     ax = fig.add_subplot(grid[0])
     draw_arena(ax, arena)
     _pose_arrows(ax, [pose["x"]], [pose["y"]], [pose["theta"]], "crimson", length=0.4)
-    ax.set_title(f"obs {int(pose['obs_id'])}: x={pose['x']:.2f}, y={pose['y']:.2f}, theta={pose['theta']:.2f}", fontsize=8)
+    ax.set_title(
+        f"obs {int(pose['obs_id'])}: x={pose['x']:.2f}, y={pose['y']:.2f}, theta={pose['theta']:.2f}", fontsize=8
+    )
     image_ax = fig.add_subplot(grid[1])
     image_ax.imshow(image)
     image_ax.axis("off")
@@ -240,7 +262,14 @@ def pipeline_figure(sample_images, projected, labels, projected_centres, query_i
         ax.set_title("(a) formation image" if i == 0 else "", fontsize=8, loc="left")
     scatter = fig.add_subplot(grid[0, 4:])
     scatter.scatter(projected[:, 0], projected[:, 1], c=labels, cmap="tab20", s=4, alpha=0.6)
-    scatter.scatter(projected_centres[:, 0], projected_centres[:, 1], marker="x", color="black", s=25, label="centroids (place cells)")
+    scatter.scatter(
+        projected_centres[:, 0],
+        projected_centres[:, 1],
+        marker="x",
+        color="black",
+        s=25,
+        label="centroids (place cells)",
+    )
     scatter.set_title("features (first two principal components), k-means clusters", fontsize=8)
     scatter.legend(fontsize=7)
     query = fig.add_subplot(grid[1, 0:2])
@@ -284,8 +313,11 @@ def place_field_gallery(arena: Arena, maps, spec, cells, title: str, per_group: 
             ax.plot(*np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T, color="white", lw=0.8)
             for wall in arena.walls:
                 ax.plot(*np.column_stack([wall.start, wall.end]), color="white", lw=1.2)
-            ax.set_title(f"{label}: cell {cell}\nSI {stats.loc[cell, 'spatial_information']:.3f} bits, "
-                         f"{int(stats.loc[cell, 'n_fields'])} field(s)", fontsize=7)
+            ax.set_title(
+                f"{label}: cell {cell}\nSI {stats.loc[cell, 'spatial_information']:.3f} bits, "
+                f"{int(stats.loc[cell, 'n_fields'])} field(s)",
+                fontsize=7,
+            )
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
@@ -305,8 +337,12 @@ def place_field_statistics_figure(per_cell):
     import seaborn as sns
 
     arenas = list(dict.fromkeys(per_cell["arena"]))
-    fig, axes = plt.subplots(len(arenas), len(PLACE_FIELD_COLUMNS),
-                             figsize=(3.6 * len(PLACE_FIELD_COLUMNS), 3.2 * len(arenas)), squeeze=False)
+    fig, axes = plt.subplots(
+        len(arenas),
+        len(PLACE_FIELD_COLUMNS),
+        figsize=(3.6 * len(PLACE_FIELD_COLUMNS), 3.2 * len(arenas)),
+        squeeze=False,
+    )
     for row, arena in enumerate(arenas):
         subset = per_cell[per_cell["arena"] == arena]
         for col, (column, label) in enumerate(PLACE_FIELD_COLUMNS.items()):

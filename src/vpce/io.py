@@ -7,9 +7,9 @@ only when complete, so an interrupted job never leaves a truncated file that loo
 from __future__ import annotations
 
 import json
+import logging
 import os
 from collections.abc import Iterable, Iterator
-import logging
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -82,6 +82,14 @@ def with_metadata(schema: pa.Schema, metadata: dict) -> pa.Schema:
     return schema.with_metadata({METADATA_KEY: json.dumps(metadata, sort_keys=True).encode()})
 
 
+def frame_table(frame, metadata: dict) -> pa.Table:
+    """A pandas table as Arrow (no index), with the project's metadata beside pandas' own."""
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    return table.replace_schema_metadata(
+        {**(table.schema.metadata or {}), **with_metadata(table.schema, metadata).metadata}
+    )
+
+
 def read_metadata(path: str | Path) -> dict:
     """The project's JSON metadata of a Parquet file written by this package."""
     schema = pq.read_schema(path)
@@ -116,7 +124,7 @@ def iter_rgb_batches(path: str | Path, batch_size: int) -> Iterator[tuple[np.nda
         obs_ids = batch.column("obs_id").to_numpy()
         images = [
             decode_rgb_png(data, int(obs_id), str(path))
-            for obs_id, data in zip(obs_ids, batch.column("rgb_png").to_pylist())
+            for obs_id, data in zip(obs_ids, batch.column("rgb_png").to_pylist(), strict=True)
         ]
         yield obs_ids, np.stack(images)
 
@@ -132,7 +140,10 @@ def log_to_file(path: str | Path) -> None:
     logging.captureWarnings(True)
 
 
-def matrix_column(matrix: np.ndarray, dtype=pa.float32()) -> pa.FixedSizeListArray:
+FLOAT32 = pa.float32()
+
+
+def matrix_column(matrix: np.ndarray, dtype: pa.DataType = FLOAT32) -> pa.FixedSizeListArray:
     """A 2-D array as an Arrow fixed-size-list column (one row per observation)."""
     width = matrix.shape[1]
     values = pa.array(np.ascontiguousarray(matrix).reshape(-1), type=dtype)
@@ -174,4 +185,3 @@ def read_aligned_vectors(path: str | Path, column: str, rows, rows_file: str | P
     if not np.array_equal(obs_ids, np.asarray(rows["obs_id"])):
         raise ValueError(f"{path}: obs_id column does not match {rows_file}")
     return matrix
-

@@ -16,7 +16,6 @@ rule analyse_model:
         runtime=20,
     params:
         analysis=config["analysis"],
-        seed=lambda wildcards: int(wildcards.seed),
         experiments=lambda wildcards: experiments_of_model(wildcards),
     script:
         "../scripts/analyse_model.py"
@@ -113,9 +112,6 @@ rule analysis_tables:
     resources:
         mem_mb=1000,
         runtime=5,
-    params:
-        models=analysis_models(),
-        experiments=CHANGE_EXPERIMENTS,
     script:
         "../scripts/analysis_tables.py"
 

@@ -61,15 +61,6 @@ def model_files(pattern):
     return expand(pattern, arena=FIT_ARENAS, method=METHODS, k=KS, allow_missing=True)
 
 
-def analysis_models():
-    return [
-        {"arena": a, "method": m, "k": k}
-        for a in FIT_ARENAS
-        for m in METHODS
-        for k in KS
-    ]
-
-
 def model_file(wildcards, model, suffix):
     """A file of a model (arena, method, k) of this seed, e.g. its cells."""
     return f"{run_dir(wildcards)}/{model['arena']}/{suffix.format(**model)}"

@@ -131,7 +131,8 @@ properties:
           input_size: {type: integer, minimum: 32}
           precision: {enum: [auto, fp32, bf16]}
           batch_size: {type: integer, minimum: 1}
-          device: {type: [string, "null"]}
+          device: {enum: [auto, cpu, cuda]}
+          tune_malloc: {type: boolean}
   cells:
     type: object
     additionalProperties: false

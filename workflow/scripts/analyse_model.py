@@ -2,13 +2,13 @@
 
 from vpce.io import log_to_file
 from vpce.steps.analysis import analyse_model
+from vpce.steps.files import model_of
 
 log_to_file(snakemake.log[0])
 analyse_model(
     files=dict(snakemake.input.items()),
-    model={"arena": snakemake.wildcards.arena, "method": snakemake.wildcards.method, "k": int(snakemake.wildcards.k)},
+    model=model_of(snakemake.wildcards),
     settings=snakemake.params.analysis,
-    seed=snakemake.params.seed,
     experiments=snakemake.params.experiments,
     outputs=dict(snakemake.output.items()),
 )

@@ -4,4 +4,4 @@ from vpce.io import log_to_file
 from vpce.steps.analysis import analysis_tables
 
 log_to_file(snakemake.log[0])
-analysis_tables(dict(snakemake.input.items()), snakemake.params.models, dict(snakemake.output.items()))
+analysis_tables(dict(snakemake.input.items()), dict(snakemake.output.items()))

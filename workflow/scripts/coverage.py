@@ -4,4 +4,6 @@ from vpce.io import log_to_file
 from vpce.steps.simulation import coverage
 
 log_to_file(snakemake.log[0])
-coverage(list(snakemake.input.arenas), list(snakemake.input.observations), snakemake.output.table, snakemake.output.figure)
+coverage(
+    list(snakemake.input.arenas), list(snakemake.input.observations), snakemake.output.table, snakemake.output.figure
+)

@@ -5,5 +5,9 @@ from vpce.steps.experiments import draw_spatial_groups
 
 log_to_file(snakemake.log[0])
 draw_spatial_groups(
-    snakemake.input[0], dict(snakemake.params.spec), snakemake.params.seed, snakemake.wildcards.arena, snakemake.output[0]
+    snakemake.input[0],
+    dict(snakemake.params.spec),
+    snakemake.params.seed,
+    snakemake.wildcards.arena,
+    snakemake.output[0],
 )

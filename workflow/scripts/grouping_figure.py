@@ -5,6 +5,9 @@ from vpce.steps.experiments import grouping_figure
 
 log_to_file(snakemake.log[0])
 grouping_figure(
-    snakemake.input.arena, snakemake.input.groups, snakemake.input.activations, snakemake.input.observations,
+    snakemake.input.arena,
+    snakemake.input.groups,
+    snakemake.input.activations,
+    snakemake.input.observations,
     snakemake.output[0],
 )

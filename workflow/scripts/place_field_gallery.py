@@ -5,6 +5,9 @@ from vpce.steps.analysis import place_field_gallery
 
 log_to_file(snakemake.log[0])
 place_field_gallery(
-    snakemake.input.arena, dict(snakemake.input.items()), snakemake.params.rate_maps, snakemake.params.model,
+    snakemake.input.arena,
+    dict(snakemake.input.items()),
+    snakemake.params.rate_maps,
+    snakemake.params.model,
     snakemake.output[0],
 )

@@ -2,7 +2,9 @@
 
 from vpce.io import log_to_file
 from vpce.steps.experiments import spatial_encoding_table
+from vpce.steps.files import model_of
 
 log_to_file(snakemake.log[0])
-model = {"arena": snakemake.wildcards.arena, "method": snakemake.wildcards.method, "k": int(snakemake.wildcards.k)}
-spatial_encoding_table(snakemake.input.groups, snakemake.input.activations, model, snakemake.output[0])
+spatial_encoding_table(
+    snakemake.input.groups, snakemake.input.activations, model_of(snakemake.wildcards), snakemake.output[0]
+)

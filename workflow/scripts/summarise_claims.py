@@ -5,6 +5,9 @@ from vpce.steps.report import summarise_claims
 
 log_to_file(snakemake.log[0])
 summarise_claims(
-    list(snakemake.input.claims), list(snakemake.input.run_info), list(snakemake.params.seeds),
-    snakemake.output.claims, snakemake.output.run_info,
+    list(snakemake.input.claims),
+    list(snakemake.input.run_info),
+    list(snakemake.params.seeds),
+    snakemake.output.claims,
+    snakemake.output.run_info,
 )

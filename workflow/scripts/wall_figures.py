@@ -5,5 +5,8 @@ from vpce.steps.experiments import wall_figures
 
 log_to_file(snakemake.log[0])
 wall_figures(
-    dict(snakemake.input.items()), snakemake.params.experiments, snakemake.params.figures, dict(snakemake.output.items())
+    dict(snakemake.input.items()),
+    snakemake.params.experiments,
+    snakemake.params.figures,
+    dict(snakemake.output.items()),
 )

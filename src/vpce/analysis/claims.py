@@ -34,20 +34,20 @@ def compare_table2(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
     for entry in published["table2"]:
         for method in ("cnn", "multimodal"):
             for metric, value in entry[method].items():
-                rows.append({"k": entry["k"], "grouping": entry["grouping"], "method": method, "metric": metric, "paper": value})
+                rows.append(
+                    {"k": entry["k"], "grouping": entry["grouping"], "method": method, "metric": metric, "paper": value}
+                )
     paper = pd.DataFrame(rows)
     mine = ours[ours["pairs"] == "reference"].rename(columns={"mean": "this_run", "n": "n_references"})
     merged = mine.merge(paper, on=["method", "k", "grouping", "metric"], how="left")
     return merged[["arena", "method", "k", "grouping", "metric", "paper", "this_run", "n_references"]]
 
 
-
-
 def paper_wall_tests(published: dict) -> pd.DataFrame:
     """The paper's t-tests with what they imply: df of the t reference that gives the
     published p, and Cohen's d for 20 + 20 values (the design the df points to)."""
     paper = pd.DataFrame(published["wall_tests"]).rename(columns={"t": "paper_t", "p": "paper_p"})
-    paper["paper_implied_df"] = [implied_df(t, p) for t, p in zip(paper["paper_t"], paper["paper_p"])]
+    paper["paper_implied_df"] = [implied_df(t, p) for t, p in zip(paper["paper_t"], paper["paper_p"], strict=True)]
     paper["paper_d"] = [implied_cohens_d(t, PAPER_DESIGN_N, PAPER_DESIGN_N) for t in paper["paper_t"]]
     return paper
 
@@ -66,13 +66,20 @@ def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
     """The paper's t-tests beside ours on the paper's probe set and condition: the test on
     every pair, and the paper's design (a seeded 20 + 20 draw), with effect sizes."""
     paper = paper_wall_tests(published)
-    mine = ours[(ours["probe_role"] == "paper") & ours["primary"].astype(bool)
-                & ours["test"].isin(["pair_student", "paper_design"])]
-    mine = mine[["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]]
+    mine = ours[
+        (ours["probe_role"] == "paper")
+        & ours["primary"].astype(bool)
+        & ours["test"].isin(["pair_student", "paper_design"])
+    ]
+    mine = mine[
+        ["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]
+    ]
     return paper.merge(mine, on=["experiment", "metric"], how="left")
 
 
-def check_claims(published: dict, quality: pd.DataFrame, spatial: pd.DataFrame, wall_tests: pd.DataFrame) -> pd.DataFrame:
+def check_claims(
+    published: dict, quality: pd.DataFrame, spatial: pd.DataFrame, wall_tests: pd.DataFrame
+) -> pd.DataFrame:
     """One row per claim (and arena where the claim is about one arena's tables).
 
     The wall claims (rule `wall_effect`) form one family: their primary endpoints'
@@ -89,13 +96,27 @@ def check_claims(published: dict, quality: pd.DataFrame, spatial: pd.DataFrame, 
         if rule == "wall_effect":
             check["holm_p"] = holm_p[claim["id"]]
         for scope, reproduced, evidence in RULES[rule](quality, spatial, wall_tests, alpha=alpha, **check):
-            rows.append({"claim": claim["id"], "text": claim["text"], "scope": scope, "reproduced": reproduced, "evidence": evidence})
+            rows.append(
+                {
+                    "claim": claim["id"],
+                    "text": claim["text"],
+                    "scope": scope,
+                    "reproduced": reproduced,
+                    "evidence": evidence,
+                }
+            )
     return pd.DataFrame(rows, columns=["claim", "text", "scope", "reproduced", "evidence"])
 
 
-def _endpoint_rows(wall_tests: pd.DataFrame, experiment: str, condition: str, endpoint: dict, test_key: str) -> pd.DataFrame:
-    rows = wall_tests[(wall_tests["experiment"] == experiment) & (wall_tests["condition"] == condition)
-                      & (wall_tests["probe_role"] == endpoint["probe_role"]) & (wall_tests["test"] == endpoint[test_key])]
+def _endpoint_rows(
+    wall_tests: pd.DataFrame, experiment: str, condition: str, endpoint: dict, test_key: str
+) -> pd.DataFrame:
+    rows = wall_tests[
+        (wall_tests["experiment"] == experiment)
+        & (wall_tests["condition"] == condition)
+        & (wall_tests["probe_role"] == endpoint["probe_role"])
+        & (wall_tests["test"] == endpoint[test_key])
+    ]
     return rows.set_index("metric")
 
 
@@ -112,7 +133,7 @@ def _holm_wall_endpoints(claims: list[dict], wall_tests: pd.DataFrame) -> dict:
             p_values.append(rows.loc[metric, "p_value"] if metric in rows.index else np.nan)
     adjusted = holm(p_values) if p_values else []
     out = {claim["id"]: {} for claim in claims}
-    for (claim_id, metric), p in zip(keys, adjusted):
+    for (claim_id, metric), p in zip(keys, adjusted, strict=True):
         out[claim_id][metric] = float(p)
     return out
 
@@ -128,7 +149,11 @@ def _wall_effect(quality, spatial, wall_tests, *, alpha, experiment, condition, 
     tests = _endpoint_rows(wall_tests, experiment, condition, endpoint, "test")
     intervals = _endpoint_rows(wall_tests, experiment, condition, endpoint, "interval")
     if tests.empty or intervals.empty:
-        yield experiment, None, f"{endpoint['test']} / {endpoint['interval']} of condition {condition!r} not in this run"
+        yield (
+            experiment,
+            None,
+            f"{endpoint['test']} / {endpoint['interval']} of condition {condition!r} not in this run",
+        )
         return
     verdicts, notes = [], []
     for metric in endpoint["metrics"]:
@@ -137,20 +162,30 @@ def _wall_effect(quality, spatial, wall_tests, *, alpha, experiment, condition, 
         p, p_adjusted = tests.loc[metric, "p_value"], holm_p.get(metric, np.nan)
         excludes_zero = bool(low > 0) if sign > 0 else bool(high < 0)
         verdicts.append(bool(np.sign(effect) == sign and p_adjusted < alpha and excludes_zero))
-        notes.append(f"{metric}: {condition} effect {effect:.4g} [95% CI {low:.4g}, {high:.4g}], "
-                     f"{endpoint['test']} p={p:.3g} (Holm {p_adjusted:.3g})")
+        notes.append(
+            f"{metric}: {condition} effect {effect:.4g} [95% CI {low:.4g}, {high:.4g}], "
+            f"{endpoint['test']} p={p:.3g} (Holm {p_adjusted:.3g})"
+        )
     if condition == "change":
-        after = wall_tests[(wall_tests["experiment"] == experiment) & (wall_tests["condition"] == "after")
-                           & (wall_tests["probe_role"] == "paper") & (wall_tests["test"] == "pair_student")].set_index("metric")
-        notes.append("after, the paper's pair-level test: " + ", ".join(
-            f"{metric} t={after.loc[metric, 'statistic']:.3f}, p={after.loc[metric, 'p_value']:.3g}"
-            for metric in endpoint["metrics"] if metric in after.index))
+        after = wall_tests[
+            (wall_tests["experiment"] == experiment)
+            & (wall_tests["condition"] == "after")
+            & (wall_tests["probe_role"] == "paper")
+            & (wall_tests["test"] == "pair_student")
+        ].set_index("metric")
+        notes.append(
+            "after, the paper's pair-level test: "
+            + ", ".join(
+                f"{metric} t={after.loc[metric, 'statistic']:.3f}, p={after.loc[metric, 'p_value']:.3g}"
+                for metric in endpoint["metrics"]
+                if metric in after.index
+            )
+        )
     yield experiment, all(verdicts), "; ".join(notes)
 
 
 def _by_arena(table: pd.DataFrame):
-    for arena, group in table.groupby("arena", sort=True):
-        yield arena, group
+    yield from table.groupby("arena", sort=True)
 
 
 def _method_better_at_every_k(quality, spatial, wall_tests, *, alpha, metric, better, winner):
@@ -160,10 +195,14 @@ def _method_better_at_every_k(quality, spatial, wall_tests, *, alpha, metric, be
             yield arena, None, f"needs both methods; have {list(wide.columns)}"
             continue
         others = wide.drop(columns=winner)
-        wins = (wide[winner].to_numpy()[:, None] > others.to_numpy()) if better == "higher" else (
-            wide[winner].to_numpy()[:, None] < others.to_numpy()
+        wins = (
+            (wide[winner].to_numpy()[:, None] > others.to_numpy())
+            if better == "higher"
+            else (wide[winner].to_numpy()[:, None] < others.to_numpy())
         )
-        evidence = "; ".join(f"k={k}: " + ", ".join(f"{m}={wide.loc[k, m]:.4g}" for m in wide.columns) for k in wide.index)
+        evidence = "; ".join(
+            f"k={k}: " + ", ".join(f"{m}={wide.loc[k, m]:.4g}" for m in wide.columns) for k in wide.index
+        )
         yield arena, bool(wins.all()), evidence
 
 

@@ -31,9 +31,8 @@ import pandas as pd
 from sklearn.neighbors import KNeighborsRegressor, NearestNeighbors
 
 from vpce.encoding.place_cells import VisualPlaceCells
+from vpce.world.headings import HEADING_STEP, N_HEADINGS
 
-N_HEADINGS = 8
-HEADING_STEP = 2.0 * np.pi / N_HEADINGS  # pi / 4
 _METRICS = ("euclidean", "cosine")
 _WEIGHTS = ("uniform", "distance")
 # Below this length (of a mean of unit vectors, so at most 1) the circular mean is undefined.
@@ -76,10 +75,7 @@ def recall_key(radius_m: float) -> str:
 def _check_radii(radii):
     radii = tuple(radii)
     if not radii or not all(
-        isinstance(r, (int, float, np.integer, np.floating))
-        and not isinstance(r, bool)
-        and math.isfinite(r)
-        and r > 0
+        isinstance(r, (int, float, np.integer, np.floating)) and not isinstance(r, bool) and math.isfinite(r) and r > 0
         for r in radii
     ):
         raise ValueError(f"recall_radii_m must be positive finite numbers, got {radii!r}.")
@@ -134,9 +130,7 @@ def nearest_heading(mean_vectors):
     tie (the vector half-way between two headings) goes to the lower index. Undefined for
     a zero vector (returns 0); :func:`decode` handles that case separately.
     """
-    projections = (
-        np.asarray(mean_vectors, dtype=np.float64) @ heading_unit_vectors(np.arange(N_HEADINGS)).T
-    )
+    projections = np.asarray(mean_vectors, dtype=np.float64) @ heading_unit_vectors(np.arange(N_HEADINGS)).T
     return np.argmax(projections, axis=1).astype(np.int64)
 
 
@@ -153,13 +147,9 @@ def decode(train_vectors, train_xy, train_heading, test_vectors, spec=DecoderSpe
     heading = _as_headings("train_heading", train_heading, n_train)
     X_test = _as_matrix("test_vectors", test_vectors)
     if X_test.shape[1] != X_train.shape[1]:
-        raise ValueError(
-            f"test_vectors have {X_test.shape[1]} features, train_vectors {X_train.shape[1]}."
-        )
+        raise ValueError(f"test_vectors have {X_test.shape[1]} features, train_vectors {X_train.shape[1]}.")
     if spec.n_neighbors > n_train:
-        raise ValueError(
-            f"n_neighbors={spec.n_neighbors} exceeds the {n_train} training observations."
-        )
+        raise ValueError(f"n_neighbors={spec.n_neighbors} exceeds the {n_train} training observations.")
     if X_test.shape[0] == 0:
         return _decoded_frame(np.empty((0, 2)), np.empty(0, dtype=np.int64))
 
@@ -201,9 +191,7 @@ def nearest_match(train_vectors, test_vectors, metric="euclidean"):
     return index.kneighbors(X_test, return_distance=False)[:, 0].astype(np.int64)
 
 
-def decoding_errors(
-    true_xy, true_heading, decoded, nearest_xy, *, recall_radii_m=DecoderSpec.recall_radii_m
-):
+def decoding_errors(true_xy, true_heading, decoded, nearest_xy, *, recall_radii_m=DecoderSpec.recall_radii_m):
     """Summary of how well poses were decoded.
 
     ``decoded`` is the output of :func:`decode`; ``nearest_xy`` the true positions of each
@@ -242,16 +230,12 @@ def decoding_errors(
     return result
 
 
-def evaluate_decoder(
-    train_vectors, train_xy, train_heading, test_vectors, test_xy, test_heading, spec=DecoderSpec()
-):
+def evaluate_decoder(train_vectors, train_xy, train_heading, test_vectors, test_xy, test_heading, spec=DecoderSpec()):
     """:func:`decode`, :func:`nearest_match` and :func:`decoding_errors` in one call."""
     decoded = decode(train_vectors, train_xy, train_heading, test_vectors, spec)
     nearest = nearest_match(train_vectors, test_vectors, spec.metric)
     nearest_xy = np.asarray(train_xy, dtype=np.float64)[nearest]
-    return decoding_errors(
-        test_xy, test_heading, decoded, nearest_xy, recall_radii_m=spec.recall_radii_m
-    )
+    return decoding_errors(test_xy, test_heading, decoded, nearest_xy, recall_radii_m=spec.recall_radii_m)
 
 
 def shuffled_positions(train_xy, train_heading, rng):
@@ -279,9 +263,7 @@ def random_centroid_cells(formation_features, n_cells, rng, **cell_options):
     (e.g. ``alpha``, ``normalize``, ``sparsity``).
     """
     seed = int(np.random.default_rng(rng).integers(2**31 - 1))
-    model = VisualPlaceCells(
-        n_cells=n_cells, centroids="random-sample", random_state=seed, **cell_options
-    )
+    model = VisualPlaceCells(n_cells=n_cells, centroids="random-sample", random_state=seed, **cell_options)
     return model.fit(formation_features)
 
 
@@ -290,14 +272,38 @@ def decoding_with_baselines(data, spec: DecoderSpec, rng) -> list[dict]:
     random-centroid and shuffled-position baselines."""
     train, test, xy, heading = data.train_test()
     activations = data.activations
-    rows = [{"decoder": "place_cells", **evaluate_decoder(activations[train], xy[train], heading[train],
-                                                          activations[test], xy[test], heading[test], spec)}]
+    rows = [
+        {
+            "decoder": "place_cells",
+            **evaluate_decoder(
+                activations[train], xy[train], heading[train], activations[test], xy[test], heading[test], spec
+            ),
+        }
+    ]
     options = {key: value for key, value in data.cells.get_params().items() if key in ("alpha", "normalize")}
     random_cells = random_centroid_cells(data.features[train], data.cells.n_cells, rng, **options)
     random_activations = random_cells.transform(data.features)
-    rows.append({"decoder": "random_centroids", **evaluate_decoder(
-        random_activations[train], xy[train], heading[train], random_activations[test], xy[test], heading[test], spec)})
+    rows.append(
+        {
+            "decoder": "random_centroids",
+            **evaluate_decoder(
+                random_activations[train],
+                xy[train],
+                heading[train],
+                random_activations[test],
+                xy[test],
+                heading[test],
+                spec,
+            ),
+        }
+    )
     shuffled_xy, shuffled_heading = shuffled_positions(xy[train], heading[train], rng)
-    rows.append({"decoder": "shuffled_positions", **evaluate_decoder(
-        activations[train], shuffled_xy, shuffled_heading, activations[test], xy[test], heading[test], spec)})
+    rows.append(
+        {
+            "decoder": "shuffled_positions",
+            **evaluate_decoder(
+                activations[train], shuffled_xy, shuffled_heading, activations[test], xy[test], heading[test], spec
+            ),
+        }
+    )
     return rows

@@ -106,8 +106,9 @@ def _rows_of(ids: pd.Index, wanted, what: str) -> np.ndarray:
     rows = ids.get_indexer(wanted)
     if np.any(rows < 0):
         missing = pd.unique(wanted[rows < 0])
-        raise KeyError(f"{what} refers to obs_id(s) not in obs_ids: {missing[:10].tolist()}"
-                       f"{' ...' if len(missing) > 10 else ''}")
+        raise KeyError(
+            f"{what} refers to obs_id(s) not in obs_ids: {missing[:10].tolist()}{' ...' if len(missing) > 10 else ''}"
+        )
     return rows
 
 
@@ -141,11 +142,14 @@ class GroupingSpec:
         if int(self.group_size) != self.group_size or self.group_size < 1:
             raise ValueError(f"group_size must be a positive integer, got {self.group_size}")
         if not 0 <= self.close_max_m < self.distant_min_m:
-            raise ValueError(f"need 0 <= close_max_m < distant_min_m (disjoint groups), got "
-                             f"{self.close_max_m}, {self.distant_min_m}")
+            raise ValueError(
+                f"need 0 <= close_max_m < distant_min_m (disjoint groups), got {self.close_max_m}, {self.distant_min_m}"
+            )
         if not 0 <= self.same_max_deg < self.different_min_deg <= 180:
-            raise ValueError(f"need 0 <= same_max_deg < different_min_deg <= 180 (disjoint groups), got "
-                             f"{self.same_max_deg}, {self.different_min_deg}")
+            raise ValueError(
+                f"need 0 <= same_max_deg < different_min_deg <= 180 (disjoint groups), got "
+                f"{self.same_max_deg}, {self.different_min_deg}"
+            )
 
 
 def _heading_difference_deg(theta_a: np.ndarray, theta_b: np.ndarray) -> np.ndarray:
@@ -355,7 +359,7 @@ def side_similarity(pairs: pd.DataFrame, obs_ids, activations) -> pd.DataFrame:
     rows_a = _rows_of(ids, pairs["obs_id_a"].to_numpy(), "pairs.obs_id_a")
     rows_b = _rows_of(ids, pairs["obs_id_b"].to_numpy(), "pairs.obs_id_b")
     used, inverse = np.unique(np.concatenate([rows_a, rows_b]), return_inverse=True)
-    ia, ib = inverse[: len(rows_a)], inverse[len(rows_a):]
+    ia, ib = inverse[: len(rows_a)], inverse[len(rows_a) :]
     matrices = similarity(activations[used], activations[used]) if used.size else None
     base = pairs.reset_index(drop=True)
     frames = []
@@ -405,7 +409,11 @@ def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
             "mean_opposite": float(opposite.mean()) if opposite.size else np.nan,
             "sd_same": float(same.std(ddof=1)) if same.size >= 2 else np.nan,
             "sd_opposite": float(opposite.std(ddof=1)) if opposite.size >= 2 else np.nan,
-            **{f"{key}_{test}": np.nan for test in ("student", "welch") for key in ("t", "p", "df", "ci95_low", "ci95_high")},
+            **{
+                f"{key}_{test}": np.nan
+                for test in ("student", "welch")
+                for key in ("t", "p", "df", "ci95_low", "ci95_high")
+            },
         }
         if same.size >= 2 and opposite.size >= 2:
             degenerate = np.ptp(same) == 0 or np.ptp(opposite) == 0
@@ -416,14 +424,28 @@ def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
                 welch = ttest_ind(same, opposite, equal_var=False)
             for test, result in (("student", student), ("welch", welch)):
                 interval = result.confidence_interval(0.95)
-                row.update({f"t_{test}": float(result.statistic), f"p_{test}": float(result.pvalue),
-                            f"df_{test}": float(result.df), f"ci95_low_{test}": float(interval.low),
-                            f"ci95_high_{test}": float(interval.high)})
+                row.update(
+                    {
+                        f"t_{test}": float(result.statistic),
+                        f"p_{test}": float(result.pvalue),
+                        f"df_{test}": float(result.df),
+                        f"ci95_low_{test}": float(interval.low),
+                        f"ci95_high_{test}": float(interval.high),
+                    }
+                )
         row["cohens_d"] = cohens_d(same, opposite)
         rows.append(row)
-    columns = ["metric", "n_same", "n_opposite", "mean_same", "mean_opposite", "sd_same", "sd_opposite",
-               *(f"{key}_{test}" for test in ("student", "welch") for key in ("t", "p", "df", "ci95_low", "ci95_high")),
-               "cohens_d"]
+    columns = [
+        "metric",
+        "n_same",
+        "n_opposite",
+        "mean_same",
+        "mean_opposite",
+        "sd_same",
+        "sd_opposite",
+        *(f"{key}_{test}" for test in ("student", "welch") for key in ("t", "p", "df", "ci95_low", "ci95_high")),
+        "cohens_d",
+    ]
     return pd.DataFrame(rows, columns=columns)
 
 

@@ -33,7 +33,8 @@ import pandas as pd
 from scipy import ndimage, sparse
 from scipy.special import xlogy
 
-N_HEADINGS = 8
+from vpce.world.headings import HEADING_STEP, N_HEADINGS
+
 _SHUFFLE_MODES = ("circular", "permutation")
 _MIN_SHIFT_FRACTION = 0.1
 
@@ -103,9 +104,7 @@ def _binned_sums(bin_index: np.ndarray, values: np.ndarray, n_bins_total: int) -
     """
     keep = bin_index >= 0
     cols = np.flatnonzero(keep)
-    onehot = sparse.csr_array(
-        (np.ones(cols.size), (bin_index[keep], cols)), shape=(n_bins_total, len(bin_index))
-    )
+    onehot = sparse.csr_array((np.ones(cols.size), (bin_index[keep], cols)), shape=(n_bins_total, len(bin_index)))
     return np.asarray(onehot @ values)
 
 
@@ -343,7 +342,7 @@ def heading_selectivity(heading, activations) -> np.ndarray:
     sums = _binned_sums(heading, a, N_HEADINGS)  # (8, k)
     seen = counts > 0
     w = sums[seen] / counts[seen][:, None]
-    phasor = np.exp(1j * np.pi / 4 * np.arange(N_HEADINGS))[seen]
+    phasor = np.exp(1j * HEADING_STEP * np.arange(N_HEADINGS))[seen]
     total = w.sum(axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0, np.abs(phasor @ w) / total, np.nan)

@@ -8,8 +8,9 @@ import pandas as pd
 from vpce.analysis.experiments import similarity
 
 
-def remapping(before_probes: pd.DataFrame, before: np.ndarray, after_probes: pd.DataFrame,
-              after: np.ndarray) -> pd.DataFrame:
+def remapping(
+    before_probes: pd.DataFrame, before: np.ndarray, after_probes: pd.DataFrame, after: np.ndarray
+) -> pd.DataFrame:
     """Population-vector correlation per probe pose, and per-cell rate remapping, before vs after.
 
     The same poses are rendered before and after; the PV correlation is the Pearson
@@ -18,7 +19,11 @@ def remapping(before_probes: pd.DataFrame, before: np.ndarray, after_probes: pd.
     change, 1: silent in one condition).
     """
     keys = ["stop", "heading"]
-    if not before_probes[keys + ["side"]].reset_index(drop=True).equals(after_probes[keys + ["side"]].reset_index(drop=True)):
+    if (
+        not before_probes[keys + ["side"]]
+        .reset_index(drop=True)
+        .equals(after_probes[keys + ["side"]].reset_index(drop=True))
+    ):
         raise ValueError("before and after probes are not the same poses in the same order")
     pv = np.diag(similarity(before, after)["pearson"])
     rows = []
@@ -28,13 +33,15 @@ def remapping(before_probes: pd.DataFrame, before: np.ndarray, after_probes: pd.
         total = mean_before + mean_after
         rate = np.abs(mean_after - mean_before)[total > 0] / total[total > 0]
         values = pv[mask][np.isfinite(pv[mask])]
-        rows.append({
-            "side": side,
-            "pv_correlation_mean": float(values.mean()) if len(values) else np.nan,
-            "pv_correlation_sd": float(values.std(ddof=1)) if len(values) > 1 else np.nan,
-            "n_poses": int(len(values)),
-            "rate_remapping_mean": float(rate.mean()) if len(rate) else np.nan,
-            "rate_remapping_median": float(np.median(rate)) if len(rate) else np.nan,
-            "n_cells": int(len(rate)),
-        })
+        rows.append(
+            {
+                "side": side,
+                "pv_correlation_mean": float(values.mean()) if len(values) else np.nan,
+                "pv_correlation_sd": float(values.std(ddof=1)) if len(values) > 1 else np.nan,
+                "n_poses": int(len(values)),
+                "rate_remapping_mean": float(rate.mean()) if len(rate) else np.nan,
+                "rate_remapping_median": float(np.median(rate)) if len(rate) else np.nan,
+                "n_cells": int(len(rate)),
+            }
+        )
     return pd.DataFrame(rows)

@@ -49,4 +49,4 @@ def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFra
 
 def stack_seeds(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
     """Per-seed tables as one, with a seed column (provenance is reported this way)."""
-    return pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds)], ignore_index=True)
+    return pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds, strict=True)], ignore_index=True)

@@ -23,8 +23,9 @@ def variant_cells(cells, variant: dict):
     return copy.copy(cells).set_params(**{**cells.get_params(), **options})
 
 
-def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, spec: DecoderSpec,
-                  wall_probes: dict, permutation_rng) -> list[dict]:
+def sparsity_rows(
+    data: ModelData, variants: list[dict], groups: pd.DataFrame, spec: DecoderSpec, wall_probes: dict, permutation_rng
+) -> list[dict]:
     """Each sparsity mechanism on the same cells: sparseness, decoding, Table 2 and wall tests.
 
     `wall_probes` maps an experiment name to (probe poses, probe features) of its primary
@@ -34,7 +35,9 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
     """
     train, test, xy, heading = data.train_test()
     evaluation_ids = data.poses.loc[test, "obs_id"].to_numpy()
-    dense_wall_probes = {name: (probes, data.cells.transform(features)) for name, (probes, features) in wall_probes.items()}
+    dense_wall_probes = {
+        name: (probes, data.cells.transform(features)) for name, (probes, features) in wall_probes.items()
+    }
     rows = []
     for variant in variants:
         cells = variant_cells(data.cells, variant)
@@ -44,15 +47,18 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
             "population_sparsity": float(np.nanmean(population_sparsity(activations))),
             "active_fraction": float(active_fraction(activations).mean()),
         }
-        decoded = evaluate_decoder(activations[train], xy[train], heading[train], activations[test], xy[test],
-                                   heading[test], spec)
+        decoded = evaluate_decoder(
+            activations[train], xy[train], heading[train], activations[test], xy[test], heading[test], spec
+        )
         row["median_error_m"] = decoded["median_error_m"]
         row["heading_accuracy"] = decoded["heading_accuracy"]
         table = spatial_encoding(groups, evaluation_ids, activations[test]) if len(groups) else pd.DataFrame()
         for grouping in GROUPINGS:
             value = np.nan
             if len(table):
-                match = table[(table["grouping"] == grouping) & (table["metric"] == "cosine") & (table["pairs"] == "reference")]
+                match = table[
+                    (table["grouping"] == grouping) & (table["metric"] == "cosine") & (table["pairs"] == "reference")
+                ]
                 value = float(match["mean"].iloc[0]) if len(match) else np.nan
             row[f"cosine_{grouping}"] = value
         for name, (probes, dense_probes) in dense_wall_probes.items():
@@ -62,8 +68,7 @@ def sparsity_rows(data: ModelData, variants: list[dict], groups: pd.DataFrame, s
             row[f"{name}_cosine_t"] = float(tests.loc["cosine", "t_student"])
             row[f"{name}_cosine_p"] = float(tests.loc["cosine", "p_student"])
             cosine = dyads(values[values["metric"] == "cosine"], probes)
-            position = position_permutation(cosine, position_sides(probes), adjust_separation=True,
-                                            rng=permutation_rng)
+            position = position_permutation(cosine, position_sides(probes), adjust_separation=True, rng=permutation_rng)
             row[f"{name}_cosine_effect_position"] = position["effect"]
             row[f"{name}_cosine_p_position"] = position["p_value"]
         rows.append(row)

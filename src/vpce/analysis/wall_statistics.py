@@ -135,9 +135,14 @@ def _finite(frame: pd.DataFrame) -> pd.DataFrame:
     return frame[np.isfinite(frame["value"].to_numpy(dtype=float))]
 
 
-def position_permutation(dyad_frame: pd.DataFrame, sides: pd.Series, adjust_separation: bool,
-                         rng=None, max_exact: int = MAX_EXACT_LABELINGS,
-                         n_random: int = N_RANDOM_LABELINGS) -> dict:
+def position_permutation(
+    dyad_frame: pd.DataFrame,
+    sides: pd.Series,
+    adjust_separation: bool,
+    rng=None,
+    max_exact: int = MAX_EXACT_LABELINGS,
+    n_random: int = N_RANDOM_LABELINGS,
+) -> dict:
     """Exchange side labels between whole positions; the effect and its two-sided p.
 
     `sides` maps every position to a bool (its side). Dyads with a NaN value are dropped.
@@ -145,15 +150,24 @@ def position_permutation(dyad_frame: pd.DataFrame, sides: pd.Series, adjust_sepa
     frame = _finite(dyad_frame)
     labelings, exact = _labelings(sides, max_exact, n_random, rng)
     index = {position: i for i, position in enumerate(sides.index)}
-    same = labelings[:, frame["position_a"].map(index).to_numpy()] == labelings[:, frame["position_b"].map(index).to_numpy()]
+    same = (
+        labelings[:, frame["position_a"].map(index).to_numpy()]
+        == labelings[:, frame["position_b"].map(index).to_numpy()]
+    )
     y, covariates = frame["value"].to_numpy(dtype=float), _covariates(frame, sides.index, adjust_separation)
     effect = _same_side_statistic(same[:1], y, covariates, studentise=False)[0]
     statistic = _same_side_statistic(same, y, covariates, studentise=adjust_separation)
     observed = statistic[0]
     finite = statistic[np.isfinite(statistic)]
     p = float(np.mean(np.abs(finite) >= abs(observed) * (1 - 1e-9))) if np.isfinite(observed) else np.nan
-    return {"effect": float(effect), "p_value": p, "n_labelings": int(len(labelings)), "exact": exact,
-            "n_dyads": int(len(frame)), "n_positions": int(len(sides))}
+    return {
+        "effect": float(effect),
+        "p_value": p,
+        "n_labelings": int(len(labelings)),
+        "exact": exact,
+        "n_dyads": int(len(frame)),
+        "n_positions": int(len(sides)),
+    }
 
 
 def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: float = 0.95) -> dict:
@@ -168,17 +182,33 @@ def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: flo
     y = frame["value"].to_numpy(dtype=float)
     same = frame["same_side"].to_numpy(dtype=bool)[None, :]
     df = len(y) - np.linalg.matrix_rank(covariates) - 1
-    result = {"effect": np.nan, "se": np.nan, "statistic": np.nan, "df": np.nan, "p_value": np.nan,
-              "ci95_low": np.nan, "ci95_high": np.nan, "n_dyads": int(len(frame)), "n_positions": int(len(positions))}
+    result = {
+        "effect": np.nan,
+        "se": np.nan,
+        "statistic": np.nan,
+        "df": np.nan,
+        "p_value": np.nan,
+        "ci95_low": np.nan,
+        "ci95_high": np.nan,
+        "n_dyads": int(len(frame)),
+        "n_positions": int(len(positions)),
+    }
     effect = _same_side_statistic(same, y, covariates, studentise=False)[0]
     if df < 1 or not np.isfinite(effect):
         return result
     t = _same_side_statistic(same, y, covariates, studentise=True)[0]
     se = effect / t if t != 0 and np.isfinite(t) else np.nan
     half = stats.t.ppf(0.5 + level / 2, df) * se
-    return {**result, "effect": float(effect), "se": float(se), "statistic": float(t), "df": float(df),
-            "p_value": float(2 * stats.t.sf(abs(t), df)) if np.isfinite(t) else np.nan,
-            "ci95_low": float(effect - half), "ci95_high": float(effect + half)}
+    return {
+        **result,
+        "effect": float(effect),
+        "se": float(se),
+        "statistic": float(t),
+        "df": float(df),
+        "p_value": float(2 * stats.t.sf(abs(t), df)) if np.isfinite(t) else np.nan,
+        "ci95_low": float(effect - half),
+        "ci95_high": float(effect + half),
+    }
 
 
 def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = PAPER_DESIGN_N) -> dict:
@@ -195,6 +225,7 @@ def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = PAPER_DE
 
 def implied_df(t: float, p: float) -> float:
     """Degrees of freedom at which a two-sided Student t test of |t| gives p."""
+
     def gap(log_df):
         return math.log(2 * stats.t.sf(abs(t), math.exp(log_df))) - math.log(p)
 
@@ -226,8 +257,21 @@ def holm(p_values) -> np.ndarray:
 # ----------------------------------------------------------------- one experiment's table
 
 TEST_COLUMNS = [
-    "probe_set", "condition", "metric", "test", "n_same", "n_opposite", "n_positions", "effect",
-    "ci95_low", "ci95_high", "statistic", "df", "p_value", "cohens_d", "n_labelings",
+    "probe_set",
+    "condition",
+    "metric",
+    "test",
+    "n_same",
+    "n_opposite",
+    "n_positions",
+    "effect",
+    "ci95_low",
+    "ci95_high",
+    "statistic",
+    "df",
+    "p_value",
+    "cohens_d",
+    "n_labelings",
 ]
 
 
@@ -235,10 +279,18 @@ def pair_tests(values: pd.DataFrame) -> list[dict]:
     """The paper's test on every pair (Student) and Welch's, of one metric, as rows."""
     wide = same_vs_opposite_tests(values).iloc[0]
     return [
-        {"test": f"pair_{test}", "n_same": int(wide["n_same"]), "n_opposite": int(wide["n_opposite"]),
-         "effect": wide["mean_same"] - wide["mean_opposite"], "ci95_low": wide[f"ci95_low_{test}"],
-         "ci95_high": wide[f"ci95_high_{test}"], "statistic": wide[f"t_{test}"], "df": wide[f"df_{test}"],
-         "p_value": wide[f"p_{test}"], "cohens_d": wide["cohens_d"]}
+        {
+            "test": f"pair_{test}",
+            "n_same": int(wide["n_same"]),
+            "n_opposite": int(wide["n_opposite"]),
+            "effect": wide["mean_same"] - wide["mean_opposite"],
+            "ci95_low": wide[f"ci95_low_{test}"],
+            "ci95_high": wide[f"ci95_high_{test}"],
+            "statistic": wide[f"t_{test}"],
+            "df": wide[f"df_{test}"],
+            "p_value": wide[f"p_{test}"],
+            "cohens_d": wide["cohens_d"],
+        }
         for test in ("student", "welch")
     ]
 
@@ -248,24 +300,46 @@ def position_tests(dyad_frame: pd.DataFrame, sides: pd.Series, rng) -> list[dict
     separation-adjusted permutation and model."""
     finite = _finite(dyad_frame)
     flag = finite["same_side"].to_numpy(dtype=bool)
-    counts = {"n_same": int(flag.sum()), "n_opposite": int((~flag).sum()), "n_positions": int(len(sides)),
-              "cohens_d": cohens_d(finite["value"].to_numpy()[flag], finite["value"].to_numpy()[~flag])}
+    counts = {
+        "n_same": int(flag.sum()),
+        "n_opposite": int((~flag).sum()),
+        "n_positions": int(len(sides)),
+        "cohens_d": cohens_d(finite["value"].to_numpy()[flag], finite["value"].to_numpy()[~flag]),
+    }
     rows = []
     for test, adjust in (("position_permutation", False), ("position_permutation_adjusted", True)):
         result = position_permutation(dyad_frame, sides, adjust, rng)
-        rows.append({**counts, "test": test, "effect": result["effect"], "p_value": result["p_value"],
-                     "n_labelings": result["n_labelings"]})
+        rows.append(
+            {
+                **counts,
+                "test": test,
+                "effect": result["effect"],
+                "p_value": result["p_value"],
+                "n_labelings": result["n_labelings"],
+            }
+        )
     model = position_model(dyad_frame, adjust_separation=True)
-    rows.append({**counts, "test": "position_model_adjusted", **{k: model[k] for k in (
-        "effect", "ci95_low", "ci95_high", "statistic", "df", "p_value")}})
+    rows.append(
+        {
+            **counts,
+            "test": "position_model_adjusted",
+            **{k: model[k] for k in ("effect", "ci95_low", "ci95_high", "statistic", "df", "p_value")},
+        }
+    )
     return rows
 
 
 def change_values(before: pd.DataFrame, after: pd.DataFrame) -> pd.DataFrame:
     """Pair values after minus before, pair by pair (the probes stand at the same poses)."""
     keys = ["obs_id_a", "obs_id_b", "heading", "same_side", "metric"]
-    merged = before[keys + ["value"]].merge(after[keys + ["value"]], on=keys, suffixes=("_before", "_after"),
-                                             how="outer", validate="one_to_one", indicator=True)
+    merged = before[keys + ["value"]].merge(
+        after[keys + ["value"]],
+        on=keys,
+        suffixes=("_before", "_after"),
+        how="outer",
+        validate="one_to_one",
+        indicator=True,
+    )
     if (merged["_merge"] != "both").any():
         raise ValueError("before and after probe pairs differ: the probe sets must be the same poses")
     return merged.assign(value=merged["value_after"] - merged["value_before"])[keys + ["value"]]
@@ -311,7 +385,10 @@ def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, s
             for condition, (probes, obs_ids, activations) in observed[role].items()
         }
         if len(by_condition) == 2:
-            by_condition["change"] = (by_condition["before"][0], change_values(by_condition["before"][1], by_condition["after"][1]))
+            by_condition["change"] = (
+                by_condition["before"][0],
+                change_values(by_condition["before"][1], by_condition["after"][1]),
+            )
         probe_set = probe_sets[role]
         for condition, (probes, condition_values) in by_condition.items():
             table = condition_tests(
@@ -326,7 +403,9 @@ def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, s
     tests = pd.concat(tests, ignore_index=True)
     tests.insert(0, "experiment", name)
     tests["primary"] = tests["condition"] == primary
-    columns = ["experiment", "probe_set", "probe_role", "condition", "primary"] + [c for c in TEST_COLUMNS if c not in ("probe_set", "condition")]
+    columns = ["experiment", "probe_set", "probe_role", "condition", "primary"] + [
+        c for c in TEST_COLUMNS if c not in ("probe_set", "condition")
+    ]
     values = pd.concat(values, ignore_index=True)
     front = ["probe_set", "condition"]
     return values[front + [c for c in values.columns if c not in front]], tests[columns]

@@ -36,6 +36,8 @@ from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silho
 from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from vpce.io import METADATA_KEY
+
 _ALPHAS = ("max", "mean")
 _NORMALIZERS = ("minmax", "none")
 _CENTROIDS = ("kmeans", "random-sample")
@@ -43,7 +45,7 @@ _SPARSITIES = ("none", "threshold", "kwta")
 # Rows per chunk are chosen so a float64 copy of a chunk stays near 64 MiB, which bounds
 # memory for the 100352-d flattened CNN features as well as for the 2048-d default.
 _CHUNK_ELEMENTS = 2**23
-_METADATA_KEY = b"vpce"
+
 # 128 float32 epsilons: far above the rounding of a float32 mean, far below the distance
 # between two distinct images' features.
 ALPHA_ROUNDING_FLOOR = 2.0**-16
@@ -139,10 +141,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         X = validate_data(self, X, dtype=[np.float64, np.float32])
         n_samples = X.shape[0]
         if self.n_cells > n_samples:
-            raise ValueError(
-                f"n_cells={self.n_cells} must be <= the number of samples, "
-                f"but got n_samples={n_samples}."
-            )
+            raise ValueError(f"n_cells={self.n_cells} must be <= the number of samples, but got n_samples={n_samples}.")
         if self.centroids == "random-sample":
             return self._fit_random_sample(X)
         kmeans = KMeans(
@@ -204,9 +203,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
             raise ValueError(f"sparsity_k must be an int >= 1, got {k!r}.")
         if self.sparsity == "kwta" and k > self.n_cells:
-            raise ValueError(
-                f"sparsity_k={k} must be <= n_cells={self.n_cells} when sparsity='kwta'."
-            )
+            raise ValueError(f"sparsity_k={k} must be <= n_cells={self.n_cells} when sparsity='kwta'.")
 
     def _cell_widths(self, X):
         # Member distances come from explicit differences, not the ||f||^2 - 2f.c + ||c||^2
@@ -370,9 +367,7 @@ def clustering_quality(X, labels, *, sample_size=None, random_state=None):
     if not 2 <= n_labels <= labels.shape[0] - 1:
         return {"silhouette": np.nan, "davies_bouldin": np.nan, "calinski_harabasz": np.nan}
     return {
-        "silhouette": float(
-            silhouette_score(X, labels, sample_size=sample_size, random_state=random_state)
-        ),
+        "silhouette": float(silhouette_score(X, labels, sample_size=sample_size, random_state=random_state)),
         "davies_bouldin": float(davies_bouldin_score(X, labels)),
         "calinski_harabasz": float(calinski_harabasz_score(X, labels)),
     }
@@ -409,7 +404,7 @@ def cells_to_table(model, metadata):
             "count": pa.array(np.asarray(model.counts_, dtype=np.int64)),
             "centroid": centroids,
         },
-        metadata={_METADATA_KEY: json.dumps(document, sort_keys=True, default=_json_default)},
+        metadata={METADATA_KEY: json.dumps(document, sort_keys=True, default=_json_default)},
     )
 
 
@@ -419,15 +414,14 @@ def cells_from_table(table):
     ``transform`` works; ``labels_``, ``inertia_`` and ``n_iter_`` are not stored and so
     are absent. Centroids come back as float32, as stored.
     """
-    document = json.loads(table.schema.metadata[_METADATA_KEY])
+    document = json.loads(table.schema.metadata[METADATA_KEY])
     table = table.sort_by("cell")
     n_features = document["n_features_in"]
     if not pa.types.is_fixed_size_list(table.schema.field("centroid").type):
         raise ValueError("column 'centroid' must be a fixed-size list.")
     if table.schema.field("centroid").type.list_size != n_features:
         raise ValueError(
-            f"centroid width {table.schema.field('centroid').type.list_size} does not match "
-            f"n_features_in={n_features}."
+            f"centroid width {table.schema.field('centroid').type.list_size} does not match n_features_in={n_features}."
         )
     cells = table.column("cell").to_numpy()
     if not np.array_equal(cells, np.arange(table.num_rows)):

@@ -4,17 +4,21 @@ baselines and sparsity; remapping across wall changes; the tables over every mod
 from __future__ import annotations
 
 import pandas as pd
-import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vpce.analysis.decoding import DecoderSpec, decoding_with_baselines, evaluate_decoder
 from vpce.analysis.place_fields import RateMapSpec, cell_statistics, ensemble_summary, rate_maps
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.analysis.sparsity import sparsity_rows
-from vpce.figures import decoding_figure, place_field_gallery as gallery_figure, place_field_statistics_figure, save_figure
-from vpce.io import read_aligned_vectors, read_vectors, write_csv, write_table
+from vpce.figures import (
+    decoding_figure,
+    place_field_statistics_figure,
+    save_figure,
+)
+from vpce.figures import place_field_gallery as gallery_figure
+from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
 from vpce.seeds import stream
-from vpce.steps.files import load_model, probe_activations, read_poses
+from vpce.steps.files import load_model, model_columns, probe_activations, read_model, read_poses
 from vpce.world.arena import load_arena
 
 
@@ -22,23 +26,30 @@ def decoder_spec(settings: dict) -> DecoderSpec:
     return DecoderSpec(**{**settings, "recall_radii_m": tuple(settings["recall_radii_m"])})
 
 
-def model_rng(seed: int, purpose: str, model: dict):
-    return stream(seed, purpose, model["arena"], model["method"], str(model["k"]))
+def model_rng(model: dict, purpose: str):
+    return stream(model["seed"], purpose, model["arena"], model["method"], str(model["k"]))
 
 
 def place_field_table(data, settings: dict, rng) -> pd.DataFrame:
     """Per-cell rate-map statistics over every observation of the arena (both splits)."""
     poses = data.poses
     return cell_statistics(
-        poses["x"].to_numpy(), poses["y"].to_numpy(), poses["heading"].to_numpy(), poses["obs_id"].to_numpy(),
-        data.activations, RateMapSpec(**settings["rate_maps"]), n_shuffles=settings["n_shuffles"], rng=rng,
-        threshold_fraction=settings["field_threshold_fraction"], min_bins=settings["field_min_bins"],
+        poses["x"].to_numpy(),
+        poses["y"].to_numpy(),
+        poses["heading"].to_numpy(),
+        poses["obs_id"].to_numpy(),
+        data.activations,
+        RateMapSpec(**settings["rate_maps"]),
+        n_shuffles=settings["n_shuffles"],
+        rng=rng,
+        threshold_fraction=settings["field_threshold_fraction"],
+        min_bins=settings["field_min_bins"],
         shuffle_mode=settings["shuffle_mode"],
     )
 
 
-def analyse_model(files: dict, model: dict, settings: dict, seed: int, experiments: dict, outputs: dict) -> None:
-    """One model (`model`: arena, method, k): its place fields, decoding and sparsity tables.
+def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, outputs: dict) -> None:
+    """One model (`model`: arena, method, k, seed): its place fields, decoding and sparsity tables.
 
     `files` holds the model's observations, features, cells and spatial groups, and the
     inference probes and their features of each wall experiment in `experiments`
@@ -46,11 +57,11 @@ def analyse_model(files: dict, model: dict, settings: dict, seed: int, experimen
     """
     decoder = decoder_spec(settings["decoder"])
     data = load_model(files["observations"], files["features"], files["cells"])
-    cells = place_field_table(data, settings, model_rng(seed, "shuffles", model))
-    write_table(outputs["place_fields"], pa.Table.from_pandas(cells, preserve_index=False))
+    cells = place_field_table(data, settings, model_rng(model, "shuffles"))
+    write_table(outputs["place_fields"], frame_table(cells, {"kind": "place_fields", "model": model}))
 
-    decoding = pd.DataFrame(decoding_with_baselines(data, decoder, model_rng(seed, "decoding", model)))
-    write_csv(outputs["decoding"], decoding.assign(**model))
+    decoding = pd.DataFrame(decoding_with_baselines(data, decoder, model_rng(model, "decoding")))
+    write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
 
     wall_probes = {}
     for name in experiments:
@@ -58,9 +69,12 @@ def analyse_model(files: dict, model: dict, settings: dict, seed: int, experimen
         _, probe_features = read_vectors(files[f"{name}.features"], "feature")
         wall_probes[name] = (probes, probe_features)
     groups = pq.read_table(files["groups"]).to_pandas()
-    sparsity = pd.DataFrame(sparsity_rows(data, settings["sparsity_variants"], groups, decoder, wall_probes,
-                                          model_rng(seed, "sparsity_permutation", model)))
-    write_csv(outputs["sparsity"], sparsity.assign(**model))
+    sparsity = pd.DataFrame(
+        sparsity_rows(
+            data, settings["sparsity_variants"], groups, decoder, wall_probes, model_rng(model, "sparsity_permutation")
+        )
+    )
+    write_csv(outputs["sparsity"], sparsity.assign(**model_columns(model)))
 
 
 def decode_raw_features(observations_file: str, features_file: str, settings: dict, source: dict, output: str) -> None:
@@ -70,9 +84,18 @@ def decode_raw_features(observations_file: str, features_file: str, settings: di
     features = read_aligned_vectors(features_file, "feature", poses, observations_file)
     train = (poses["split"] == "formation").to_numpy()
     xy, heading = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
-    row = {"decoder": "raw_features", **evaluate_decoder(
-        features[train], xy[train], heading[train], features[~train], xy[~train], heading[~train],
-        decoder_spec(settings))}
+    row = {
+        "decoder": "raw_features",
+        **evaluate_decoder(
+            features[train],
+            xy[train],
+            heading[train],
+            features[~train],
+            xy[~train],
+            heading[~train],
+            decoder_spec(settings),
+        ),
+    }
     write_csv(output, pd.DataFrame([row]).assign(**source))
 
 
@@ -84,21 +107,40 @@ def remapping(experiment: str, files: dict, output: str) -> None:
     write_csv(output, table)
 
 
-def analysis_tables(inputs: dict, models: list[dict], outputs: dict) -> None:
-    """The beyond-the-paper tables over every model, and their figures."""
+def place_field_summaries(place_field_files: list[str]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Every model's per-cell statistics in one table, and a summary row per model; each
+    file is labelled by the model its own metadata names."""
+    models = [model_columns(read_model(path)) for path in place_field_files]
+    if len({tuple(model.values()) for model in models}) < len(models):
+        raise ValueError(f"place-field files of the same model: {models}")
     per_cell = pd.concat(
-        [pq.read_table(path).to_pandas().assign(**model) for path, model in zip(inputs["place_fields"], models)],
+        [
+            pq.read_table(path).to_pandas().assign(**model)
+            for path, model in zip(place_field_files, models, strict=True)
+        ],
         ignore_index=True,
     )
     summary = pd.DataFrame(
-        [{**model, **ensemble_summary(per_cell[(per_cell[list(model)] == pd.Series(model)).all(axis=1)])} for model in models]
+        [
+            {**model, **ensemble_summary(per_cell[(per_cell[list(model)] == pd.Series(model)).all(axis=1)])}
+            for model in models
+        ]
     )
+    return per_cell, summary
+
+
+def analysis_tables(inputs: dict, outputs: dict) -> None:
+    """The beyond-the-paper tables over every model, and their figures. Each per-model file
+    says which model it is of (its metadata, or its arena, method and k columns)."""
+    per_cell, summary = place_field_summaries(inputs["place_fields"])
     write_csv(outputs["place_fields"], summary)
     decoding = pd.concat([pd.read_csv(p) for p in [*inputs["decoding"], *inputs["raw"]]], ignore_index=True)
     write_csv(outputs["decoding"], decoding)
     write_csv(outputs["sparsity"], pd.concat([pd.read_csv(p) for p in inputs["sparsity"]], ignore_index=True))
     remapping_tables = [pd.read_csv(p) for p in inputs["remapping"]]
-    write_csv(outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else pd.DataFrame())
+    write_csv(
+        outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else pd.DataFrame()
+    )
     save_figure(place_field_statistics_figure(per_cell), outputs["statistics_figure"])
     save_figure(decoding_figure(decoding), outputs["decoding_figure"])
 

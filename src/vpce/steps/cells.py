@@ -11,7 +11,8 @@ import numpy as np
 import pandas as pd
 from threadpoolctl import threadpool_info
 
-from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table, clustering_quality as quality_metrics
+from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table
+from vpce.encoding.place_cells import clustering_quality as quality_metrics
 from vpce.figures import activation_example_figure, clustering_quality_figure, pipeline_figure, save_figure
 from vpce.io import (
     atomic_output,
@@ -22,7 +23,7 @@ from vpce.io import (
     write_csv,
     write_table,
 )
-from vpce.steps.files import evaluation_obs_ids, formation_features, images_of, read_cells, read_poses
+from vpce.steps.files import evaluation_obs_ids, formation_features, images_of, read_cells, read_model, read_poses
 from vpce.world.arena import load_arena
 
 log = logging.getLogger("vpce.steps.cells")
@@ -30,31 +31,40 @@ log = logging.getLogger("vpce.steps.cells")
 QUALITY_COLUMNS = ["arena", "method", "k", "silhouette", "davies_bouldin", "calinski_harabasz", "n_formation"]
 
 
-def fitted_cells(features_file: str, observations_file: str, k: int, options: dict, random_state: int):
-    """Form the place cells on the formation split; return the cells table and the Table 1 metrics."""
+def fitted_cells(features_file: str, observations_file: str, model: dict, options: dict, random_state: int):
+    """Form the place cells of `model` (arena, method, k, seed) on the formation split; return
+    the cells table and the Table 1 metrics."""
     _, X = formation_features(features_file, observations_file)
-    log.info("k-means: %d formation observations x %d features, k = %d", *X.shape, k)
+    log.info("k-means: %d formation observations x %d features, k = %d", *X.shape, model["k"])
     log.info("thread pools: %s", [(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info()])
     started = time.perf_counter()
-    model = VisualPlaceCells(n_cells=k, random_state=random_state, **options).fit(X)
-    log.info("k-means done in %.1f s (%d iterations)", time.perf_counter() - started, model.n_iter_)
+    cells = VisualPlaceCells(n_cells=model["k"], random_state=random_state, **options).fit(X)
+    log.info("k-means done in %.1f s (%d iterations)", time.perf_counter() - started, cells.n_iter_)
     metadata = {
         "kind": "cells",
+        "model": model,
         "features": read_metadata(features_file),
         "n_formation": int(X.shape[0]),
-        "inertia": float(model.inertia_),
-        "n_iter": int(model.n_iter_),
+        "inertia": float(cells.inertia_),
+        "n_iter": int(cells.n_iter_),
         "observations": read_metadata(observations_file).get("camera", {}),
     }
-    quality = quality_metrics(X, model.labels_)
+    quality = quality_metrics(X, cells.labels_)
     quality["n_formation"] = int(X.shape[0])
-    return cells_to_table(model, metadata), quality
+    return cells_to_table(cells, metadata), quality
 
 
-def fit_cells(features_file: str, observations_file: str, model: dict, options: dict, random_state: int,
-              cells_output: str, quality_output: str) -> None:
-    """`model`: the arena, method and k of the fit, recorded with its Table 1 metrics."""
-    cells, quality = fitted_cells(features_file, observations_file, model["k"], options, random_state)
+def fit_cells(
+    features_file: str,
+    observations_file: str,
+    model: dict,
+    options: dict,
+    random_state: int,
+    cells_output: str,
+    quality_output: str,
+) -> None:
+    """`model`: the arena, method, k and seed of the fit, recorded with its Table 1 metrics."""
+    cells, quality = fitted_cells(features_file, observations_file, model, options, random_state)
     quality.update(model)
     write_table(cells_output, cells)
     with atomic_output(quality_output) as temporary:
@@ -63,18 +73,19 @@ def fit_cells(features_file: str, observations_file: str, model: dict, options: 
 
 def activations_table(cells_file: str, features_file: str, keep_obs_ids=None):
     """Activations of the observations in a features file (optionally only `keep_obs_ids`)."""
-    model = read_cells(cells_file)
+    cells = read_cells(cells_file)
     obs_ids, features = read_vectors(features_file, "feature")
     if keep_obs_ids is not None:
         mask = np.isin(obs_ids, keep_obs_ids)
         obs_ids, features = obs_ids[mask], features[mask]
     metadata = {
         "kind": "activations",
+        "model": read_model(cells_file),
         "cells_file": str(cells_file),
         "features_file": str(features_file),
-        "n_cells": int(model.n_cells),
+        "n_cells": int(cells.n_cells),
     }
-    return vector_table(obs_ids, "activation", model.transform(features), metadata)
+    return vector_table(obs_ids, "activation", cells.transform(features), metadata)
 
 
 def encode(cells_file: str, features_file: str, observations_file: str | None, output: str) -> None:
@@ -130,8 +141,14 @@ def model_figures(arena_file: str, files: dict, model: dict, activation_output: 
     )
     save_figure(
         pipeline_figure(
-            data["sample_images"], data["projected"], data["labels"], data["projected_centres"],
-            data["query_image"], data["query_point"], data["activation"], title,
+            data["sample_images"],
+            data["projected"],
+            data["labels"],
+            data["projected_centres"],
+            data["query_image"],
+            data["query_point"],
+            data["activation"],
+            title,
         ),
         pipeline_output,
     )

@@ -3,29 +3,29 @@ wall experiments' similarities and tests, and their figures."""
 
 from __future__ import annotations
 
-import json
 import logging
 
-import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vpce.analysis.claims import with_paper_effects
 from vpce.analysis.experiments import GroupingSpec, draw_groups, group_matrices, side_matrices, spatial_encoding
-from vpce.analysis.wall_statistics import PROBE_ROLES, wall_experiment as wall_experiment_tables
+from vpce.analysis.wall_statistics import PROBE_ROLES
+from vpce.analysis.wall_statistics import wall_experiment as wall_experiment_tables
 from vpce.config import primary_condition, wall_conditions
+from vpce.figures import grouping_figure as draw_grouping_figure
 from vpce.figures import (
-    grouping_figure as draw_grouping_figure,
     probe_positions_figure,
     save_figure,
     side_boxplots_figure,
     side_matrices_figure,
 )
-from vpce.io import METADATA_KEY, read_metadata, write_csv, write_table
+from vpce.io import frame_table, read_metadata, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import evaluation_poses, probe_activations, read_activations, read_poses
 from vpce.world.arena import load_arena
+from vpce.world.headings import HEADING_STEP
 
 log = logging.getLogger("vpce.steps.experiments")
 
@@ -34,10 +34,11 @@ PROBE_FILE_PREFIX = {"paper": "", "inference": "inference_"}  # role -> prefix o
 
 def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) -> pa.Table:
     """The paper's 200 references and their groups; the same for every method and k of an arena."""
-    groups, summary = draw_groups(evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", arena))
+    groups, summary = draw_groups(
+        evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", arena)
+    )
     log.info("spatial groups of %s: %s", arena, summary)
-    table = pa.Table.from_pandas(groups, preserve_index=False)
-    return table.replace_schema_metadata({METADATA_KEY: json.dumps({"kind": "spatial_groups", **summary}, sort_keys=True).encode()})
+    return frame_table(groups, {"kind": "spatial_groups", "arena": arena, "seed": seed, **summary})
 
 
 def draw_spatial_groups(observations_file: str, spec: dict, seed: int, arena: str, output: str) -> None:
@@ -71,13 +72,14 @@ def grouping_figure_data(groups_file: str, activations_file: str, observations_f
     reference = int(groups["reference"].iloc[0])
     members = groups[groups["reference"] == reference]
     group_poses = {
-        grouping: poses.loc[rows["member"]].reset_index()
-        for grouping, rows in members.groupby("grouping", sort=False)
+        grouping: poses.loc[rows["member"]].reset_index() for grouping, rows in members.groupby("grouping", sort=False)
     }
     return poses.loc[reference], group_poses, group_matrices(groups, reference, obs_ids, activations)
 
 
-def grouping_figure(arena_file: str, groups_file: str, activations_file: str, observations_file: str, output: str) -> None:
+def grouping_figure(
+    arena_file: str, groups_file: str, activations_file: str, observations_file: str, output: str
+) -> None:
     reference, group_poses, matrices = grouping_figure_data(groups_file, activations_file, observations_file)
     save_figure(draw_grouping_figure(load_arena(arena_file), reference, group_poses, matrices), output)
 
@@ -89,12 +91,14 @@ def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_
     for role in PROBE_ROLES:
         prefix = PROBE_FILE_PREFIX[role]
         observed[role] = {
-            condition: probe_activations(files[f"{prefix}{condition}_probes"], files[f"{prefix}{condition}_activations"])
+            condition: probe_activations(
+                files[f"{prefix}{condition}_probes"], files[f"{prefix}{condition}_activations"]
+            )
             for condition in wall_conditions(experiment)
         }
         probe_sets[role] = read_metadata(files[f"{prefix}before_probes"])["probe_set"]
     values, tests = wall_experiment_tables(name, observed, probe_sets, primary_condition(experiment), seed)
-    write_table(values_output, pa.Table.from_pandas(values, preserve_index=False))
+    write_table(values_output, frame_table(values, {"kind": "wall_values", "experiment": name, "seed": seed}))
     write_csv(tests_output, tests)
 
 
@@ -105,6 +109,7 @@ def wall_tests_table(tests_files: list[str], published: dict, output: str) -> No
 
 def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
     """Everything the wall figures draw, from the experiments' own files."""
+
     def condition_data(name, condition):
         probes, obs_ids, activations = probe_activations(
             inputs[f"{name}.{condition}_probes"], inputs[f"{name}.{condition}_activations"]
@@ -125,7 +130,7 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
     def matrix_row(name, condition, heading):
         arena, probes, obs_ids, activations = condition_data(name, condition)
         rows, matrices = side_matrices(probes, obs_ids, activations, heading)
-        title = f"{name}: {condition} ({arena.name}), theta = {heading * np.pi / 4:.2f}"
+        title = f"{name}: {condition} ({arena.name}), theta = {heading * HEADING_STEP:.2f}"
         return title, arena, rows, matrices
 
     matrices_spec, before_after = figures["matrices"], figures["before_after"]

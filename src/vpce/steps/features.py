@@ -34,9 +34,7 @@ def feature_batches(images_file: str, method: str, options: dict, threads: int, 
             done += len(obs_ids)
             rate = done / (time.perf_counter() - started)
             log.info("features %d/%d images (%.1f img/s)", done, total, rate)
-            yield pa.RecordBatch.from_arrays(
-                [pa.array(obs_ids, pa.int64()), matrix_column(features)], schema=schema
-            )
+            yield pa.RecordBatch.from_arrays([pa.array(obs_ids, pa.int64()), matrix_column(features)], schema=schema)
 
     return schema, batches()
 

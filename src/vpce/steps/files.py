@@ -9,7 +9,26 @@ import pyarrow.parquet as pq
 
 from vpce.analysis.model import ModelData
 from vpce.encoding.place_cells import cells_from_table
-from vpce.io import decode_rgb_png, read_aligned_vectors, read_vectors
+from vpce.io import decode_rgb_png, read_aligned_vectors, read_metadata, read_vectors
+
+MODEL_COLUMNS = ("arena", "method", "k")  # what names a model in a seed's tables
+
+
+def model_of(wildcards) -> dict:
+    """A per-model job's model: its arena, method, k and seed, recorded in what it writes."""
+    return {"arena": wildcards.arena, "method": wildcards.method, "k": int(wildcards.k), "seed": int(wildcards.seed)}
+
+
+def model_columns(model: dict) -> dict:
+    return {column: model[column] for column in MODEL_COLUMNS}
+
+
+def read_model(path: str) -> dict:
+    """The model a per-model Parquet file belongs to, from its own metadata."""
+    metadata = read_metadata(path)
+    if "model" not in metadata:
+        raise ValueError(f"{path}: its metadata does not say which model it belongs to (no 'model')")
+    return metadata["model"]
 
 
 def read_poses(observations_file: str, columns: list[str]) -> pd.DataFrame:
@@ -65,6 +84,8 @@ def stop_positions(observations_file: str) -> np.ndarray:
 
 
 def images_of(observations_file: str, obs_ids) -> list[np.ndarray]:
-    table = pq.read_table(observations_file, columns=["obs_id", "rgb_png"], filters=[("obs_id", "in", list(map(int, obs_ids)))])
-    by_id = dict(zip(table.column("obs_id").to_pylist(), table.column("rgb_png").to_pylist()))
+    table = pq.read_table(
+        observations_file, columns=["obs_id", "rgb_png"], filters=[("obs_id", "in", list(map(int, obs_ids)))]
+    )
+    by_id = dict(zip(table.column("obs_id").to_pylist(), table.column("rgb_png").to_pylist(), strict=True))
     return [decode_rgb_png(by_id[int(i)], int(i), observations_file) for i in obs_ids]

@@ -9,7 +9,8 @@ import pandas as pd
 import yaml
 
 from vpce.analysis.claims import check_claims, compare_table1, compare_table2, compare_wall_tests, paper_wall_tests
-from vpce.analysis.replicates import stack_seeds, summarise, summarise_claims as claims_across_seeds
+from vpce.analysis.replicates import stack_seeds, summarise
+from vpce.analysis.replicates import summarise_claims as claims_across_seeds
 from vpce.io import read_metadata, write_csv
 
 
@@ -47,7 +48,9 @@ def run_info_table(observation_files: list[str], feature_files: list[str], seed:
         for key, value in sorted(meta["extractor"].items()):
             if isinstance(value, (str, int, float, bool)) or value is None:
                 rows.append((f"features.{path}.{key}", value))
-    rows += [(f"versions.{name}", version(name)) for name in ("torch", "torchvision", "scikit-learn", "scipy", "snakemake")]
+    rows += [
+        (f"versions.{name}", version(name)) for name in ("torch", "torchvision", "scikit-learn", "scipy", "snakemake")
+    ]
     return pd.DataFrame(rows, columns=["key", "value"]).drop_duplicates()
 
 
@@ -60,8 +63,9 @@ def summarise_replicates(tables: list[str], seeds: list[int], key_columns: list[
     write_csv(output, summarise([pd.read_csv(path) for path in tables], seeds, key_columns))
 
 
-def summarise_claims(claims: list[str], run_infos: list[str], seeds: list[int], claims_output: str,
-                     run_info_output: str) -> None:
+def summarise_claims(
+    claims: list[str], run_infos: list[str], seeds: list[int], claims_output: str, run_info_output: str
+) -> None:
     """Claims held per seed, and every seed's provenance."""
     write_csv(claims_output, claims_across_seeds([pd.read_csv(p) for p in claims], seeds))
     write_csv(run_info_output, stack_seeds([pd.read_csv(p) for p in run_infos], seeds))

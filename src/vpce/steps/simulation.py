@@ -25,8 +25,15 @@ from vpce.world.simulation import Simulator
 log = logging.getLogger("vpce.steps.simulation")
 
 COVERAGE_COLUMNS = [
-    "arena", "free_area_m2", "n_free_components", "reached_share", "n_stops", "n_distinct_stops",
-    "distinct_pose_share", "feasible_iterations", "infeasible_iterations",
+    "arena",
+    "free_area_m2",
+    "n_free_components",
+    "reached_share",
+    "n_stops",
+    "n_distinct_stops",
+    "distinct_pose_share",
+    "feasible_iterations",
+    "infeasible_iterations",
 ]
 
 
@@ -106,8 +113,9 @@ def arena_views(arena_file: str, observations_file: str, output: str) -> None:
     poses = read_poses(observations_file, ["obs_id", "stop", "x", "y", "heading"])
     middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values("heading")
     images = images_of(observations_file, middle["obs_id"])
-    figure = arena_view_figure(load_arena(arena_file), stop_positions(observations_file), images,
-                               middle[["x", "y"]].iloc[0].to_numpy())
+    figure = arena_view_figure(
+        load_arena(arena_file), stop_positions(observations_file), images, middle[["x", "y"]].iloc[0].to_numpy()
+    )
     save_figure(figure, output)
 
 
@@ -120,7 +128,7 @@ def coverage_table(observation_files: list[str]) -> pd.DataFrame:
 def coverage_panels(arena_files: list[str], observation_files: list[str]):
     """Per explored arena: the arena, its free space, the reached cells and the stops."""
     panels = []
-    for arena_file, observations_file in zip(arena_files, observation_files):
+    for arena_file, observations_file in zip(arena_files, observation_files, strict=True):
         meta = read_metadata(observations_file)
         arena = load_arena(arena_file)
         if arena.name != meta["arena"]:

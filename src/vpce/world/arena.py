@@ -145,9 +145,7 @@ class Arena:
     def move_crosses_wall(self, start, end) -> bool:
         """Whether the straight move start -> end crosses the centre line of any wall."""
         a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
-        return any(
-            _segments_intersect(a, b, np.array(w.start), np.array(w.end)) for w in self.all_walls()
-        )
+        return any(_segments_intersect(a, b, np.array(w.start), np.array(w.end)) for w in self.all_walls())
 
 
 def load_arena(path: str | Path) -> Arena:
@@ -200,9 +198,7 @@ def check_geometry(arena: Arena, source: str = "<arena>") -> None:
     for wall in arena.walls:
         for end_name, end in (("start", wall.start), ("end", wall.end)):
             if not _inside_convex_polygon(np.array(end), vertices):
-                raise ArenaError(
-                    f"{source}: wall {wall.name!r} {end_name} {list(end)} lies outside the perimeter"
-                )
+                raise ArenaError(f"{source}: wall {wall.name!r} {end_name} {list(end)} lies outside the perimeter")
     perimeter_walls = arena.perimeter.walls()
     for lm in arena.landmarks:
         centre = np.array(lm.position)
@@ -217,9 +213,7 @@ def check_geometry(arena: Arena, source: str = "<arena>") -> None:
         for wall in arena.walls:
             gap = _point_segment_distance(centre, np.array(wall.start), np.array(wall.end))
             if gap < lm.radius + wall.thickness / 2:
-                raise ArenaError(
-                    f"{source}: landmark {lm.name!r} at {list(lm.position)} intersects wall {wall.name!r}"
-                )
+                raise ArenaError(f"{source}: landmark {lm.name!r} at {list(lm.position)} intersects wall {wall.name!r}")
 
 
 def _tupled(mapping: dict) -> dict:

@@ -37,9 +37,7 @@ import pandas as pd
 
 from vpce.seeds import stream
 from vpce.world.free_space import check_connected, coverage, start_position
-
-N_ACTIONS = 8
-ACTION_HEADINGS = 2 * np.pi * np.arange(N_ACTIONS) / N_ACTIONS
+from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 
 
 @dataclass(frozen=True)
@@ -67,11 +65,11 @@ class ExplorationTrace:
 
 def action_probabilities(previous: int, excluded: set[int], bias_weights) -> np.ndarray:
     """Softmax of the bias weights over the actions not excluded; zeros if none remain."""
-    offsets = np.abs((np.arange(N_ACTIONS) - previous + N_ACTIONS // 2) % N_ACTIONS - N_ACTIONS // 2)
+    offsets = np.abs((np.arange(N_HEADINGS) - previous + N_HEADINGS // 2) % N_HEADINGS - N_HEADINGS // 2)
     weights = np.asarray(bias_weights, dtype=float)[offsets]
-    allowed = np.array([a not in excluded for a in range(N_ACTIONS)])
+    allowed = np.array([a not in excluded for a in range(N_HEADINGS)])
     if not allowed.any():
-        return np.zeros(N_ACTIONS)
+        return np.zeros(N_HEADINGS)
     logits = np.where(allowed, weights, -np.inf)
     expd = np.exp(logits - logits[allowed].max())
     return expd / expd.sum()
@@ -85,7 +83,7 @@ def move_is_feasible(ranges: np.ndarray, action: int, spec: ExplorationSpec, mov
     """
     beams = len(ranges)
     angles = 2 * np.pi * np.arange(beams) / beams
-    heading = ACTION_HEADINGS[action]
+    heading = HEADING_ANGLES[action]
     off = np.abs(np.angle(np.exp(1j * (angles - heading))))
     sector = off <= np.radians(spec.sector_half_width_deg) + 1e-9
     if ranges[sector].min() <= spec.step + spec.clearance:
@@ -104,13 +102,13 @@ def move_is_feasible(ranges: np.ndarray, action: int, spec: ExplorationSpec, mov
 
 
 def commanded_move(action: int, step: float) -> np.ndarray:
-    return step * np.array([np.cos(ACTION_HEADINGS[action]), np.sin(ACTION_HEADINGS[action])])
+    return step * np.array([np.cos(HEADING_ANGLES[action]), np.sin(HEADING_ANGLES[action])])
 
 
 def realised_move(action: int, spec: ExplorationSpec, rng) -> np.ndarray:
     """The displacement a commanded move produces, with the seeded actuation error."""
     heading_error, length_error = rng.normal(0.0, 1.0, size=2)
-    heading = ACTION_HEADINGS[action] + np.radians(spec.heading_noise_deg) * heading_error
+    heading = HEADING_ANGLES[action] + np.radians(spec.heading_noise_deg) * heading_error
     length = max(spec.step + spec.step_noise_m * length_error, 0.0)
     return length * np.array([np.cos(heading), np.sin(heading)])
 
@@ -118,7 +116,7 @@ def realised_move(action: int, spec: ExplorationSpec, rng) -> np.ndarray:
 def explore(scan: Callable[[float, float], np.ndarray], start, spec: ExplorationSpec, rng) -> ExplorationTrace:
     """Run Algorithm 1 from `start`; `scan(x, y)` returns the LiDAR ranges at a position."""
     position = np.asarray(start, dtype=float)
-    previous = int(rng.integers(N_ACTIONS))
+    previous = int(rng.integers(N_HEADINGS))
     excluded: set[int] = set()
     noisy = spec.step_noise_m > 0 or spec.heading_noise_deg > 0
     ranges = scan(*position)
@@ -129,7 +127,7 @@ def explore(scan: Callable[[float, float], np.ndarray], start, spec: Exploration
             chosen.append(-1)
             feasible.append(False)
             continue
-        action = int(rng.choice(N_ACTIONS, p=probabilities))
+        action = int(rng.choice(N_HEADINGS, p=probabilities))
         chosen.append(action)
         move = realised_move(action, spec, rng) if noisy else commanded_move(action, spec.step)
         if not move_is_feasible(ranges, action, spec, move):
@@ -154,8 +152,8 @@ def explore(scan: Callable[[float, float], np.ndarray], start, spec: Exploration
 def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.DataFrame:
     """One row per (stop, heading) in capture order, with a shuffled formation/evaluation split."""
     n_stops = len(stops)
-    stop = np.repeat(np.arange(n_stops), N_ACTIONS)
-    heading = np.tile(np.arange(N_ACTIONS), n_stops)
+    stop = np.repeat(np.arange(n_stops), N_HEADINGS)
+    heading = np.tile(np.arange(N_HEADINGS), n_stops)
     n = len(stop)
     order = rng.permutation(n)
     n_formation = int(round(formation_fraction * n))
@@ -167,7 +165,7 @@ def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.D
             "stop": stop.astype(np.int64),
             "x": stops[stop, 0] if n else np.zeros(0),
             "y": stops[stop, 1] if n else np.zeros(0),
-            "theta": ACTION_HEADINGS[heading],
+            "theta": HEADING_ANGLES[heading],
             "heading": heading.astype(np.int64),
             "split": split,
         }

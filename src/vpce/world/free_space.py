@@ -155,7 +155,9 @@ class DisconnectedArenaError(ValueError):
     """The robot cannot reach every part of an arena; the message says where it is cut."""
 
 
-def check_connected(arena: Arena, radius: float, resolution: float = DEFAULT_RESOLUTION_M, source: str = "") -> FreeSpace:
+def check_connected(
+    arena: Arena, radius: float, resolution: float = DEFAULT_RESOLUTION_M, source: str = ""
+) -> FreeSpace:
     """The arena's free space, or DisconnectedArenaError if it holds more than one place.
 
     An arena file with `allow_disconnected: true` is accepted as it is (exploration then

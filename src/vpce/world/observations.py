@@ -41,7 +41,7 @@ def render_batches(
         chunk = poses.iloc[first : first + batch_size]
         log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
         rgb_png, depth_png = [], []
-        for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"]):
+        for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"], strict=True):
             rgb, depth = simulator.render(x, y, theta)
             rgb_png.append(encode_rgb_png(rgb))
             depth_png.append(encode_depth_png(depth))

@@ -9,9 +9,9 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vpce.world.arena import Arena
-from vpce.world.exploration import ACTION_HEADINGS, N_ACTIONS
 from vpce.validation import load_schema, validate_document
+from vpce.world.arena import Arena
+from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 
 
 class ProbeSetError(ValueError):
@@ -62,7 +62,11 @@ def check_probes_fit(probe_set: ProbeSet, arena: Arena, radius: float, source: s
         for x, y in points:
             clearance = arena.clearance(x, y)
             if clearance < radius:
-                where = "inside an obstacle or outside the perimeter" if clearance <= 0 else f"{clearance:.3f} m from an obstacle"
+                where = (
+                    "inside an obstacle or outside the perimeter"
+                    if clearance <= 0
+                    else f"{clearance:.3f} m from an obstacle"
+                )
                 raise ProbeSetError(
                     f"{source or probe_set.name}: probe set {probe_set.name!r}, side {side!r}, position "
                     f"[{x}, {y}] is {where} in arena {arena.name!r}; the robot needs {radius} m "
@@ -76,8 +80,8 @@ def probe_table(probe_set: ProbeSet) -> pd.DataFrame:
     position = 0
     for side, points in probe_set.sides.items():
         for x, y in points:
-            for heading in range(N_ACTIONS):
-                rows.append((position, float(x), float(y), float(ACTION_HEADINGS[heading]), heading, side))
+            for heading in range(N_HEADINGS):
+                rows.append((position, float(x), float(y), float(HEADING_ANGLES[heading]), heading, side))
             position += 1
     frame = pd.DataFrame(rows, columns=["stop", "x", "y", "theta", "heading", "side"])
     frame.insert(0, "obs_id", np.arange(len(frame), dtype=np.int64))

@@ -143,16 +143,12 @@ class Simulator:
                 rgbaColor=list(lm.rgba),
                 physicsClientId=self._client,
             )
-            pybullet.createMultiBody(
-                0, collision, visual, [*lm.position, lm.height / 2], physicsClientId=self._client
-            )
+            pybullet.createMultiBody(0, collision, visual, [*lm.position, lm.height / 2], physicsClientId=self._client)
         self._add_floor()
 
     def _add_wall(self, wall: Wall) -> None:
         half = [wall.length / 2, wall.thickness / 2, wall.height / 2]
-        collision = pybullet.createCollisionShape(
-            pybullet.GEOM_BOX, halfExtents=half, physicsClientId=self._client
-        )
+        collision = pybullet.createCollisionShape(pybullet.GEOM_BOX, halfExtents=half, physicsClientId=self._client)
         visual = pybullet.createVisualShape(
             pybullet.GEOM_BOX, halfExtents=half, rgbaColor=list(wall.rgba), physicsClientId=self._client
         )
@@ -176,9 +172,7 @@ class Simulator:
             rgbaColor=[1, 1, 1, 1] if floor.texture else list(floor.rgba),
             physicsClientId=self._client,
         )
-        body = pybullet.createMultiBody(
-            0, -1, visual, [0, 0, -FLOOR_THICKNESS / 2], physicsClientId=self._client
-        )
+        body = pybullet.createMultiBody(0, -1, visual, [0, 0, -FLOOR_THICKNESS / 2], physicsClientId=self._client)
         if floor.texture is not None:
             path = Path(self._texture_dir.name) / "floor.png"
             image = floor_texture(floor.rgba, floor.texture, size)
@@ -190,7 +184,9 @@ class Simulator:
 def floor_texture(rgba, texture, size_m: float) -> np.ndarray:
     """A seeded checkerboard with pixel noise, so the floor's look changes with distance."""
     coords = (np.arange(TEXTURE_PIXELS) + 0.5) * size_m / TEXTURE_PIXELS
-    tiles = (np.floor(coords / texture.tile).astype(int)[:, None] + np.floor(coords / texture.tile).astype(int)[None, :]) % 2
+    tiles = (
+        np.floor(coords / texture.tile).astype(int)[:, None] + np.floor(coords / texture.tile).astype(int)[None, :]
+    ) % 2
     shade = 1.0 + texture.contrast * (tiles - 0.5)
     noise = np.random.default_rng(texture.seed).uniform(-1, 1, shade.shape) * texture.noise
     image = np.clip(np.asarray(rgba[:3])[None, None, :] * (shade + noise)[..., None], 0, 1)

@@ -8,16 +8,15 @@ saying exactly what was used). The library does no file I/O except loading weigh
 Methods (see :func:`make_extractor`):
 
 ``"multimodal"``
-    :class:`~vpce.encoding.features.multimodal.MultimodalExtractor`: HOG + RGB colour histogram +
-    "spatial histogram" (eq. 2). Options ``blocks``, ``block_scaling``.
+    :class:`~vpce.encoding.features.multimodal.MultimodalExtractor`: HOG + RGB colour
+    histogram + "spatial histogram" (eq. 2). Options ``blocks``, ``block_scaling``.
 ``"cnn"``
-    :class:`~vpce.encoding.features.cnn.CNNExtractor`: ResNet50 (eq. 1) or EfficientNet-Lite0,
-    classifier removed. Options ``backbone``, ``weights``, ``weights_path``, ``download``,
-    ``download_timeout``, ``seed``, ``pool``, ``input_size``, ``precision``,
-    ``batch_size``, ``device``.
+    :class:`~vpce.encoding.features.cnn.CNNExtractor`: ResNet50 (eq. 1) or
+    EfficientNet-Lite0, classifier removed. Options: the fields of
+    :class:`~vpce.encoding.features.cnn.options.CNNOptions`.
 
-The CNN module (and so torch) is imported lazily: building a multimodal extractor does not
-import torch.
+The CNN package (and so torch) is imported lazily: building a multimodal extractor does
+not import torch.
 """
 
 from __future__ import annotations
@@ -26,40 +25,29 @@ import inspect
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
+from .images import validate_images
 
-__all__ = [
-    "METHODS",
-    "CNNExtractor",
-    "MultimodalExtractor",
-    "WeightsUnavailableError",
-    "efficientnet_lite0_classifier",
-    "make_extractor",
-    "validate_images",
-]
+__all__ = ["METHODS", "make_extractor", "option_names", "validate_images"]
 
 METHODS = ("multimodal", "cnn")
 
 
-def validate_images(images: Any) -> np.ndarray:
-    """Check that ``images`` is an ``(N, H, W, 3)`` uint8 numpy array and return it.
+def option_names(method: str) -> tuple[str, ...]:
+    """The options a feature method takes (the config's `features.<method>` keys)."""
+    if method == "multimodal":
+        from .multimodal import MultimodalExtractor
 
-    Raises ``TypeError`` for a non-array or a wrong dtype and ``ValueError`` for a wrong
-    shape. ``N`` may be 0.
-    """
-    if not isinstance(images, np.ndarray):
-        raise TypeError(f"images must be a numpy array, got {type(images).__name__}")
-    if images.dtype != np.uint8:
-        raise TypeError(f"images must have dtype uint8, got {images.dtype}")
-    if images.ndim != 4 or images.shape[-1] != 3:
-        raise ValueError(f"images must have shape (N, H, W, 3) (RGB), got {images.shape}")
-    if images.shape[1] < 1 or images.shape[2] < 1:
-        raise ValueError(f"images must have positive height and width, got {images.shape}")
-    return images
+        params = inspect.signature(MultimodalExtractor.__init__).parameters
+        return tuple(n for n, p in params.items() if n != "self" and p.kind is p.KEYWORD_ONLY)
+    if method == "cnn":
+        from .cnn.options import OPTION_NAMES
+
+        return OPTION_NAMES
+    raise ValueError(f"unknown feature method {method!r}; known methods: {', '.join(METHODS)}")
 
 
-def check_options(method: str, options: Mapping[str, Any] | None, allowed) -> dict:
-    """Return ``options`` as a dict after checking that every key is in ``allowed``.
+def check_options(method: str, options: Mapping[str, Any] | None) -> dict:
+    """``options`` as a dict after checking that every key is one of the method's.
 
     Raises ``ValueError`` naming the first unknown key.
     """
@@ -67,18 +55,13 @@ def check_options(method: str, options: Mapping[str, Any] | None, allowed) -> di
         return {}
     if not isinstance(options, Mapping):
         raise ValueError(f"options for method {method!r} must be a mapping, got {type(options).__name__}")
-    allowed = tuple(allowed)
+    allowed = option_names(method)
     for key in options:
         if key not in allowed:
             raise ValueError(
                 f"unknown option {key!r} for feature method {method!r}; known options: {', '.join(allowed)}"
             )
     return dict(options)
-
-
-def _option_names(cls) -> tuple[str, ...]:
-    params = inspect.signature(cls.__init__).parameters
-    return tuple(n for n, p in params.items() if n not in ("self", "threads") and p.kind is p.KEYWORD_ONLY)
 
 
 def make_extractor(method: str, options: Mapping[str, Any] | None = None, threads: int = 1):
@@ -96,26 +79,11 @@ def make_extractor(method: str, options: Mapping[str, Any] | None = None, thread
         threads where torch still allows it). The multimodal extractor is single-threaded
         and ignores it.
     """
+    opts = check_options(method, options)
     if method == "multimodal":
         from .multimodal import MultimodalExtractor
 
-        opts = check_options(method, options, _option_names(MultimodalExtractor))
         return MultimodalExtractor(**opts)
-    if method == "cnn":
-        from .cnn import CNNExtractor
+    from .cnn import CNNExtractor
 
-        opts = check_options(method, options, _option_names(CNNExtractor))
-        return CNNExtractor(**opts, threads=threads)
-    raise ValueError(f"unknown feature method {method!r}; known methods: {', '.join(METHODS)}")
-
-
-def __getattr__(name: str):  # lazy access, so that importing this package does not import torch
-    if name == "MultimodalExtractor":
-        from .multimodal import MultimodalExtractor
-
-        return MultimodalExtractor
-    if name in ("CNNExtractor", "WeightsUnavailableError", "efficientnet_lite0_classifier"):
-        from . import cnn
-
-        return getattr(cnn, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return CNNExtractor(**opts, threads=threads)

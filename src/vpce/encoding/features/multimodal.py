@@ -30,7 +30,7 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from . import validate_images
+from .images import validate_images
 
 __all__ = ["BLOCKS", "BLOCK_DIMS", "MultimodalExtractor", "hog_descriptors"]
 
@@ -58,7 +58,9 @@ BLOCK_DIMS = {
     "spatial": SPATIAL_SIZE * SPATIAL_SIZE * 3,  # 3072
 }
 
-_HOG = cv2.HOGDescriptor(HOG_WIN_SIZE, (HOG_BLOCK, HOG_BLOCK), (HOG_STRIDE, HOG_STRIDE), (HOG_CELL, HOG_CELL), HOG_NBINS)
+_HOG = cv2.HOGDescriptor(
+    HOG_WIN_SIZE, (HOG_BLOCK, HOG_BLOCK), (HOG_STRIDE, HOG_STRIDE), (HOG_CELL, HOG_CELL), HOG_NBINS
+)
 
 
 def hog_descriptors(grey: np.ndarray) -> np.ndarray:
