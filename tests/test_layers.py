@@ -82,3 +82,23 @@ def test_the_readme_layout_names_every_module():
         parent = "/".join(name.split(".")[:-1])
         assert re.search(rf"`{re.escape(leaf)}`|`{re.escape(leaf)}/`", layout), f"README layout omits {name}"
         assert f"src/{parent}/" in layout, f"README layout has no row for src/{parent}/"
+
+
+def test_rule_scripts_only_unpack_and_call_a_step():
+    """A rule script imports nothing but `log_to_file` and the steps; it reads and writes no file."""
+    for path in sorted((REPO / "workflow/scripts").glob("*.py")):
+        tree = ast.parse(path.read_text())
+        imported = {
+            (node.module, alias.name)
+            for node in ast.walk(tree)
+            if isinstance(node, ast.ImportFrom)
+            for alias in node.names
+        }
+        plain = [node for node in ast.walk(tree) if isinstance(node, ast.Import)]
+        assert not plain, f"{path.name} imports a module outside the steps"
+        for module, name in imported:
+            assert module.startswith("vpce.steps.") or (module, name) == ("vpce.io", "log_to_file"), (path.name, module)
+        calls = {
+            node.func.id for node in ast.walk(tree) if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
+        }
+        assert not calls & {"open", "print"}, path.name

@@ -10,7 +10,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vpce.encoding.features import make_extractor
-from vpce.io import iter_rgb_batches, matrix_column, with_metadata, write_parquet_batches
+from vpce.io import iter_rgb_batches, matrix_column, vector_schema, write_parquet_batches
 
 log = logging.getLogger("vpce.steps.features")
 
@@ -22,10 +22,7 @@ def feature_batches(images_file: str, method: str, options: dict, threads: int, 
     total = pq.ParquetFile(images_file).metadata.num_rows
     log.info("features %s on %s: %d images, %s", method, images_file, total, extractor.metadata)
     metadata = {"kind": "features", "method": method, "options": options, "extractor": extractor.metadata}
-    schema = with_metadata(
-        pa.schema([pa.field("obs_id", pa.int64()), pa.field("feature", pa.list_(pa.float32(), extractor.dim))]),
-        metadata,
-    )
+    schema = vector_schema("feature", extractor.dim, metadata)
 
     def batches():
         done, started = 0, time.perf_counter()
