@@ -104,6 +104,7 @@ analysis:
   rate_maps: {bin_size_m: 0.2, extent_m: 2.8, smoothing_sigma_bins: 1.0, min_occupancy: 1.0}
   n_shuffles: 100
   shuffle_mode: circular
+  conventions: skaggs
   field_threshold_fraction: 0.2
   field_min_bins: 4
   decoder: {n_neighbors: 5, metric: euclidean, recall_radii_m: [0.3, 0.5, 1.0]}

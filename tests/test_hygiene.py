@@ -78,3 +78,13 @@ def test_config_key_table_is_one_table():
     lines = (REPO / "config/README.md").read_text().splitlines()
     rows = [i for i, line in enumerate(lines) if line.startswith("| `")]
     assert rows and all(lines[i].startswith("|") for i in range(rows[0], rows[-1] + 1))
+
+
+def test_the_lock_holds_one_opencv_and_the_readme_installs_it_as_locked():
+    lock = (REPO / "environment.lock").read_text()
+    pins = re.findall(r"^([A-Za-z0-9_.-]+)==", lock, re.M)
+    assert "opencv-python-headless" in pins and "opencv-python" not in pins
+    assert "--override overrides.txt" in lock.splitlines()[1]
+    readme = (REPO / "README.md").read_text()
+    assert readme.count("pip install --no-deps --require-hashes -r environment.lock") == 2
+    assert "pip install --no-deps --require-hashes -r environment.lock" in (REPO / ".ci/run").read_text()

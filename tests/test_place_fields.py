@@ -57,7 +57,7 @@ def test_uniform_map_has_zero_information_unit_sparsity_and_selectivity():
     occ = np.ones((20, 20))
     np.testing.assert_allclose(spatial_information(maps, occ), 0.0, atol=1e-9)
     np.testing.assert_allclose(sparsity(maps, occ), 1.0, atol=1e-12)
-    np.testing.assert_allclose(selectivity(maps), 1.0, atol=1e-12)
+    np.testing.assert_allclose(selectivity(maps, occ), 1.0, atol=1e-12)
 
 
 def test_two_bin_map_by_hand():
@@ -67,9 +67,22 @@ def test_two_bin_map_by_hand():
     occ = np.array([[3.0, 3.0, 50.0]])
     np.testing.assert_allclose(spatial_information(m, occ), [1.0])
     np.testing.assert_allclose(sparsity(m, occ), [0.5])
-    np.testing.assert_allclose(selectivity(m), [2.0])
-    # Unequal occupancy: p = (1/4, 3/4), rates (1, 0): r = 1/4, SI = 1/4 * 4 * log2 4 = 2.
+    np.testing.assert_allclose(selectivity(m, occ), [2.0])
+    # Unequal occupancy: p = (1/4, 3/4), rates (1, 0): r = 1/4, SI = 1/4 * 4 * log2 4 = 2,
+    # selectivity = peak / occupancy-weighted mean = 4 (the unweighted mean would give 2).
     np.testing.assert_allclose(spatial_information(m, np.array([[1.0, 3.0, 0.0]])), [2.0])
+    np.testing.assert_allclose(selectivity(m, np.array([[1.0, 3.0, 0.0]])), [4.0])
+
+
+def test_bnt_information_drops_the_bins_below_the_mean():
+    # Rates (1, 0.25, 0.25), equal occupancy: r = 0.5, ratios (2, 0.5, 0.5).
+    # Skaggs: 1/3 * 2 * 1 + 2 * 1/3 * 0.5 * (-1) = 1/3; BNT clamps log2(0.5) to 0: 2/3.
+    m = np.array([[[1.0, 0.25, 0.25]]])
+    occ = np.ones((1, 3))
+    np.testing.assert_allclose(spatial_information(m, occ, "skaggs"), [1 / 3])
+    np.testing.assert_allclose(spatial_information(m, occ, "bnt"), [2 / 3])
+    with pytest.raises(ValueError, match="convention"):
+        spatial_information(m, occ, "other")
 
 
 def test_information_is_not_clamped_and_zero_rate_is_nan():

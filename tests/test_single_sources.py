@@ -124,3 +124,10 @@ def test_primary_condition_is_defined_once():
             continue
         text = path.read_text()
         assert '"after" if' not in text and 'get("after"' not in text and '"after" in e' not in text, path
+
+
+def test_place_field_conventions_are_the_schemas():
+    from vpce.analysis.place_fields import CONVENTIONS
+
+    assert SCHEMA["properties"]["analysis"]["properties"]["conventions"]["enum"] == list(CONVENTIONS)
+    assert "`analysis.conventions`" in CONFIG_DOCS

@@ -218,7 +218,7 @@ properties:
   analysis:
     type: object
     additionalProperties: false
-    required: [enabled, rate_maps, n_shuffles, shuffle_mode, field_threshold_fraction, field_min_bins, decoder, sparsity_variants]
+    required: [enabled, rate_maps, n_shuffles, shuffle_mode, conventions, field_threshold_fraction, field_min_bins, decoder, sparsity_variants]
     properties:
       enabled: {type: boolean}
       rate_maps:
@@ -232,6 +232,7 @@ properties:
           min_occupancy: {type: number, minimum: 0}
       n_shuffles: {type: integer, minimum: 1}
       shuffle_mode: {enum: [circular, permutation]}
+      conventions: {enum: [skaggs, bnt]}
       field_threshold_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       field_min_bins: {type: integer, minimum: 1}
       decoder:

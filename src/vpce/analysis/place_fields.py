@@ -36,6 +36,7 @@ from scipy.special import xlogy
 from vpce.world.headings import HEADING_STEP, N_HEADINGS
 
 _SHUFFLE_MODES = ("circular", "permutation")
+CONVENTIONS = ("skaggs", "bnt")  # the literature's formulas; BNT/opexebo's (see the module docstring)
 _MIN_SHIFT_FRACTION = 0.1
 
 
@@ -165,6 +166,11 @@ def rate_maps_by_heading(x, y, heading, activations, spec: RateMapSpec = RateMap
 # ------------------------------------------------------------------- map statistics
 
 
+def _check_convention(convention: str) -> None:
+    if convention not in CONVENTIONS:
+        raise ValueError(f"convention must be one of {', '.join(CONVENTIONS)}; got {convention!r}")
+
+
 def _occupancy_probability(maps: np.ndarray, occupancy) -> tuple[np.ndarray, np.ndarray]:
     """Rates with masked bins zeroed, and per-cell occupancy probabilities over valid bins.
 
@@ -183,18 +189,26 @@ def _occupancy_probability(maps: np.ndarray, occupancy) -> tuple[np.ndarray, np.
     return np.where(valid, maps, 0.0), p
 
 
-def spatial_information(maps, occupancy) -> np.ndarray:
-    """Skaggs spatial information, bits per unit activation, per cell.
+def spatial_information(maps, occupancy, convention: str = "skaggs") -> np.ndarray:
+    """Spatial information, bits per unit activation, per cell (Skaggs et al. 1993).
 
     ``sum_i p_i (r_i / r) log2(r_i / r)`` with ``p_i`` the occupancy probability over
     unmasked bins and ``r = sum_i p_i r_i``. Bins with ``r_i = 0`` contribute 0 (the
     limit); ``r = 0`` or no unmasked bins gives NaN. Rates must be non-negative.
+    ``convention="bnt"`` clamps the log's argument at 1, as BNT and opexebo do, so bins
+    below the mean contribute 0 instead of a negative term: bnt >= skaggs, and
+    ``skaggs = bnt + sum_{r_i < r} p_i (r_i / r) log2(r_i / r)``.
     """
+    _check_convention(convention)
     rates, p = _occupancy_probability(maps, occupancy)
     mean = (p * rates).sum(axis=(-2, -1), keepdims=True)
     with np.errstate(invalid="ignore", divide="ignore"):
         ratio = rates / mean
-        info = (p * xlogy(ratio, ratio)).sum(axis=(-2, -1)) / np.log(2)
+        if convention == "bnt":
+            terms = p * ratio * np.log2(np.maximum(ratio, 1.0))
+        else:
+            terms = p * xlogy(ratio, ratio) / np.log(2)
+        info = terms.sum(axis=(-2, -1))
     return np.where(mean[..., 0, 0] > 0, info, np.nan)
 
 
@@ -208,49 +222,67 @@ def sparsity(maps, occupancy) -> np.ndarray:
         return np.where(second > 0, first**2 / second, np.nan)
 
 
-def selectivity(maps) -> np.ndarray:
-    """Peak over mean rate (unweighted mean over unmasked bins): 1 for a flat map."""
+def selectivity(maps, occupancy) -> np.ndarray:
+    """Peak rate over the occupancy-weighted mean rate (Skaggs et al. 1996; BNT, opexebo):
+    1 for a flat map. NaN without unmasked bins or with a mean of 0."""
+    rates, p = _occupancy_probability(maps, occupancy)
     maps = np.asarray(maps, dtype=float)
     finite = np.isfinite(maps)
-    count = finite.sum(axis=(-2, -1))
     peak = np.where(finite, maps, -np.inf).max(axis=(-2, -1))
-    total = np.where(finite, maps, 0.0).sum(axis=(-2, -1))
+    mean = (p * rates).sum(axis=(-2, -1))
     with np.errstate(invalid="ignore", divide="ignore"):
-        mean = total / count
-        return np.where((count > 0) & (mean > 0), peak / mean, np.nan)
+        return np.where(finite.any(axis=(-2, -1)) & (mean > 0), peak / mean, np.nan)
 
 
 _NEIGHBOURS = np.array([[1.0, 1.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.0]])
 
 
-def coherence(maps) -> np.ndarray:
+def coherence(maps, convention: str = "skaggs") -> np.ndarray:
     """Spatial coherence (Muller & Kubie 1989) per cell, as a Pearson r (no Fisher z).
 
-    Correlation, over unmasked bins that have at least one unmasked neighbour, between a
-    bin's rate and the mean rate of its (up to 8) unmasked neighbours. Pass the
-    UNSMOOTHED maps (``rate_maps`` with ``smoothing_sigma_bins=0``): smoothing correlates
-    neighbours by construction. A constant map (zero variance) gives NaN.
+    ``skaggs``: the correlation, over unmasked bins that have at least one unmasked
+    neighbour, between a bin's rate and the mean rate of its (up to 8) unmasked
+    neighbours; bins outside the grid are not neighbours.
+    ``bnt`` (BNT, opexebo ``rate_map_coherence``): the neighbour mean drops masked
+    neighbours but counts bins outside the grid as rate 0; then masked bins are set to 0
+    in both maps (the neighbour mean of a masked bin is kept) and the correlation runs
+    over the whole grid.
+    Pass the UNSMOOTHED maps (``rate_maps`` with ``smoothing_sigma_bins=0``): smoothing
+    correlates neighbours by construction. A constant map (zero variance) gives NaN.
     """
+    _check_convention(convention)
     maps = np.asarray(maps, dtype=float)
     squeeze = maps.ndim == 2
     if squeeze:
         maps = maps[None]
     finite = np.isfinite(maps)
     kernel = _NEIGHBOURS.reshape((1,) * (maps.ndim - 2) + (3, 3))
-    nb_sum = ndimage.correlate(np.where(finite, maps, 0.0), kernel, mode="constant")
-    nb_count = ndimage.correlate(finite.astype(float), kernel, mode="constant")
-    use = finite & (nb_count > 0.5)
+    values = np.where(finite, maps, 0.0)
+    nb_sum = ndimage.correlate(values, kernel, mode="constant")
+    outside_counts = 1.0 if convention == "bnt" else 0.0
+    nb_count = ndimage.correlate(finite.astype(float), kernel, mode="constant", cval=outside_counts)
+    if convention == "bnt":
+        use = np.ones_like(finite)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            neighbour_mean = np.where(nb_count > 0.5, nb_sum / np.where(nb_count > 0.5, nb_count, 1.0), 0.0)
+        r = _pearson(values, neighbour_mean, use)
+    else:
+        use = finite & (nb_count > 0.5)
+        r = _pearson(values, np.where(use, nb_sum / np.where(use, nb_count, 1.0), 0.0), use)
+    return r[0] if squeeze else r
+
+
+def _pearson(a: np.ndarray, b: np.ndarray, use: np.ndarray) -> np.ndarray:
+    """Pearson r of a and b over the bins `use` of each map (last two axes); NaN below 3 bins."""
     n = use.sum(axis=(-2, -1))
     with np.errstate(invalid="ignore", divide="ignore"):
-        a = np.where(use, maps, 0.0)
-        b = np.where(use, nb_sum / np.where(use, nb_count, 1.0), 0.0)
+        a, b = np.where(use, a, 0.0), np.where(use, b, 0.0)
         ma = a.sum(axis=(-2, -1), keepdims=True) / n[..., None, None]
         mb = b.sum(axis=(-2, -1), keepdims=True) / n[..., None, None]
         da, db = np.where(use, a - ma, 0.0), np.where(use, b - mb, 0.0)
         cov = (da * db).sum(axis=(-2, -1))
         var = (da**2).sum(axis=(-2, -1)) * (db**2).sum(axis=(-2, -1))
-        r = np.where((n > 2) & (var > 0), cov / np.sqrt(var), np.nan)
-    return r[0] if squeeze else r
+        return np.where((n > 2) & (var > 0), cov / np.sqrt(var), np.nan)
 
 
 # ------------------------------------------------------------------------ place fields
@@ -387,8 +419,9 @@ def shuffled_information(
     n_shuffles: int = 100,
     rng=None,
     mode: str = "circular",
+    convention: str = "skaggs",
 ) -> np.ndarray:
-    """Null distribution of spatial information, (n_shuffles, k).
+    """Null distribution of spatial information (of `convention`), (n_shuffles, k).
 
     Positions (hence occupancy) stay; the activation rows are shifted circularly along
     the exploration order given by ``order`` (e.g. obs_id; None = row order) or permuted,
@@ -410,7 +443,7 @@ def shuffled_information(
         # Row perm[i] now sits at observation i's position: it falls in i's bin.
         shuffled_bin[perm] = b
         sums = _binned_sums(shuffled_bin, a, spec.n_bins**2)
-        null[i] = spatial_information(_maps_from_sums(sums, occupancy, spec), occupancy)
+        null[i] = spatial_information(_maps_from_sums(sums, occupancy, spec), occupancy, convention)
     return null
 
 
@@ -461,6 +494,7 @@ def cell_statistics(
     threshold_fraction: float = 0.2,
     min_bins: int = 4,
     shuffle_mode: str = "circular",
+    convention: str = "skaggs",
 ) -> pd.DataFrame:
     """One row per cell with every statistic of this module.
 
@@ -473,8 +507,8 @@ def cell_statistics(
     a = _as_activations(activations, len(np.asarray(x)))
     maps, occupancy = rate_maps(x, y, a, spec)
     raw_maps, _ = rate_maps(x, y, a, dataclasses.replace(spec, smoothing_sigma_bins=0.0))
-    si = spatial_information(maps, occupancy)
-    null = shuffled_information(x, y, a, order, spec, n_shuffles, rng, mode=shuffle_mode)
+    si = spatial_information(maps, occupancy, convention)
+    null = shuffled_information(x, y, a, order, spec, n_shuffles, rng, mode=shuffle_mode, convention=convention)
     sig = information_significance(si, null)
     fields = field_statistics(maps, spec, threshold_fraction, min_bins)
     return pd.DataFrame(
@@ -484,8 +518,8 @@ def cell_statistics(
             "si_p_value": sig["p_values"],
             "si_significant": sig["significant"],
             "sparsity": sparsity(maps, occupancy),
-            "selectivity": selectivity(maps),
-            "coherence": coherence(raw_maps),
+            "selectivity": selectivity(maps, occupancy),
+            "coherence": coherence(raw_maps, convention),
             "n_fields": fields["n_fields"].to_numpy(),
             "total_field_area_m2": fields["total_field_area_m2"].to_numpy(),
             "largest_field_area_m2": fields["largest_field_area_m2"].to_numpy(),

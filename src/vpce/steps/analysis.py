@@ -45,6 +45,7 @@ def place_field_table(data, settings: dict, rng) -> pd.DataFrame:
         threshold_fraction=settings["field_threshold_fraction"],
         min_bins=settings["field_min_bins"],
         shuffle_mode=settings["shuffle_mode"],
+        convention=settings["conventions"],
     )
 
 
@@ -58,7 +59,10 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
     decoder = decoder_spec(settings["decoder"])
     data = load_model(files["observations"], files["features"], files["cells"])
     cells = place_field_table(data, settings, model_rng(model, "shuffles"))
-    write_table(outputs["place_fields"], frame_table(cells, {"kind": "place_fields", "model": model}))
+    write_table(
+        outputs["place_fields"],
+        frame_table(cells, {"kind": "place_fields", "model": model, "conventions": settings["conventions"]}),
+    )
 
     decoding = pd.DataFrame(decoding_with_baselines(data, decoder, model_rng(model, "decoding")))
     write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
