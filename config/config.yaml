@@ -105,6 +105,8 @@ analysis:
   n_shuffles: 100
   shuffle_mode: circular
   conventions: skaggs
+  held_out_walk: true
+  stop_blocks: 5
   field_threshold_fraction: 0.2
   field_min_bins: 4
   decoder: {n_neighbors: 5, metric: euclidean, recall_radii_m: [0.3, 0.5, 1.0]}

@@ -337,3 +337,60 @@ def test_decode_rejects_mismatched_inputs():
         decode(train, xy[:3], np.zeros(4, int), np.zeros((1, 3)), DecoderSpec(n_neighbors=1))
     empty = decode(train, xy, np.zeros(4, int), np.zeros((0, 3)), DecoderSpec(n_neighbors=1))
     assert list(empty.columns) == ["x_hat", "y_hat", "heading_hat"] and len(empty) == 0
+
+
+# ----------------------------------------------------------------------------- splits
+
+
+def test_stop_blocks_cut_the_walk_into_consecutive_stops():
+    from vpce.analysis.decoding import stop_blocks_split
+
+    stops = np.repeat(np.arange(10), 8)
+    split = stop_blocks_split(stops, 3)
+    assert split.name == "stop_blocks" and len(split.folds) == 3
+    queried = np.concatenate([queries for _, queries in split.folds])
+    np.testing.assert_array_equal(np.sort(queried), np.arange(len(stops)))  # every row queried once
+    for database, queries in split.folds:
+        block = np.unique(stops[queries])
+        np.testing.assert_array_equal(block, np.arange(block[0], block[-1] + 1))  # consecutive stops
+        assert not set(stops[database]) & set(block)  # no image of a query stop in the database
+    with pytest.raises(ValueError, match="blocks"):
+        stop_blocks_split(stops, 11)
+
+
+def test_per_image_split_gives_the_decoders_numbers():
+    from vpce.analysis.decoding import evaluate_split, per_image_split
+
+    rng = np.random.default_rng(0)
+    xy = rng.uniform(-2, 2, size=(200, 2))
+    heading = rng.integers(0, 8, 200)
+    vectors = np.column_stack([xy, rng.normal(size=(200, 3))])
+    labels = np.where(np.arange(200) % 5 == 0, "evaluation", "formation")
+    train, test = labels == "formation", labels == "evaluation"
+    pooled = evaluate_split(vectors, xy, heading, per_image_split(labels))
+    direct = evaluate_decoder(vectors[train], xy[train], heading[train], vectors[test], xy[test], heading[test])
+    assert {key: pooled[key] for key in direct} == direct
+    assert pooled["n_queries"] == test.sum() and pooled["n_folds"] == 1
+
+
+def test_a_twin_in_the_database_is_what_the_held_out_walk_removes():
+    """Every evaluation image has an identical formation twin: the per-image split decodes
+    it perfectly; queries from another walk (no twins) show the real error."""
+    from vpce.analysis.decoding import evaluate_split, held_out_walk_split, per_image_split
+
+    rng = np.random.default_rng(1)
+    walk_xy = rng.uniform(-2, 2, size=(100, 2))
+    walk = np.column_stack([walk_xy, np.zeros(100)]) + rng.normal(scale=0.5, size=(100, 3))
+    xy = np.vstack([walk_xy, walk_xy[:25]])  # 25 evaluation images: twins of formation ones
+    vectors = np.vstack([walk, walk[:25]])
+    heading = np.zeros(125, dtype=int)
+    labels = np.array(["formation"] * 100 + ["evaluation"] * 25)
+    leaky = evaluate_split(vectors, xy, heading, per_image_split(labels), DecoderSpec(n_neighbors=1))
+    assert leaky["median_error_m"] == 0.0
+    other_xy = rng.uniform(-2, 2, size=(40, 2))
+    other = np.column_stack([other_xy, np.zeros(40)]) + rng.normal(scale=0.5, size=(40, 3))
+    pool_vectors, pool_xy = np.vstack([walk, other]), np.vstack([walk_xy, other_xy])
+    held = evaluate_split(
+        pool_vectors, pool_xy, np.zeros(140, dtype=int), held_out_walk_split(100, 40), DecoderSpec(n_neighbors=1)
+    )
+    assert held["median_error_m"] > 0.1 and held["n_queries"] == 40

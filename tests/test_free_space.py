@@ -146,3 +146,20 @@ def test_algorithm_1_covers_every_arena_at_the_defaults(repo, default_config, na
             for seed in default_config["seeds"]
         }
     assert min(shares.values()) >= COVERAGE_TARGETS[name], shares
+
+
+def test_the_held_out_walk_is_another_walk_of_the_same_seed(repo, smoke_config):
+    """Its own stream: another start and other stops, the same for the same seed; the
+    fitted walk is unchanged by its existence."""
+    arena = load_arena(repo / "resources/arenas/open.yaml")
+    spec = exploration_spec(smoke_config)
+    with Simulator(arena, CameraSpec(width=16, height=16), lidar_spec(smoke_config)) as simulator:
+        _, fitted, _ = explore_arena(arena, simulator.scan, spec, 7)
+        _, held_out, _ = explore_arena(arena, simulator.scan, spec, 7, walk="held_out")
+        _, again, _ = explore_arena(arena, simulator.scan, spec, 7, walk="held_out")
+        _, fitted_again, _ = explore_arena(arena, simulator.scan, spec, 7, walk="fitted")
+    assert fitted.start != held_out.start
+    np.testing.assert_array_equal(held_out.stops, again.stops)
+    np.testing.assert_array_equal(fitted.stops, fitted_again.stops)
+    with pytest.raises(ValueError, match="walk"):
+        explore_arena(arena, simulator.scan, spec, 7, walk="third")

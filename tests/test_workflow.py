@@ -148,6 +148,16 @@ def test_beyond_the_paper_tables(smoke_run):
     assert {"median_error_m", "p95_error_m", "heading_accuracy", "recall_at_1_0.3m", "recall_at_1_1.0m"} <= set(
         decoding.columns
     )
+    # Every model and the raw features, in every split; the held-out walk's queries are its own images.
+    counts = decoding.groupby(["split", "decoder"]).size()
+    assert set(counts.index.get_level_values("split")) == {"per_image", "stop_blocks", "held_out_walk"}
+    assert (counts.drop("raw_features", level="decoder") == n_models).all()
+    assert (counts.xs("raw_features", level="decoder") == n_models // len(config["cells"]["k"])).all()
+    held_out = pq.read_table(seed_dir(workdir, config) / "open/held_out/observations.parquet", columns=["split"])
+    queries = decoding[(decoding["split"] == "held_out_walk") & (decoding["arena"] == "open")]["n_queries"]
+    assert (queries == held_out.num_rows).all() and set(held_out.column("split").to_pylist()) == {"held_out"}
+    stop_blocks = decoding[decoding["split"] == "stop_blocks"]
+    assert (stop_blocks["n_folds"] == config["analysis"]["stop_blocks"]).all()
     sparsity = pd.read_csv(seed_dir(workdir, config) / "tables/sparsity.csv")
     assert set(sparsity["variant"]) == {v["name"] for v in config["analysis"]["sparsity_variants"]}
     assert len(sparsity) == n_models * len(config["analysis"]["sparsity_variants"])
@@ -259,6 +269,8 @@ def test_clean_checkout_dry_run_lists_every_job(tmp_path, smoke_config):
     text = result.stdout + result.stderr
     for rule in (
         "simulate",
+        "simulate_held_out",
+        "extract_held_out_features",
         "render_probes",
         "draw_arena",
         "extract_features",

@@ -356,24 +356,41 @@ def place_field_statistics_figure(per_cell):
 
 
 def decoding_figure(decoding):
-    """Median position error against k, per arena and method, with the baselines."""
+    """Median position error against k, per arena and method, for every split (line style)
+    and decoder (colour), the raw features as horizontal lines."""
     arenas = list(dict.fromkeys(decoding["arena"]))
     methods = list(dict.fromkeys(decoding["method"]))
-    fig, axes = plt.subplots(len(arenas), len(methods), figsize=(5 * len(methods), 3.6 * len(arenas)), squeeze=False)
+    styles = {"per_image": "-", "held_out_walk": "--", "stop_blocks": ":"}
+    decoders = [d for d in dict.fromkeys(decoding["decoder"]) if d != "raw_features"]
+    colours = dict(zip(decoders, plt.rcParams["axes.prop_cycle"].by_key()["color"], strict=False))
+    fig, axes = plt.subplots(len(arenas), len(methods), figsize=(5.5 * len(methods), 3.8 * len(arenas)), squeeze=False)
     for row, arena in enumerate(arenas):
         for col, method in enumerate(methods):
             ax = axes[row, col]
             subset = decoding[(decoding["arena"] == arena) & (decoding["method"] == method)]
-            for decoder, group in subset[subset["decoder"] != "raw_features"].groupby("decoder"):
+            for (split, decoder), group in subset[subset["decoder"] != "raw_features"].groupby(["split", "decoder"]):
                 group = group.sort_values("k")
-                ax.plot(group["k"], group["median_error_m"], marker="o", label=decoder)
-            raw = subset[subset["decoder"] == "raw_features"]
-            if len(raw):
-                ax.axhline(raw["median_error_m"].iloc[0], color="black", linestyle="--", label="raw_features")
+                ax.plot(
+                    group["k"],
+                    group["median_error_m"],
+                    marker="o",
+                    markersize=3,
+                    linestyle=styles.get(split, "-"),
+                    color=colours[decoder],
+                    label=f"{decoder}, {split}",
+                )
+            for _, raw in subset[subset["decoder"] == "raw_features"].iterrows():
+                ax.axhline(
+                    raw["median_error_m"],
+                    color="black",
+                    linestyle=styles.get(raw["split"], "-"),
+                    linewidth=1,
+                    label=f"raw_features, {raw['split']}",
+                )
             ax.set_xscale("log")
             ax.set_xlabel("k (place cells)")
             ax.set_ylabel("median position error (m)")
             ax.set_title(f"{arena}, {method}", fontsize=9)
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     return fig

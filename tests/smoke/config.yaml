@@ -56,6 +56,8 @@ analysis:
   n_shuffles: 20
   shuffle_mode: circular
   conventions: skaggs
+  held_out_walk: true
+  stop_blocks: 3
   field_threshold_fraction: 0.2
   field_min_bins: 2
   decoder: {n_neighbors: 3, metric: euclidean, recall_radii_m: [0.3, 0.5, 1.0]}

@@ -24,8 +24,7 @@ rule analyse_model:
 rule decode_raw_features:
     """The decoder on raw features, the no-place-cell baseline."""
     input:
-        observations=f"{RUN}/{{arena}}/observations.parquet",
-        features=f"{RUN}/{{arena}}/features/{{method}}.parquet",
+        unpack(raw_decoding_inputs),
     output:
         f"{RUN}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
     log:
@@ -35,7 +34,7 @@ rule decode_raw_features:
         mem_mb=3000,
         runtime=10,
     params:
-        decoder=config["analysis"]["decoder"],
+        analysis=config["analysis"],
     script:
         "../scripts/decode_raw_features.py"
 

@@ -113,6 +113,26 @@ def experiments_of_model(wildcards):
     }
 
 
+def held_out_inputs(wildcards):
+    """The held-out walk of this model's arena, when the config asks for it."""
+    if not config["analysis"]["held_out_walk"]:
+        return {}
+    walk = f"{run_dir(wildcards)}/{wildcards.arena}/held_out"
+    return {
+        "held_out_observations": f"{walk}/observations.parquet",
+        "held_out_features": f"{walk}/features/{wildcards.method}.parquet",
+    }
+
+
+def raw_decoding_inputs(wildcards):
+    model = f"{run_dir(wildcards)}/{wildcards.arena}"
+    return {
+        "observations": f"{model}/observations.parquet",
+        "features": f"{model}/features/{wildcards.method}.parquet",
+        **held_out_inputs(wildcards),
+    }
+
+
 def analysis_inputs(wildcards):
     model = f"{run_dir(wildcards)}/{wildcards.arena}"
     inputs = {
@@ -121,6 +141,7 @@ def analysis_inputs(wildcards):
         "cells": f"{model}/cells/{wildcards.method}_k{wildcards.k}.parquet",
         "groups": f"{model}/experiments/spatial_groups.parquet",
     }
+    inputs.update(held_out_inputs(wildcards))
     for name, arena in experiments_of_model(wildcards).items():
         probe_set = config["wall_experiments"][name]["inference_probe_set"]
         inputs[f"{name}.probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
@@ -160,7 +181,7 @@ SUMMARY_KEYS = {
 }
 ANALYSIS_SUMMARY_KEYS = {
     "place_fields": ["arena", "method", "k"],
-    "decoding": ["arena", "method", "k", "decoder"],
+    "decoding": ["arena", "method", "k", "split", "decoder"],
     "sparsity": ["arena", "method", "k", "variant"],
     "remapping": ["experiment", "side"],
 }

@@ -19,6 +19,27 @@ rule extract_features:
         "../scripts/extract_features.py"
 
 
+rule extract_held_out_features:
+    """Feature vectors of the held-out walk of an arena."""
+    input:
+        f"{RUN}/{{arena}}/held_out/observations.parquet",
+    output:
+        f"{RUN}/{{arena}}/held_out/features/{{method}}.parquet",
+    log:
+        f"{RUN_LOGS}/extract_held_out_features/{{arena}}.{{method}}.log",
+    benchmark:
+        f"{RUN_BENCHMARKS}/extract_held_out_features/{{arena}}.{{method}}.tsv"
+    threads: feature_threads
+    resources:
+        mem_mb=3000,
+        runtime=30,
+    params:
+        options=lambda wildcards: config["features"][wildcards.method],
+        read_batch_size=config["features"]["read_batch_size"],
+    script:
+        "../scripts/extract_features.py"
+
+
 rule extract_probe_features:
     """Feature vectors of a probe set rendered in one arena."""
     input:

@@ -23,6 +23,32 @@ rule simulate:
         "../scripts/simulate.py"
 
 
+rule simulate_held_out:
+    """An independent walk of an arena whose cells are formed: the queries of held-out decoding."""
+    input:
+        arena=arena_file,
+    output:
+        f"{RUN}/{{arena}}/held_out/observations.parquet",
+    log:
+        f"{RUN_LOGS}/simulate_held_out/{{arena}}.log",
+    benchmark:
+        f"{RUN_BENCHMARKS}/simulate_held_out/{{arena}}.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    params:
+        seed=lambda wildcards: int(wildcards.seed),
+        camera=config["camera"],
+        lidar=config["lidar"],
+        robot=config["robot"],
+        exploration=config["exploration"],
+        batch_size=config["render"]["batch_size"],
+        walk="held_out",
+    script:
+        "../scripts/simulate.py"
+
+
 rule render_probes:
     """Render a probe set's positions at 8 headings in one arena (paper 4.4-4.5)."""
     input:

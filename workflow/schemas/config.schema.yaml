@@ -218,7 +218,7 @@ properties:
   analysis:
     type: object
     additionalProperties: false
-    required: [enabled, rate_maps, n_shuffles, shuffle_mode, conventions, field_threshold_fraction, field_min_bins, decoder, sparsity_variants]
+    required: [enabled, rate_maps, n_shuffles, shuffle_mode, conventions, held_out_walk, stop_blocks, field_threshold_fraction, field_min_bins, decoder, sparsity_variants]
     properties:
       enabled: {type: boolean}
       rate_maps:
@@ -233,6 +233,8 @@ properties:
       n_shuffles: {type: integer, minimum: 1}
       shuffle_mode: {enum: [circular, permutation]}
       conventions: {enum: [skaggs, bnt]}
+      held_out_walk: {type: boolean}
+      stop_blocks: {type: integer, minimum: 2}
       field_threshold_fraction: {type: number, exclusiveMinimum: 0, maximum: 1}
       field_min_bins: {type: integer, minimum: 1}
       decoder:

@@ -5,9 +5,8 @@ from vpce.steps.analysis import decode_raw_features
 
 log_to_file(snakemake.log[0])
 decode_raw_features(
-    snakemake.input.observations,
-    snakemake.input.features,
-    snakemake.params.decoder,
+    dict(snakemake.input.items()),
+    snakemake.params.analysis,
     {"arena": snakemake.wildcards.arena, "method": snakemake.wildcards.method},
     snakemake.output[0],
 )

@@ -267,43 +267,101 @@ def random_centroid_cells(formation_features, n_cells, rng, **cell_options):
     return model.fit(formation_features)
 
 
-def decoding_with_baselines(data, spec: DecoderSpec, rng) -> list[dict]:
-    """Pose decoding from a model's activations (`vpce.analysis.model.ModelData`), beside the
-    random-centroid and shuffled-position baselines."""
-    train, test, xy, heading = data.train_test()
+SPLITS = ("per_image", "held_out_walk", "stop_blocks")
+
+
+@dataclass(frozen=True)
+class Split:
+    """Which rows of a pool of observations are the database and which the queries, fold by
+    fold; the errors of all folds' queries are pooled.
+
+    ``per_image``: the paper's split (formation database, evaluation queries); an
+    evaluation image has up to 7 formation images of the same stop, and in a walk that
+    revisits poses an identical twin. ``held_out_walk``: the database is the whole fitted
+    walk, the queries an independent walk of the same arena. ``stop_blocks``: one walk cut
+    into blocks of consecutive stops; each block in turn queries the others.
+    """
+
+    name: str
+    folds: tuple[tuple[np.ndarray, np.ndarray], ...]
+
+
+def per_image_split(split_labels) -> Split:
+    labels = np.asarray(split_labels)
+    return Split("per_image", ((np.flatnonzero(labels == "formation"), np.flatnonzero(labels == "evaluation")),))
+
+
+def held_out_walk_split(n_fitted: int, n_held_out: int) -> Split:
+    """Rows 0 .. n_fitted - 1 are the fitted walk, the next n_held_out the held-out walk."""
+    return Split("held_out_walk", ((np.arange(n_fitted), n_fitted + np.arange(n_held_out)),))
+
+
+def stop_blocks_split(stops, n_blocks: int) -> Split:
+    """`n_blocks` blocks of consecutive stops (by visiting order, as equal as possible)."""
+    stops = np.asarray(stops)
+    order = np.unique(stops)
+    if n_blocks < 2 or n_blocks > len(order):
+        raise ValueError(f"stop_blocks needs 2 .. {len(order)} blocks (one stop each at least), got {n_blocks}")
+    block_of_stop = np.searchsorted(np.linspace(0, len(order), n_blocks + 1)[1:-1], np.arange(len(order)), side="right")
+    block = block_of_stop[np.searchsorted(order, stops)]
+    return Split(
+        "stop_blocks", tuple((np.flatnonzero(block != b), np.flatnonzero(block == b)) for b in range(n_blocks))
+    )
+
+
+def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuffle_rng=None) -> dict:
+    """Decoding errors over a split's pooled queries. With `shuffle_rng`, each fold's
+    database poses are permuted against its vectors (the chance level)."""
+    decoded, nearest_xy, true_xy, true_heading = [], [], [], []
+    for database, queries in split.folds:
+        db_xy, db_heading = xy[database], heading[database]
+        if shuffle_rng is not None:
+            db_xy, db_heading = shuffled_positions(db_xy, db_heading, shuffle_rng)
+        decoded.append(decode(vectors[database], db_xy, db_heading, vectors[queries], spec))
+        nearest_xy.append(
+            np.asarray(xy[database], dtype=np.float64)[nearest_match(vectors[database], vectors[queries], spec.metric)]
+        )
+        true_xy.append(xy[queries])
+        true_heading.append(heading[queries])
+    return decoding_errors(
+        np.concatenate(true_xy),
+        np.concatenate(true_heading),
+        pd.concat(decoded, ignore_index=True),
+        np.concatenate(nearest_xy),
+        recall_radii_m=spec.recall_radii_m,
+    ) | {"n_queries": int(sum(len(q) for _, q in split.folds)), "n_folds": len(split.folds)}
+
+
+def decoding_with_baselines(data, splits: list[Split], spec: DecoderSpec, rng, held_out=None) -> list[dict]:
+    """Pose decoding from a model's activations (`vpce.analysis.model.ModelData`) beside the
+    random-centroid and shuffled-position baselines, for every split.
+
+    The splits index a pool: the model's walk, then the rows of `held_out` (features, xy,
+    heading of an independent walk, encoded by the same cells) when given. The
+    random-centroid cells are drawn once, from the formation split.
+    """
+    features, xy, heading = data.features, *data.train_test()[2:]
     activations = data.activations
-    rows = [
-        {
-            "decoder": "place_cells",
-            **evaluate_decoder(
-                activations[train], xy[train], heading[train], activations[test], xy[test], heading[test], spec
-            ),
-        }
-    ]
+    if held_out is not None:
+        held_features, held_xy, held_heading = held_out
+        features = np.vstack([features, held_features])
+        activations = np.vstack([activations, data.cells.transform(held_features)])
+        xy, heading = np.vstack([xy, held_xy]), np.concatenate([heading, held_heading])
     options = {key: value for key, value in data.cells.get_params().items() if key in ("alpha", "normalize")}
-    random_cells = random_centroid_cells(data.features[train], data.cells.n_cells, rng, **options)
-    random_activations = random_cells.transform(data.features)
-    rows.append(
-        {
-            "decoder": "random_centroids",
-            **evaluate_decoder(
-                random_activations[train],
-                xy[train],
-                heading[train],
-                random_activations[test],
-                xy[test],
-                heading[test],
-                spec,
-            ),
-        }
-    )
-    shuffled_xy, shuffled_heading = shuffled_positions(xy[train], heading[train], rng)
-    rows.append(
-        {
-            "decoder": "shuffled_positions",
-            **evaluate_decoder(
-                activations[train], shuffled_xy, shuffled_heading, activations[test], xy[test], heading[test], spec
-            ),
-        }
-    )
+    random_cells = random_centroid_cells(data.features[data.split("formation")], data.cells.n_cells, rng, **options)
+    random_activations = random_cells.transform(features)
+    rows = []
+    for split in splits:
+        for decoder, vectors, shuffle in (
+            ("place_cells", activations, None),
+            ("random_centroids", random_activations, None),
+            ("shuffled_positions", activations, rng),
+        ):
+            rows.append(
+                {
+                    "split": split.name,
+                    "decoder": decoder,
+                    **evaluate_split(vectors, xy, heading, split, spec, shuffle_rng=shuffle),
+                }
+            )
     return rows

@@ -13,7 +13,7 @@ import pandas as pd
 class ModelData:
     """One model's observations: poses and splits, features, and its place cells."""
 
-    poses: pd.DataFrame  # obs_id, x, y, theta, heading, split (all observations, obs_id order)
+    poses: pd.DataFrame  # obs_id, stop, x, y, theta, heading, split (all observations, obs_id order)
     features: np.ndarray  # aligned with poses
     cells: object  # fitted VisualPlaceCells
 

@@ -3,10 +3,19 @@ baselines and sparsity; remapping across wall changes; the tables over every mod
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 
-from vpce.analysis.decoding import DecoderSpec, decoding_with_baselines, evaluate_decoder
+from vpce.analysis.decoding import (
+    DecoderSpec,
+    Split,
+    decoding_with_baselines,
+    evaluate_split,
+    held_out_walk_split,
+    per_image_split,
+    stop_blocks_split,
+)
 from vpce.analysis.place_fields import RateMapSpec, cell_statistics, ensemble_summary, rate_maps
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.analysis.sparsity import sparsity_rows
@@ -64,7 +73,9 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
         frame_table(cells, {"kind": "place_fields", "model": model, "conventions": settings["conventions"]}),
     )
 
-    decoding = pd.DataFrame(decoding_with_baselines(data, decoder, model_rng(model, "decoding")))
+    held_out = read_held_out_walk(files, "held_out_features") if "held_out_features" in files else None
+    splits = decoding_splits(data.poses, settings, len(held_out[1]) if held_out else 0)
+    decoding = pd.DataFrame(decoding_with_baselines(data, splits, decoder, model_rng(model, "decoding"), held_out))
     write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
 
     wall_probes = {}
@@ -81,26 +92,40 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
     write_csv(outputs["sparsity"], sparsity.assign(**model_columns(model)))
 
 
-def decode_raw_features(observations_file: str, features_file: str, settings: dict, source: dict, output: str) -> None:
-    """The decoder on the raw features: what the place-cell code keeps or loses.
-    `source`: the arena and method, recorded in the row."""
-    poses = read_poses(observations_file, ["obs_id", "x", "y", "heading", "split"])
-    features = read_aligned_vectors(features_file, "feature", poses, observations_file)
-    train = (poses["split"] == "formation").to_numpy()
+def read_held_out_walk(files: dict, features_key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(features, xy, heading) of the held-out walk, aligned by obs_id."""
+    poses = read_poses(files["held_out_observations"], ["obs_id", "x", "y", "heading", "split"])
+    features = read_aligned_vectors(files[features_key], "feature", poses, files["held_out_observations"])
+    return features, poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
+
+
+def decoding_splits(poses: pd.DataFrame, settings: dict, n_held_out: int) -> list[Split]:
+    """The paper's per-image split, blocks of consecutive stops, and the held-out walk when
+    there is one (its rows follow the fitted walk's)."""
+    splits = [per_image_split(poses["split"]), stop_blocks_split(poses["stop"], settings["stop_blocks"])]
+    if n_held_out:
+        splits.append(held_out_walk_split(len(poses), n_held_out))
+    return splits
+
+
+def decode_raw_features(files: dict, settings: dict, source: dict, output: str) -> None:
+    """The decoder on the raw features, for every split: what the place-cell code keeps or
+    loses. `source`: the arena and method, recorded in the rows."""
+    poses = read_poses(files["observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
+    features = read_aligned_vectors(files["features"], "feature", poses, files["observations"])
     xy, heading = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
-    row = {
-        "decoder": "raw_features",
-        **evaluate_decoder(
-            features[train],
-            xy[train],
-            heading[train],
-            features[~train],
-            xy[~train],
-            heading[~train],
-            decoder_spec(settings),
-        ),
-    }
-    write_csv(output, pd.DataFrame([row]).assign(**source))
+    n_held_out = 0
+    if "held_out_features" in files:
+        held_features, held_xy, held_heading = read_held_out_walk(files, "held_out_features")
+        n_held_out = len(held_xy)
+        features, xy = np.vstack([features, held_features]), np.vstack([xy, held_xy])
+        heading = np.concatenate([heading, held_heading])
+    spec = decoder_spec(settings["decoder"])
+    rows = [
+        {"split": split.name, "decoder": "raw_features", **evaluate_split(features, xy, heading, split, spec)}
+        for split in decoding_splits(poses, settings, n_held_out)
+    ]
+    write_csv(output, pd.DataFrame(rows).assign(**source))
 
 
 def remapping(experiment: str, files: dict, output: str) -> None:

@@ -59,7 +59,7 @@ def formation_features(features_file: str, observations_file: str) -> tuple[np.n
 
 
 def load_model(observations_file: str, features_file: str, cells_file: str) -> ModelData:
-    poses = read_poses(observations_file, ["obs_id", "x", "y", "theta", "heading", "split"])
+    poses = read_poses(observations_file, ["obs_id", "stop", "x", "y", "theta", "heading", "split"])
     features = read_aligned_vectors(features_file, "feature", poses, observations_file)
     return ModelData(poses=poses, features=features, cells=read_cells(cells_file))
 

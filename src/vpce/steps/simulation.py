@@ -43,18 +43,25 @@ def software_versions() -> dict:
     }
 
 
-def simulated_observations(arena_file: str, params: dict):
-    """Explore the arena with the seeded policy; return the schema and a generator of rendered batches."""
+def simulated_observations(arena_file: str, params: dict, walk: str = "fitted"):
+    """Explore the arena with the seeded policy; return the schema and a generator of rendered batches.
+
+    The `held_out` walk (an independent exploration, for decoding) has no formation split:
+    every row's split is `held_out`.
+    """
     arena = load_arena(arena_file)
     camera, lidar, spec = camera_spec(params), lidar_spec(params), exploration_spec(params)
     simulator = Simulator(arena, camera, lidar)
-    _, trace, summary = explore_arena(arena, simulator.scan, spec, params["seed"])
+    _, trace, summary = explore_arena(arena, simulator.scan, spec, params["seed"], walk)
     poses = observation_table(
         trace.stops, params["exploration"]["formation_fraction"], stream(params["seed"], "split", arena.name)
     )
+    if walk == "held_out":
+        poses["split"] = "held_out"
     log.info("arena %s: %d iterations, %d observations, %s", arena.name, spec.iterations, len(poses), summary)
     metadata = {
         "kind": "observations",
+        "walk": walk,
         "arena": arena.name,
         "arena_sha256": arena.sha256,
         "seed": params["seed"],
@@ -71,8 +78,8 @@ def simulated_observations(arena_file: str, params: dict):
     return schema, _closing(simulator, render_batches(simulator, poses, schema, params["batch_size"]))
 
 
-def simulate(arena_file: str, params: dict, output: str) -> None:
-    write_parquet_batches(output, *simulated_observations(arena_file, params))
+def simulate(arena_file: str, params: dict, output: str, walk: str = "fitted") -> None:
+    write_parquet_batches(output, *simulated_observations(arena_file, params, walk))
 
 
 def probe_observations(arena_file: str, probe_file: str, params: dict):

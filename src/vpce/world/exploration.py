@@ -39,6 +39,8 @@ from vpce.seeds import stream
 from vpce.world.free_space import check_connected, coverage, start_position
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 
+WALKS = ("fitted", "held_out")
+
 
 @dataclass(frozen=True)
 class ExplorationSpec:
@@ -172,10 +174,22 @@ def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.D
     )
 
 
-def explore_arena(arena, scan: Callable[[float, float], np.ndarray], spec: ExplorationSpec, seed: int):
-    """Algorithm 1 in one arena, LiDAR only: its free space, the trace, and coverage facts."""
+def explore_arena(
+    arena, scan: Callable[[float, float], np.ndarray], spec: ExplorationSpec, seed: int, walk: str = "fitted"
+):
+    """Algorithm 1 in one arena, LiDAR only: its free space, the trace, and coverage facts.
+
+    `walk` names the exploration: the `fitted` one (the cells are formed on it) or a
+    `held_out` one, an independent walk of the same seed (its own stream, its own start).
+    """
+    if walk not in WALKS:
+        raise ValueError(f"walk must be one of {', '.join(WALKS)}; got {walk!r}")
     space = check_connected(arena, spec.clearance)
-    rng = stream(seed, "exploration", arena.name)
+    rng = (
+        stream(seed, "exploration", arena.name)
+        if walk == "fitted"
+        else stream(seed, "held_out_exploration", arena.name)
+    )
     start = start_position(arena, space, rng, spec.max_start_attempts)
     trace = explore(scan, start, spec, rng)
     return space, trace, exploration_summary(space, trace, spec)
