@@ -366,6 +366,8 @@ def test_cell_statistics_table():
         "n_fields",
         "total_field_area_m2",
         "largest_field_area_m2",
+        "peak_x_m",
+        "peak_y_m",
         "heading_selectivity",
         "mean_activation",
     ]

@@ -78,7 +78,7 @@ def test_one_definition_of_the_eight_headings():
         if path.name == "headings.py":
             continue
         source = strip_comments_and_docstrings(path)
-        assert not re.search(r"\b8 \* |/ 8\b|range\(8\)|pi / 4", source), path
+        assert not re.search(r"(?<![\d.])8 \* |/ 8\b|range\(8\)|pi / 4", source), path
         assigned = {
             target.id
             for node in ast.walk(ast.parse(source))

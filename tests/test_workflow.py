@@ -210,6 +210,7 @@ def test_every_figure_is_written(smoke_run):
         "walls/boxplots.png",
         "arena_views/open.png",
         "place_fields/gallery.png",
+        "place_fields/ideal_vs_vpce.png",
         "place_fields/statistics.png",
         "decoding.png",
     ):

@@ -323,6 +323,24 @@ def place_field_gallery(arena: Arena, maps, spec, cells, title: str, per_group: 
     return fig
 
 
+def ideal_comparison_figure(arena: Arena, panels: list[tuple[str, np.ndarray]], spec, title: str):
+    """Rate maps side by side on the same grid: an ideal place cell and a VPCE cell."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
+    extent = [-spec.extent_m, spec.extent_m, -spec.extent_m, spec.extent_m]
+    outline = np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T
+    for ax, (label, rate_map) in zip(axes[0], panels, strict=True):
+        image = ax.imshow(rate_map, origin="lower", extent=extent, cmap="viridis")
+        ax.plot(*outline, color="white", lw=0.8)
+        for wall in arena.walls:
+            ax.plot(*np.column_stack([wall.start, wall.end]), color="white", lw=1.2)
+        ax.set_title(label, fontsize=8)
+        ax.axis("off")
+        fig.colorbar(image, ax=ax, shrink=0.7)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
 PLACE_FIELD_COLUMNS = {
     "spatial_information": "spatial information (bits)",
     "sparsity": "sparsity",

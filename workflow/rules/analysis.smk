@@ -126,9 +126,14 @@ rule place_field_gallery:
             w, SPATIAL_FIGURE, "analysis/{method}_k{k}.place_fields.parquet"
         ),
     output:
-        report(
+        gallery=report(
             f"{RUN}/figures/place_fields/gallery.png",
             caption="../report/place_field_gallery.rst",
+            category="Beyond the paper",
+        ),
+        ideal_comparison=report(
+            f"{RUN}/figures/place_fields/ideal_vs_vpce.png",
+            caption="../report/ideal_vs_vpce.rst",
             category="Beyond the paper",
         ),
     log:
@@ -138,7 +143,7 @@ rule place_field_gallery:
         mem_mb=2000,
         runtime=5,
     params:
-        rate_maps=config["analysis"]["rate_maps"],
+        analysis=config["analysis"],
         model=SPATIAL_FIGURE,
     script:
         "../scripts/place_field_gallery.py"

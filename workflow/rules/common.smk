@@ -225,6 +225,7 @@ def seed_targets():
     )
     if config["analysis"]["enabled"]:
         targets.append(f"{RUN}/figures/place_fields/gallery.png")
+        targets.append(f"{RUN}/figures/place_fields/ideal_vs_vpce.png")
     return targets
 
 

@@ -1,4 +1,5 @@
-"""Rule place_field_gallery: rate maps of the best, median and worst cells of one model."""
+"""Rule place_field_gallery: rate maps of the best, median and worst cells of one model, and
+the best cell beside an ideal RatInABox place cell."""
 
 from vpce.io import log_to_file
 from vpce.steps.analysis import place_field_gallery
@@ -7,7 +8,7 @@ log_to_file(snakemake.log[0])
 place_field_gallery(
     snakemake.input.arena,
     dict(snakemake.input.items()),
-    snakemake.params.rate_maps,
+    snakemake.params.analysis,
     snakemake.params.model,
-    snakemake.output[0],
+    dict(snakemake.output.items()),
 )

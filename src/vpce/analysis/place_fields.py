@@ -285,6 +285,19 @@ def _pearson(a: np.ndarray, b: np.ndarray, use: np.ndarray) -> np.ndarray:
         return np.where((n > 2) & (var > 0), cov / np.sqrt(var), np.nan)
 
 
+def peak_positions(maps, spec: RateMapSpec) -> np.ndarray:
+    """(k, 2) x, y of each cell's peak bin centre (its field centre); NaN for a map with no
+    unmasked bin."""
+    maps = np.asarray(maps, dtype=float)
+    flat = np.where(np.isfinite(maps), maps, -np.inf).reshape(len(maps), -1)
+    index = flat.argmax(axis=1)
+    row, col = np.unravel_index(index, maps.shape[-2:])
+    centres = spec.edges[:-1] + spec.bin_size_m / 2
+    xy = np.column_stack([centres[col], centres[row]])
+    xy[~np.isfinite(flat).any(axis=1)] = np.nan
+    return xy
+
+
 # ------------------------------------------------------------------------ place fields
 
 _STRUCTURE_8 = np.ones((3, 3), dtype=bool)
@@ -501,7 +514,8 @@ def cell_statistics(
     Columns: cell, spatial_information, si_p_value, si_significant (observed SI above
     the cell's own 95th null percentile), sparsity, selectivity, coherence (on the
     unsmoothed map), n_fields, total_field_area_m2, largest_field_area_m2 (fields of the
-    smoothed map), heading_selectivity, mean_activation (over all observations).
+    smoothed map), peak_x_m, peak_y_m (the smoothed map's peak bin centre),
+    heading_selectivity, mean_activation (over all observations).
     """
     rng = np.random.default_rng(rng)
     a = _as_activations(activations, len(np.asarray(x)))
@@ -511,6 +525,7 @@ def cell_statistics(
     null = shuffled_information(x, y, a, order, spec, n_shuffles, rng, mode=shuffle_mode, convention=convention)
     sig = information_significance(si, null)
     fields = field_statistics(maps, spec, threshold_fraction, min_bins)
+    peaks = peak_positions(maps, spec)
     return pd.DataFrame(
         {
             "cell": np.arange(a.shape[1]),
@@ -523,6 +538,8 @@ def cell_statistics(
             "n_fields": fields["n_fields"].to_numpy(),
             "total_field_area_m2": fields["total_field_area_m2"].to_numpy(),
             "largest_field_area_m2": fields["largest_field_area_m2"].to_numpy(),
+            "peak_x_m": peaks[:, 0],
+            "peak_y_m": peaks[:, 1],
             "heading_selectivity": heading_selectivity(heading, a),
             "mean_activation": a.mean(axis=0),
         }

@@ -16,11 +16,21 @@ from vpce.analysis.decoding import (
     per_image_split,
     stop_blocks_split,
 )
-from vpce.analysis.place_fields import RateMapSpec, cell_statistics, ensemble_summary, rate_maps
+from vpce.analysis.ideal_cells import ideal_place_cells, width_of_field
+from vpce.analysis.place_fields import (
+    RateMapSpec,
+    cell_statistics,
+    ensemble_summary,
+    field_statistics,
+    rate_maps,
+    sparsity,
+    spatial_information,
+)
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.analysis.sparsity import sparsity_rows
 from vpce.figures import (
     decoding_figure,
+    ideal_comparison_figure,
     place_field_statistics_figure,
     save_figure,
 )
@@ -174,11 +184,39 @@ def analysis_tables(inputs: dict, outputs: dict) -> None:
     save_figure(decoding_figure(decoding), outputs["decoding_figure"])
 
 
-def place_field_gallery(arena_file: str, files: dict, rate_map_settings: dict, model: dict, output: str) -> None:
-    """Rate maps of the best, median and worst cells of one model, by spatial information."""
+def place_field_gallery(arena_file: str, files: dict, settings: dict, model: dict, outputs: dict) -> None:
+    """Rate maps of the best, median and worst cells of one model, by spatial information;
+    and the best cell beside an ideal RatInABox place cell at its peak, of the width that
+    gives the same field area, sampled on the same walk through the same pipeline."""
     data = load_model(files["observations"], files["features"], files["cells"])
-    spec = RateMapSpec(**rate_map_settings)
-    maps, _ = rate_maps(data.poses["x"].to_numpy(), data.poses["y"].to_numpy(), data.activations, spec)
+    spec = RateMapSpec(**settings["rate_maps"])
+    x, y = data.poses["x"].to_numpy(), data.poses["y"].to_numpy()
+    maps, occupancy = rate_maps(x, y, data.activations, spec)
     cells = pq.read_table(files["place_fields"]).to_pandas()
+    arena = load_arena(arena_file)
     title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}"
-    save_figure(gallery_figure(load_arena(arena_file), maps, spec, cells, title), output)
+    save_figure(gallery_figure(arena, maps, spec, cells, title), outputs["gallery"])
+
+    best = cells.sort_values("spatial_information", ascending=False, na_position="last").iloc[0]
+    threshold = settings["field_threshold_fraction"]
+    area = max(float(best["largest_field_area_m2"]), spec.bin_size_m**2)
+    width = width_of_field(area, threshold)
+    ideal = ideal_place_cells(
+        np.column_stack([x, y]), [[best["peak_x_m"], best["peak_y_m"]]], width, arena.perimeter.vertices()
+    )
+    ideal_maps, _ = rate_maps(x, y, ideal, spec)
+    convention = settings["conventions"]
+
+    def label(name, rate_map):
+        info = spatial_information(rate_map[None], occupancy, convention)[0]
+        fields = field_statistics(rate_map[None], spec, threshold, settings["field_min_bins"])
+        return (
+            f"{name}\nSI {info:.3f} bits, sparsity {sparsity(rate_map[None], occupancy)[0]:.2f}, "
+            f"largest field {float(fields['largest_field_area_m2'].iloc[0]):.2f} m2"
+        )
+
+    panels = [
+        (label(f"ideal place cell (RatInABox), width {width:.2f} m", ideal_maps[0]), ideal_maps[0]),
+        (label(f"VPCE cell {int(best['cell'])} (highest SI)", maps[int(best["cell"])]), maps[int(best["cell"])]),
+    ]
+    save_figure(ideal_comparison_figure(arena, panels, spec, title), outputs["ideal_comparison"])
