@@ -115,3 +115,25 @@ def test_replicates_config_is_valid_on_top_of_the_default(config):
     validate(merged, str(REPO / "workflow/schemas/config.schema.yaml"))
     check_config(merged)
     assert len(merged["seeds"]) == 5
+
+
+@pytest.mark.parametrize(
+    "section, key, value, named",
+    [
+        ("camera", "far", float("inf"), "camera.far"),
+        ("exploration", "step", float("nan"), "exploration.step"),
+        ("lidar", "max_range", float("-inf"), "lidar.max_range"),
+    ],
+)
+def test_non_finite_numbers_are_refused_by_key(config, section, key, value, named):
+    """YAML's .inf and .nan pass the schema's `number`; they must not reach a job."""
+    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    config[section][key] = value
+    with pytest.raises(ConfigError, match=rf"^{named}: .* is not a finite number"):
+        check_config(config)
+
+
+def test_a_non_finite_number_in_a_list_is_named_with_its_index(config):
+    config["exploration"]["bias_weights"][2] = float("nan")
+    with pytest.raises(ConfigError, match=r"exploration.bias_weights\[2\]"):
+        check_config(config)

@@ -82,6 +82,32 @@ def encode_images(cells_file: Path, images: list[Path], resize: bool, drop_alpha
     return vector_table([str(p) for p in images], "activation", model.transform(features), metadata, IMAGE_FIELD)
 
 
+def cells_kind(path: Path) -> str:
+    """The `kind` a Parquet file's vpce metadata records, or why it has none."""
+    try:
+        return str(read_metadata(path).get("kind"))
+    except (OSError, ValueError, pa.ArrowException) as error:
+        first_line = str(error).splitlines()[0][:200] if str(error) else type(error).__name__
+        return f"not a vpce Parquet file ({first_line})"
+
+
+def check_arguments(parser: argparse.ArgumentParser, args) -> None:
+    """Refuse, before any work, what would fail late or destroy an input."""
+    if not args.cells.is_file():
+        parser.error(f"--cells {args.cells}: no such file")
+    kind = cells_kind(args.cells)
+    if kind != "cells":
+        parser.error(f"--cells {args.cells}: a cells file of the workflow (kind 'cells') is needed; this is {kind}")
+    if args.threads < 1:
+        parser.error(f"--threads {args.threads}: must be at least 1")
+    if args.output.is_dir():
+        parser.error(f"-o {args.output}: is a directory; give a file name")
+    output = args.output.resolve()
+    for source in (args.cells, *args.images):
+        if source.resolve() == output:
+            parser.error(f"-o {args.output}: is an input ({source}); it would be overwritten")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="vpce", description="Visual Place Cell Encoding tools.")
     commands = parser.add_subparsers(dest="command", required=True)
@@ -93,8 +119,7 @@ def main(argv: list[str] | None = None) -> int:
     encode.add_argument("--drop-alpha", action="store_true", help="discard an alpha channel")
     encode.add_argument("--threads", type=int, default=1, help="CPU threads for the CNN")
     args = parser.parse_args(argv)
-    if not args.cells.is_file():
-        parser.error(f"--cells {args.cells}: no such file")
+    check_arguments(parser, args)
     try:
         table = encode_images(args.cells, args.images, args.resize, args.drop_alpha, args.threads)
     except ImageInputError as error:

@@ -7,6 +7,7 @@ before any job starts, with a message naming the key.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from vpce.world.arena import ArenaError, load_arena
@@ -65,8 +66,22 @@ def primary_condition(experiment: dict) -> str:
     return "after" if "after" in experiment else "before"
 
 
+def check_finite(value, key: str = "config") -> None:
+    """Every number finite: YAML's .inf and .nan pass a JSON schema's `number` and then
+    render white images or explore nothing."""
+    if isinstance(value, dict):
+        for name, item in value.items():
+            check_finite(item, f"{key}.{name}" if key != "config" else str(name))
+    elif isinstance(value, list):
+        for index, item in enumerate(value):
+            check_finite(item, f"{key}[{index}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{key}: {value} is not a finite number")
+
+
 def check_config(config: dict) -> None:
     """Raise ConfigError naming the key of the first value that cannot work."""
+    check_finite(config)
     camera, lidar = config["camera"], config["lidar"]
     if camera["near"] >= camera["far"]:
         raise ConfigError(f"camera.near ({camera['near']}) must be smaller than camera.far ({camera['far']})")

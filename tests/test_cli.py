@@ -1,0 +1,53 @@
+"""`vpce encode` checks its arguments before any work and never writes over an input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vpce.cli import main
+from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table
+from vpce.io import frame_table, write_table
+
+
+@pytest.fixture
+def files(tmp_path):
+    cells = VisualPlaceCells(n_cells=2, random_state=0).fit(np.random.default_rng(0).normal(size=(20, 3)))
+    cells_file = tmp_path / "cells.parquet"
+    write_table(cells_file, cells_to_table(cells, {"kind": "cells", "observations": {"width": 16, "height": 16}}))
+    features_file = tmp_path / "features.parquet"
+    write_table(features_file, frame_table(pd.DataFrame({"obs_id": [0]}), {"kind": "features"}))
+    plain = tmp_path / "plain.parquet"
+    write_table(plain, frame_table(pd.DataFrame({"a": [0]}), {}).replace_schema_metadata(None))
+    image = tmp_path / "image.png"
+    image.write_bytes(b"not read before the checks")
+    return {"cells": cells_file, "features": features_file, "plain": plain, "image": image, "dir": tmp_path}
+
+
+def refusal(capsys, *argv) -> str:
+    with pytest.raises(SystemExit) as stop:
+        main(["encode", *map(str, argv)])
+    assert stop.value.code == 2
+    return capsys.readouterr().err
+
+
+def test_output_over_an_input_is_refused_and_the_input_kept(files, capsys):
+    before = files["cells"].read_bytes()
+    message = refusal(capsys, "--cells", files["cells"], files["image"], "-o", files["cells"])
+    assert "is an input" in message and str(files["cells"]) in message
+    assert files["cells"].read_bytes() == before
+    assert "is an input" in refusal(capsys, "--cells", files["cells"], files["image"], "-o", files["image"])
+
+
+@pytest.mark.parametrize("kind, expected", [("features", "this is features"), ("plain", "not a vpce Parquet file")])
+def test_the_wrong_kind_of_parquet_is_named(files, capsys, kind, expected):
+    message = refusal(capsys, "--cells", files[kind], files["image"], "-o", files["dir"] / "out.parquet")
+    assert "kind 'cells'" in message and expected in message and len(message) < 600
+
+
+def test_bad_threads_and_a_directory_output_are_refused(files, capsys):
+    out = files["dir"] / "out.parquet"
+    assert "--threads 0" in refusal(capsys, "--cells", files["cells"], files["image"], "-o", out, "--threads", "0")
+    assert "is a directory" in refusal(capsys, "--cells", files["cells"], files["image"], "-o", files["dir"])
+    assert not out.exists()
