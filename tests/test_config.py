@@ -9,7 +9,7 @@ import yaml
 from snakemake.utils import validate
 from snakemake_interface_common.exceptions import WorkflowError
 
-from conftest import REPO, run_snakemake
+from conftest import REPO, SNAKEMAKE, run_snakemake
 from vpce.config import ConfigError, check_config
 
 
@@ -137,3 +137,39 @@ def test_a_non_finite_number_in_a_list_is_named_with_its_index(config):
     config["exploration"]["bias_weights"][2] = float("nan")
     with pytest.raises(ConfigError, match=r"exploration.bias_weights\[2\]"):
         check_config(config)
+
+
+def readme_commands() -> list[list[str]]:
+    """The snakemake command lines of the README's "usual Snakemake commands" block."""
+    import shlex
+
+    readme = (REPO / "README.md").read_text()
+    block = readme.split("Once installed, the usual Snakemake commands")[1].split("```bash\n", 1)[1].split("```")[0]
+    return [
+        shlex.split(line.split("#")[0])[1:] for line in block.splitlines() if line.startswith(".venv/bin/snakemake")
+    ]
+
+
+def test_the_readmes_snakemake_commands_plan_on_the_smoke_config(tmp_path, smoke_config):
+    """Each command of the README as a dry run, from a directory laid out like the
+    repository (the smoke config as config/config.yaml, so `--configfile my.yaml` merges
+    over it as over the default)."""
+    import os
+    import subprocess
+
+    commands = readme_commands()
+    assert len(commands) >= 5
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config/config.yaml").write_text(yaml.safe_dump(dict(smoke_config, seeds=[1])))
+    (tmp_path / "resources").symlink_to(REPO / "resources")
+    (tmp_path / "my.yaml").write_text(yaml.safe_dump({"cells": {"k": [5]}}))
+    snakemake = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "-n", "--quiet", "rules"]
+    for arguments in commands:
+        result = subprocess.run(
+            [*snakemake, *arguments],
+            cwd=tmp_path,
+            capture_output=True,
+            text=True,
+            env={**os.environ, "PYTHONHASHSEED": "0"},
+        )
+        assert result.returncode == 0, (arguments, result.stderr[-2000:])

@@ -66,6 +66,24 @@ def primary_condition(experiment: dict) -> str:
     return "after" if "after" in experiment else "before"
 
 
+COMMAND_LINE_INTEGER_LISTS = (("seeds",), ("cells", "k"))
+
+
+def integer_lists_from_command_line(config: dict) -> None:
+    """`--config seeds=[3]` gives Snakemake 9 the list ['3']: turn such items of the integer
+    lists a user sets on the command line (`seeds`, `cells.k`) back into integers, in place;
+    anything else is left for the schema to refuse by name."""
+    for path in COMMAND_LINE_INTEGER_LISTS:
+        section = config
+        for key in path[:-1]:
+            section = section.get(key, {}) if isinstance(section, dict) else {}
+        values = section.get(path[-1]) if isinstance(section, dict) else None
+        if isinstance(values, list):
+            section[path[-1]] = [
+                int(v) if isinstance(v, str) and v.strip().lstrip("-").isdigit() else v for v in values
+            ]
+
+
 def check_finite(value, key: str = "config") -> None:
     """Every number finite: YAML's .inf and .nan pass a JSON schema's `number` and then
     render white images or explore nothing."""
