@@ -173,3 +173,28 @@ def test_the_readmes_snakemake_commands_plan_on_the_smoke_config(tmp_path, smoke
             env={**os.environ, "PYTHONHASHSEED": "0"},
         )
         assert result.returncode == 0, (arguments, result.stderr[-2000:])
+
+
+def test_a_lidar_above_the_walls_is_refused_naming_the_obstacle(config):
+    """Mounted at 0.6 m it scans over the 0.5 m walls: the robot left the arena, exit 0."""
+    config["lidar"]["mount_height"] = 0.6
+    with pytest.raises(ConfigError, match=r"lidar.mount_height \(0.6 m\) must be below the lowest obstacle of arena"):
+        check_config(config)
+
+
+def test_a_lidar_blind_near_the_robot_is_refused(config):
+    """min_range 0.6: obstacles closer than that are invisible and the robot drove into them."""
+    config["lidar"]["min_range"] = 0.6
+    with pytest.raises(ConfigError, match=r"lidar.min_range \(0.6\) must be below robot.collision_radius"):
+        check_config(config)
+
+
+@pytest.mark.parametrize("section, key, value", [("camera", "hfov_deg", 1e-6), ("camera", "hfov_deg", 179.0)])
+def test_a_camera_the_renderer_cannot_draw_is_refused(config, section, key, value):
+    config[section][key] = value
+    assert key in _schema_error(config)
+
+
+def test_one_place_cell_is_refused_by_the_schema(config):
+    config["cells"]["k"] = [1]
+    assert "cells" in _schema_error(config) and "minimum" in _schema_error(config)

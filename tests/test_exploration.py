@@ -200,3 +200,28 @@ def test_named_streams_are_independent():
     assert np.array_equal(a, stream(1, "exploration", "open").random(3))
     assert not np.array_equal(a, stream(1, "split", "open").random(3))
     assert not np.array_equal(a, stream(2, "exploration", "open").random(3))
+
+
+def test_a_walk_that_leaves_the_free_space_fails_in_its_own_job(repo):
+    """The invariant is checked where the walk is made, naming the stop and its pose."""
+    from vpce.world.exploration import ExplorationError, ExplorationTrace, check_trace
+
+    arena = load_arena(repo / "resources/arenas/walls.yaml")
+    outside = ExplorationTrace(
+        start=(1.8, 0.3),
+        stops=np.array([[0.9, 0.9], [0.0, -3.0]]),
+        actions=np.array([6, 6]),
+        chosen=np.array([6, 6]),
+        feasible=np.array([True, True]),
+    )
+    with pytest.raises(ExplorationError, match=r"stop 1 at \(0.000, -3.000\) has clearance -"):
+        check_trace(arena, outside, 0.25)
+    stuck = ExplorationTrace(
+        start=(1.8, 0.3),
+        stops=np.zeros((0, 2)),
+        actions=np.zeros(0, int),
+        chosen=np.full(5, -1),
+        feasible=np.zeros(5, bool),
+    )
+    with pytest.raises(ExplorationError, match=r"no feasible move in 5 iterations from the start \(1.800, 0.300\)"):
+        check_trace(arena, stuck, 0.25)

@@ -90,3 +90,20 @@ def test_probe_too_close_to_an_obstacle_is_named(repo):
     message = str(info.value)
     for fragment in ("wall1.yaml", "probe set 'wall1'", "side 'south'", "[0.0, -1.55]", "0.175 m", "'walls'", "0.25 m"):
         assert fragment in message, message
+
+
+@pytest.mark.parametrize(
+    "north, message",
+    [
+        ([[-0.5, -0.98], [-0.5, -0.98], [0.5, -0.98]], "repeats one of side 'north'"),
+        ([[-0.5, -0.98], [0.0, -0.98], [0.5, float("nan")]], "is not finite"),
+    ],
+)
+def test_repeated_or_non_finite_positions_are_refused(repo, tmp_path, north, message):
+    """Identical positions make identical images, whose pairs the wall test would count."""
+    document = yaml.safe_load((repo / "resources/probes/wall1.yaml").read_text())
+    document["sides"]["north"] = [[float(v) for v in p] for p in north]
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(document))
+    with pytest.raises(ProbeSetError, match=message):
+        load_probe_set(path)

@@ -97,6 +97,14 @@ def check_finite(value, key: str = "config") -> None:
         raise ConfigError(f"{key}: {value} is not a finite number")
 
 
+def lowest_obstacle(arena) -> tuple[str, float]:
+    """(name, height) of the lowest thing the LiDAR must see: the perimeter, a wall, a landmark."""
+    heights = [("the perimeter", arena.perimeter.height)]
+    heights += [(f"wall {wall.name!r}", wall.height) for wall in arena.walls]
+    heights += [(f"landmark {landmark.name!r}", landmark.height) for landmark in arena.landmarks]
+    return min(heights, key=lambda item: item[1])
+
+
 def check_config(config: dict) -> None:
     """Raise ConfigError naming the key of the first value that cannot work."""
     check_finite(config)
@@ -106,6 +114,12 @@ def check_config(config: dict) -> None:
     if lidar["min_range"] >= lidar["max_range"]:
         raise ConfigError(
             f"lidar.min_range ({lidar['min_range']}) must be smaller than lidar.max_range ({lidar['max_range']})"
+        )
+    if lidar["min_range"] >= config["robot"]["collision_radius"]:
+        raise ConfigError(
+            f"lidar.min_range ({lidar['min_range']}) must be below robot.collision_radius "
+            f"({config['robot']['collision_radius']}): the LiDAR must see every obstacle the robot can come near, "
+            "or moves into unseen obstacles pass the feasibility test"
         )
     if config["exploration"]["step"] + config["robot"]["collision_radius"] >= lidar["max_range"]:
         raise ConfigError("exploration.step + robot.collision_radius must be below lidar.max_range")
@@ -134,6 +148,12 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"{key}: arena {name!r}: {error}") from error
         if arenas[name].name != name:
             raise ConfigError(f"{key}: arena file {path} declares name {arenas[name].name!r}, expected {name!r}")
+        lowest = lowest_obstacle(arenas[name])
+        if lidar["mount_height"] >= lowest[1]:
+            raise ConfigError(
+                f"lidar.mount_height ({lidar['mount_height']} m) must be below the lowest obstacle of arena {name!r} "
+                f"({lowest[0]}, {lowest[1]} m high): the LiDAR would scan over it and the robot drive through it"
+            )
     for probe_name, render_in in config["probes"].items():
         path = probe_path(config, probe_name)
         if not path.is_file():

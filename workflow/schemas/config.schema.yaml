@@ -38,7 +38,7 @@ properties:
     properties:
       width: {type: integer, minimum: 16, maximum: 4096}
       height: {type: integer, minimum: 16, maximum: 4096}
-      hfov_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 180}
+      hfov_deg: {type: number, minimum: 1, maximum: 170}
       mount_height: {type: number, exclusiveMinimum: 0}
       near: {type: number, exclusiveMinimum: 0}
       far: {type: number, exclusiveMinimum: 0}
@@ -146,7 +146,7 @@ properties:
         description: arenas whose exploration forms place cells (must be in `arenas`)
       k:
         type: array
-        items: {type: integer, minimum: 1}
+        items: {type: integer, minimum: 2}
         minItems: 1
         uniqueItems: true
       alpha: {enum: [max, mean]}

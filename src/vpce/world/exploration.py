@@ -174,6 +174,30 @@ def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.D
     )
 
 
+class ExplorationError(RuntimeError):
+    """An exploration that broke what the simulator guarantees; the message names the pose."""
+
+
+def check_trace(arena, trace: ExplorationTrace, clearance: float) -> None:
+    """Every stop inside the free space (clearance >= the robot's collision radius), and at
+    least one: checked in the job that explores, so that no later job meets a bad walk."""
+    if len(trace.stops) == 0:
+        raise ExplorationError(
+            f"arena {arena.name!r}: no feasible move in {len(trace.feasible)} iterations from the start "
+            f"({trace.start[0]:.3f}, {trace.start[1]:.3f}): the walk has no stop"
+        )
+    clearances = arena.clearance_at(trace.stops)
+    bad = np.flatnonzero(clearances < clearance - 1e-9)
+    if len(bad):
+        stop = int(bad[0])
+        x, y = trace.stops[stop]
+        raise ExplorationError(
+            f"arena {arena.name!r}: stop {stop} at ({x:.3f}, {y:.3f}) has clearance {clearances[stop]:.3f} m, below "
+            f"the robot's collision radius {clearance} m ({len(bad)} of {len(trace.stops)} stops): the feasibility "
+            "test let the robot into an obstacle or out of the arena"
+        )
+
+
 def explore_arena(
     arena, scan: Callable[[float, float], np.ndarray], spec: ExplorationSpec, seed: int, walk: str = "fitted"
 ):
@@ -192,6 +216,7 @@ def explore_arena(
     )
     start = start_position(arena, space, rng, spec.max_start_attempts)
     trace = explore(scan, start, spec, rng)
+    check_trace(arena, trace, spec.clearance)
     return space, trace, exploration_summary(space, trace, spec)
 
 

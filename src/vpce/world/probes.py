@@ -47,6 +47,19 @@ def load_probe_set(path: str | Path) -> ProbeSet:
         sides={side: tuple(tuple(p) for p in points) for side, points in document["sides"].items()},
         description=document.get("description", ""),
     )
+    points = [(side, p) for side, side_points in probe_set.sides.items() for p in side_points]
+    for side, p in points:
+        if not all(np.isfinite(p)):
+            raise ProbeSetError(f"{path}: side {side!r}: position {list(p)} is not finite")
+    seen = {}
+    for side, p in points:
+        key = tuple(np.round(p, 6))
+        if key in seen:
+            raise ProbeSetError(
+                f"{path}: position {list(p)} of side {side!r} repeats one of side {seen[key]!r}: identical positions "
+                "give identical images, and their pairs would count as evidence"
+            )
+        seen[key] = side
     signs = {side: {np.sign(probe_set.side_of(*p)) for p in points} for side, points in probe_set.sides.items()}
     for side, found in signs.items():
         if found != {1.0} and found != {-1.0}:
