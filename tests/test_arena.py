@@ -135,3 +135,16 @@ def test_invalid_yaml(tmp_path):
     path.write_text("name: [unclosed\n")
     with pytest.raises(ArenaError, match="broken.yaml"):
         load_arena(path)
+
+
+def test_zero_length_wall(walls_doc):
+    walls_doc["walls"][0]["end"] = list(walls_doc["walls"][0]["start"])
+    with pytest.raises(ArenaError, match=r"wall '.*' has length 0"):
+        arena_from_dict(walls_doc)
+
+
+def test_overlapping_landmarks(walls_doc):
+    x, y = walls_doc["landmarks"][0]["position"]
+    walls_doc["landmarks"][1]["position"] = [0.95 * x, 0.95 * y + 0.05]  # 0.13 m away, radii 0.2 each
+    with pytest.raises(ArenaError, match="overlap"):
+        arena_from_dict(walls_doc)

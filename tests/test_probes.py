@@ -107,3 +107,10 @@ def test_repeated_or_non_finite_positions_are_refused(repo, tmp_path, north, mes
     path.write_text(yaml.safe_dump(document))
     with pytest.raises(ProbeSetError, match=message):
         load_probe_set(path)
+
+
+def test_malformed_probe_yaml_is_named(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("name: broken\nsides: [north: [0, 1]\n")
+    with pytest.raises(ProbeSetError, match=r"broken.yaml: not valid YAML"):
+        load_probe_set(path)

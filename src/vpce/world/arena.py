@@ -189,13 +189,16 @@ def arena_from_dict(document: dict, source: str = "<arena>") -> Arena:
 
 
 def check_geometry(arena: Arena, source: str = "<arena>") -> None:
-    """Reject duplicate names, items outside the perimeter and landmarks touching walls."""
+    """Reject duplicate names, zero-length walls, items outside the perimeter, landmarks
+    touching walls or each other."""
     names = [w.name for w in arena.walls] + [lm.name for lm in arena.landmarks]
     duplicates = sorted({n for n in names if names.count(n) > 1})
     if duplicates:
         raise ArenaError(f"{source}: duplicate wall/landmark name(s): {', '.join(duplicates)}")
     vertices = arena.perimeter.vertices()
     for wall in arena.walls:
+        if wall.length < 1e-6:
+            raise ArenaError(f"{source}: wall {wall.name!r} has length 0 (start = end = {list(wall.start)})")
         for end_name, end in (("start", wall.start), ("end", wall.end)):
             if not _inside_convex_polygon(np.array(end), vertices):
                 raise ArenaError(f"{source}: wall {wall.name!r} {end_name} {list(end)} lies outside the perimeter")
@@ -214,6 +217,13 @@ def check_geometry(arena: Arena, source: str = "<arena>") -> None:
             gap = _point_segment_distance(centre, np.array(wall.start), np.array(wall.end))
             if gap < lm.radius + wall.thickness / 2:
                 raise ArenaError(f"{source}: landmark {lm.name!r} at {list(lm.position)} intersects wall {wall.name!r}")
+    for index, lm in enumerate(arena.landmarks):
+        for other in arena.landmarks[index + 1 :]:
+            if math.dist(lm.position, other.position) < lm.radius + other.radius:
+                raise ArenaError(
+                    f"{source}: landmarks {lm.name!r} at {list(lm.position)} and {other.name!r} at "
+                    f"{list(other.position)} overlap (radii {lm.radius} and {other.radius})"
+                )
 
 
 def _tupled(mapping: dict) -> dict:

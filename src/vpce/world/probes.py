@@ -37,7 +37,10 @@ def load_probe_set(path: str | Path) -> ProbeSet:
     path = Path(path)
     if not path.is_file():
         raise ProbeSetError(f"probe set file {path} does not exist")
-    document = yaml.safe_load(path.read_text())
+    try:
+        document = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as error:
+        raise ProbeSetError(f"{path}: not valid YAML: {error}") from error
     validate_document(document, load_schema("probes"), str(path), ProbeSetError)
     probe_set = ProbeSet(
         name=document["name"],
