@@ -131,3 +131,13 @@ def test_place_field_conventions_are_the_schemas():
 
     assert SCHEMA["properties"]["analysis"]["properties"]["conventions"]["enum"] == list(CONVENTIONS)
     assert "`analysis.conventions`" in CONFIG_DOCS
+
+
+def test_probe_roles_and_their_files_are_one_list():
+    from vpce.analysis.wall_statistics import PROBE_ROLES
+    from vpce.config import PROBE_FILES
+
+    assert tuple(PROBE_FILES) == PROBE_ROLES
+    for path in [*(REPO / "src/vpce").rglob("*.py"), *(REPO / "workflow/rules").glob("*.smk")]:
+        if path.name != "config.py":
+            assert '"inference_"' not in path.read_text(), path

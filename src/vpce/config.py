@@ -56,6 +56,11 @@ def probe_renders(config: dict) -> list[tuple[str, str]]:
     return [(arena, probe) for probe, arenas in config["probes"].items() for arena in arenas]
 
 
+# Probe role (`vpce.analysis.wall_statistics.PROBE_ROLES`) -> the prefix of its file keys
+# in a wall experiment's inputs, and its key in the experiment's config entry.
+PROBE_FILES = {"paper": ("", "probe_set"), "inference": ("inference_", "inference_probe_set")}
+
+
 def wall_conditions(experiment: dict) -> dict[str, str]:
     """Condition -> arena the probes are rendered in, of one `wall_experiments` entry."""
     return {condition: experiment[condition] for condition in ("before", "after") if condition in experiment}
@@ -84,12 +89,12 @@ def integer_lists_from_command_line(config: dict) -> None:
             ]
 
 
-def check_finite(value, key: str = "config") -> None:
+def check_finite(value, key: str = "") -> None:
     """Every number finite: YAML's .inf and .nan pass a JSON schema's `number` and then
     render white images or explore nothing."""
     if isinstance(value, dict):
         for name, item in value.items():
-            check_finite(item, f"{key}.{name}" if key != "config" else str(name))
+            check_finite(item, f"{key}.{name}" if key else str(name))
     elif isinstance(value, list):
         for index, item in enumerate(value):
             check_finite(item, f"{key}[{index}]")
@@ -191,7 +196,7 @@ def _check_models(config: dict) -> None:
     for name, experiment in config["wall_experiments"].items():
         key = f"wall_experiments.{name}"
         _check_model(config, key, experiment["cells_arena"], experiment["method"], experiment["k"])
-        for set_key in ("probe_set", "inference_probe_set"):
+        for _, set_key in PROBE_FILES.values():
             probe_set = experiment[set_key]
             rendered = config["probes"].get(probe_set)
             if rendered is None:

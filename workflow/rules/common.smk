@@ -1,4 +1,5 @@
 from vpce.config import (
+    PROBE_FILES,
     arena_path,
     primary_condition,
     probe_path,
@@ -71,7 +72,7 @@ def wall_files(wildcards, name):
     `<condition>_probes`, `_activations`), the inference set (`inference_...`)."""
     experiment = config["wall_experiments"][name]
     files = {}
-    for prefix, key in (("", "probe_set"), ("inference_", "inference_probe_set")):
+    for prefix, key in PROBE_FILES.values():
         probe_set = experiment[key]
         for condition, arena in wall_conditions(experiment).items():
             files[f"{prefix}{condition}_probes"] = (

@@ -332,6 +332,15 @@ def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuff
     ) | {"n_queries": int(sum(len(q) for _, q in split.folds)), "n_folds": len(split.folds)}
 
 
+def pool_walks(vectors, xy, heading, held_out=None):
+    """The fitted walk's (vectors, xy, heading), then the held-out walk's rows when given:
+    the pool a `held_out_walk_split` indexes."""
+    if held_out is None:
+        return vectors, xy, heading
+    held_vectors, held_xy, held_heading = held_out
+    return np.vstack([vectors, held_vectors]), np.vstack([xy, held_xy]), np.concatenate([heading, held_heading])
+
+
 def decoding_with_baselines(data, splits: list[Split], spec: DecoderSpec, rng, held_out=None) -> list[dict]:
     """Pose decoding from a model's activations (`vpce.analysis.model.ModelData`) beside the
     random-centroid and shuffled-position baselines, for every split.
@@ -340,13 +349,10 @@ def decoding_with_baselines(data, splits: list[Split], spec: DecoderSpec, rng, h
     heading of an independent walk, encoded by the same cells) when given. The
     random-centroid cells are drawn once, from the formation split.
     """
-    features, xy, heading = data.features, *data.train_test()[2:]
+    features, xy, heading = pool_walks(data.features, *data.train_test()[2:], held_out)
     activations = data.activations
     if held_out is not None:
-        held_features, held_xy, held_heading = held_out
-        features = np.vstack([features, held_features])
-        activations = np.vstack([activations, data.cells.transform(held_features)])
-        xy, heading = np.vstack([xy, held_xy]), np.concatenate([heading, held_heading])
+        activations = np.vstack([activations, data.cells.transform(held_out[0])])
     options = {key: value for key, value in data.cells.get_params().items() if key in ("alpha", "normalize")}
     random_cells = random_centroid_cells(data.features[data.split("formation")], data.cells.n_cells, rng, **options)
     random_activations = random_cells.transform(features)

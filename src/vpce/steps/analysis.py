@@ -14,6 +14,7 @@ from vpce.analysis.decoding import (
     evaluate_split,
     held_out_walk_split,
     per_image_split,
+    pool_walks,
     stop_blocks_split,
 )
 from vpce.analysis.ideal_cells import ideal_place_cells, width_of_field
@@ -83,7 +84,7 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
         frame_table(cells, {"kind": "place_fields", "model": model, "conventions": settings["conventions"]}),
     )
 
-    held_out = read_held_out_walk(files, "held_out_features") if "held_out_features" in files else None
+    held_out = read_held_out_walk(files) if "held_out_features" in files else None
     splits = decoding_splits(data.poses, settings, len(held_out[1]) if held_out else 0)
     decoding = pd.DataFrame(decoding_with_baselines(data, splits, decoder, model_rng(model, "decoding"), held_out))
     write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
@@ -102,10 +103,10 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
     write_csv(outputs["sparsity"], sparsity.assign(**model_columns(model)))
 
 
-def read_held_out_walk(files: dict, features_key: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def read_held_out_walk(files: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(features, xy, heading) of the held-out walk, aligned by obs_id."""
     poses = read_poses(files["held_out_observations"], ["obs_id", "x", "y", "heading", "split"])
-    features = read_aligned_vectors(files[features_key], "feature", poses, files["held_out_observations"])
+    features = read_aligned_vectors(files["held_out_features"], "feature", poses, files["held_out_observations"])
     return features, poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
 
 
@@ -123,17 +124,12 @@ def decode_raw_features(files: dict, settings: dict, source: dict, output: str) 
     loses. `source`: the arena and method, recorded in the rows."""
     poses = read_poses(files["observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
     features = read_aligned_vectors(files["features"], "feature", poses, files["observations"])
-    xy, heading = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy()
-    n_held_out = 0
-    if "held_out_features" in files:
-        held_features, held_xy, held_heading = read_held_out_walk(files, "held_out_features")
-        n_held_out = len(held_xy)
-        features, xy = np.vstack([features, held_features]), np.vstack([xy, held_xy])
-        heading = np.concatenate([heading, held_heading])
+    held_out = read_held_out_walk(files) if "held_out_features" in files else None
+    features, xy, heading = pool_walks(features, poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy(), held_out)
     spec = decoder_spec(settings["decoder"])
     rows = [
         {"split": split.name, "decoder": "raw_features", **evaluate_split(features, xy, heading, split, spec)}
-        for split in decoding_splits(poses, settings, n_held_out)
+        for split in decoding_splits(poses, settings, len(held_out[1]) if held_out else 0)
     ]
     write_csv(output, pd.DataFrame(rows).assign(**source))
 

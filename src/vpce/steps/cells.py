@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import logging
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -99,7 +100,7 @@ def quality_table(rows: list[dict]) -> pd.DataFrame:
 
 
 def clustering_quality(quality_files: list[str], table_output: str, figure_output: str) -> None:
-    table = quality_table([json.loads(open(path).read()) for path in quality_files])
+    table = quality_table([json.loads(Path(path).read_text()) for path in quality_files])
     write_csv(table_output, table)
     save_figure(clustering_quality_figure(table), figure_output)
 

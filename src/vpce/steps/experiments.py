@@ -13,7 +13,7 @@ from vpce.analysis.claims import with_paper_effects
 from vpce.analysis.experiments import GroupingSpec, draw_groups, group_matrices, side_matrices, spatial_encoding
 from vpce.analysis.wall_statistics import PROBE_ROLES
 from vpce.analysis.wall_statistics import wall_experiment as wall_experiment_tables
-from vpce.config import primary_condition, wall_conditions
+from vpce.config import PROBE_FILES, primary_condition, wall_conditions
 from vpce.figures import grouping_figure as draw_grouping_figure
 from vpce.figures import (
     probe_positions_figure,
@@ -28,8 +28,6 @@ from vpce.world.arena import load_arena
 from vpce.world.headings import HEADING_STEP
 
 log = logging.getLogger("vpce.steps.experiments")
-
-PROBE_FILE_PREFIX = {"paper": "", "inference": "inference_"}  # role -> prefix of its file keys
 
 
 def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) -> pa.Table:
@@ -89,7 +87,7 @@ def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_
     `_activations`, prefix per probe role) and write its pair values and tests."""
     observed, probe_sets = {}, {}
     for role in PROBE_ROLES:
-        prefix = PROBE_FILE_PREFIX[role]
+        prefix, _ = PROBE_FILES[role]
         observed[role] = {
             condition: probe_activations(
                 files[f"{prefix}{condition}_probes"], files[f"{prefix}{condition}_activations"]
