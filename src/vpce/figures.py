@@ -34,6 +34,14 @@ def draw_arena(ax, arena: Arena, wall_colour="0.35") -> None:
     ax.set_ylabel("y (m)")
 
 
+def draw_outline(ax, arena: Arena, colour="0.35") -> None:
+    """Perimeter and internal walls as lines over a rate map: grey, seen on the map and on the
+    white outside it."""
+    ax.plot(*np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T, color=colour, lw=0.8)
+    for wall in arena.walls:
+        ax.plot(*np.column_stack([wall.start, wall.end]), color=colour, lw=1.2)
+
+
 def arena_figure(arena: Arena):
     fig, ax = plt.subplots(figsize=(5, 5))
     draw_arena(ax, arena)
@@ -310,9 +318,7 @@ def place_field_gallery(arena: Arena, maps, spec, cells, title: str, per_group: 
                 continue
             cell = int(chosen[col])
             ax.imshow(maps[cell], origin="lower", extent=extent, cmap="viridis")
-            ax.plot(*np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T, color="white", lw=0.8)
-            for wall in arena.walls:
-                ax.plot(*np.column_stack([wall.start, wall.end]), color="white", lw=1.2)
+            draw_outline(ax, arena)
             ax.set_title(
                 f"{label}: cell {cell}\nSI {stats.loc[cell, 'spatial_information']:.3f} bits, "
                 f"{int(stats.loc[cell, 'n_fields'])} field(s)",
@@ -327,12 +333,9 @@ def ideal_comparison_figure(arena: Arena, panels: list[tuple[str, np.ndarray]], 
     """Rate maps side by side on the same grid: an ideal place cell and a VPCE cell."""
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
     extent = [-spec.extent_m, spec.extent_m, -spec.extent_m, spec.extent_m]
-    outline = np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T
     for ax, (label, rate_map) in zip(axes[0], panels, strict=True):
         image = ax.imshow(rate_map, origin="lower", extent=extent, cmap="viridis")
-        ax.plot(*outline, color="white", lw=0.8)
-        for wall in arena.walls:
-            ax.plot(*np.column_stack([wall.start, wall.end]), color="white", lw=1.2)
+        draw_outline(ax, arena)
         ax.set_title(label, fontsize=8)
         ax.axis("off")
         fig.colorbar(image, ax=ax, shrink=0.7)
