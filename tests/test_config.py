@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 
+import numpy as np
 import pytest
 import yaml
 from snakemake.utils import validate
@@ -284,7 +285,7 @@ def test_a_walk_too_short_for_table2_groups_is_refused_before_any_job(config):
     heading: no reference can be expected to have 5 same-heading members. Three headings
     count as "same" at same_max_deg 45, and then it can."""
     config["exploration"]["iterations"] = 20
-    config["cells"]["k"] = [10, 20]
+    config["cells"]["k"] = [10, 20, 100]
     config["spatial_encoding"]["figure"]["k"] = 10
     for experiment in config["wall_experiments"].values():
         experiment["k"] = 10
@@ -352,3 +353,141 @@ def test_sparsity_variant_names_label_rows_once(config, variants, message):
     config["analysis"]["sparsity_variants"] = variants
     with pytest.raises(ConfigError, match=rf"^analysis.sparsity_variants: .*{message}"):
         check_config(config)
+
+
+# ----------------------------------------------------------------------------- datasets
+
+
+@pytest.fixture
+def recorded(config, tmp_path):
+    """The default config with a small recording `rec` added as a source and a fitted one."""
+    from test_recordings import make_recording
+
+    entry = make_recording(tmp_path / "rec", n=400, size=(32, 24))
+    config["datasets"] = {"rec": entry}
+    config["arenas"] = [*config["arenas"], "rec"]
+    config["cells"]["arenas"] = [*config["cells"]["arenas"], "rec"]
+    config["cells"]["k"] = [10, 20, 100]
+    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    return config
+
+
+def test_a_dataset_passes_the_checks(recorded):
+    check_config(recorded)
+
+
+def test_a_dataset_not_named_in_arenas(recorded):
+    recorded["arenas"].remove("rec")
+    recorded["cells"]["arenas"].remove("rec")
+    with pytest.raises(
+        ConfigError, match=r"datasets.rec: not in arenas .* \(or drop the entry: `datasets: \{rec: null\}`"
+    ):
+        check_config(recorded)
+
+
+def test_a_dataset_named_as_an_arena_file(recorded):
+    recorded["datasets"] = {"open": recorded["datasets"]["rec"]}
+    recorded["arenas"] = ["open", "walls"]
+    recorded["cells"]["arenas"] = ["open", "walls"]
+    with pytest.raises(ConfigError, match=r"datasets.open: the name is also the arena file"):
+        check_config(recorded)
+
+
+def test_a_dataset_row_without_its_image_is_refused_before_any_job(recorded, tmp_path):
+    (tmp_path / "rec/images/img_007.png").unlink()
+    with pytest.raises(ConfigError, match=r"datasets.rec: .*poses.csv: 1 pose row\(s\) have no image .* row 8"):
+        check_config(recorded)
+
+
+def test_a_dataset_with_poses_outside_the_rate_map_grid(recorded, tmp_path):
+    import pandas as pd
+
+    poses = pd.read_csv(tmp_path / "rec/poses.csv")
+    poses["x"] += 5.0
+    poses.to_csv(tmp_path / "rec/poses.csv", index=False)
+    with pytest.raises(ConfigError, match=r"400 poses .* outside the rate-map grid \[-2.8, 2.8\].*source_settings.rec"):
+        check_config(recorded)
+    recorded["source_settings"] = {"rec": {"rate_map_extent_m": 6.5}}
+    check_config(recorded)
+
+
+def test_a_dataset_too_small_for_its_distant_group(recorded):
+    recorded["spatial_encoding"]["distant_min_m"] = 2.5  # the walk spans 2 m
+    with pytest.raises(ConfigError, match=r"distant_min_m: 2.5 m is more than any two poses of dataset 'rec'"):
+        check_config(recorded)
+    recorded["source_settings"] = {"rec": {"distant_min_m": 1.5}}
+    check_config(recorded)
+
+
+def test_a_dataset_k_beyond_its_formation_images(recorded):
+    recorded["cells"]["k"] = [10, 400]
+    with pytest.raises(
+        ConfigError, match=r"cells.k: \[400\] exceed the formation observations dataset 'rec' has \(320\)"
+    ):
+        check_config(recorded)
+
+
+def test_probes_are_not_rendered_in_a_dataset(recorded):
+    recorded["probes"]["wall1"] = [*recorded["probes"]["wall1"], "rec"]
+    with pytest.raises(ConfigError, match=r"probes.wall1: \['rec'\] are datasets; probes are rendered in simulated"):
+        check_config(recorded)
+
+
+def test_source_settings_of_an_unknown_source(recorded):
+    recorded["source_settings"] = {"atlantis": {"close_max_m": 0.4}}
+    with pytest.raises(ConfigError, match=r"source_settings: \['atlantis'\] are not in arenas"):
+        check_config(recorded)
+
+
+def test_source_settings_replace_the_global_values_for_that_source_only(recorded):
+    from vpce.config import source_analysis_settings, source_spatial_encoding
+
+    recorded["source_settings"] = {"rec": {"rate_map_extent_m": 4.0, "close_max_m": 0.3}}
+    assert source_analysis_settings(recorded, "rec")["rate_maps"]["extent_m"] == 4.0
+    assert source_analysis_settings(recorded, "open")["rate_maps"]["extent_m"] == 2.8
+    assert source_spatial_encoding(recorded, "rec")["close_max_m"] == 0.3
+    assert source_spatial_encoding(recorded, "rec")["distant_min_m"] == 2.0
+    assert source_spatial_encoding(recorded, "open")["close_max_m"] == 0.5
+    assert "place_cell_criteria" not in source_analysis_settings(recorded, "rec")
+
+
+def test_a_dataset_entry_with_an_unknown_key_fails_the_schema(recorded):
+    recorded["datasets"]["rec"]["fps"] = 30
+    assert "fps" in _schema_error(recorded)
+
+
+def test_no_wall_experiments_is_a_valid_config(config):
+    config["wall_experiments"] = {}
+    config["probes"] = {}
+    check_config(config)
+
+
+def test_the_readmes_dataset_only_config_plans_on_the_default(tmp_path):
+    """The README's `Your own recording` config, merged over the default config as a user's
+    file is, on a recording at the paths it names: the import and every later rule are
+    planned, and nothing is simulated or rendered."""
+    import os
+    import subprocess
+
+    import pandas as pd
+
+    from test_recordings import make_recording
+
+    readme = (REPO / "README.md").read_text()
+    block = readme.split("A config that runs only a recording:")[1].split("```yaml\n", 1)[1].split("```")[0]
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config/config.yaml").write_text((REPO / "config/config.yaml").read_text())
+    (tmp_path / "resources").symlink_to(REPO / "resources")
+    (tmp_path / "mine.yaml").write_text(block)
+    entry = make_recording(tmp_path / "data/my_robot", n=800, size=(40, 30))
+    poses = pd.read_csv(entry["poses"])
+    poses["x"] = np.linspace(-3, 3, len(poses))  # inside the block's 4 m grid, 6 m across
+    poses.to_csv(entry["poses"], index=False)
+    command = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "-n", "--configfile", "mine.yaml"]
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, env=env)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "results/seed1/my_robot/observations.parquet" in result.stdout
+    assert "rule import_dataset" in result.stdout or "import_dataset" in result.stdout
+    for unwanted in ("simulate", "render_probes", "wall_experiment", "results/seed1/open/"):
+        assert unwanted not in result.stdout, unwanted

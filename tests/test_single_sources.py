@@ -141,3 +141,22 @@ def test_probe_roles_and_their_files_are_one_list():
     for path in [*(REPO / "src/vpce").rglob("*.py"), *(REPO / "workflow/rules").glob("*.smk")]:
         if path.name != "config.py":
             assert '"inference_"' not in path.read_text(), path
+
+
+def test_the_dataset_keys_are_the_schemas_and_documented_with_the_specs_defaults():
+    """One list of a dataset entry's keys: the schema's, the config README's, and the
+    defaults the README states are `RecordingSpec`'s."""
+    import dataclasses
+
+    from vpce.world.recordings import RecordingSpec
+
+    entry = SCHEMA["properties"]["datasets"]["additionalProperties"]["properties"]
+    assert documented_keys("datasets.<name>") == set(entry)
+    defaults = {f.name: f.default for f in dataclasses.fields(RecordingSpec) if f.default is not dataclasses.MISSING}
+    assert set(defaults) - {"resize_to"} <= set(entry)
+    for key in ("stop_gap_s", "stop_distance_m", "drop_alpha"):
+        row = next(line for line in CONFIG_DOCS.splitlines() if line.startswith(f"| `datasets.<name>.{key}`"))
+        assert row.split("|")[2].strip() == str(defaults[key]).lower(), key
+    settings = SCHEMA["properties"]["source_settings"]["additionalProperties"]["properties"]
+    row = next(line for line in CONFIG_DOCS.splitlines() if line.startswith("| `source_settings.<name>`"))
+    assert all(f"`{key}`" in row for key in settings)

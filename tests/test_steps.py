@@ -127,4 +127,4 @@ def test_table2_groups_no_reference_can_fill_fail_their_job_with_the_reason(tmp_
     pq.write_table(pa.Table.from_pandas(frame, preserve_index=False), path)
     spec = {"n_references": 8, "group_size": 2, "close_max_m": 0.5, "distant_min_m": 2.0}
     with pytest.raises(ValueError, match=r"arena 'open': none of 8 Table 2 references .*'Close-Same': 8"):
-        spatial_groups(str(path), {**spec, "same_max_deg": 0.0, "different_min_deg": 90.0}, 1, "open")
+        spatial_groups(str(path), {**spec, "same_max_deg": 0.0, "different_min_deg": 90.0}, 1, "open", "open")

@@ -1,4 +1,5 @@
-"""`vpce` command line: the paper's deployment stage (Fig. pipeline (b)) on new images.
+"""`vpce` command line: the paper's deployment stage (Fig. pipeline (b)) on new images, and
+exports of the workflow's files (`export-nwb`, `export-dataset`).
 
     vpce encode --cells results/seed1/open/cells/cnn_k100.parquet IMAGE... -o out.parquet
 
@@ -14,45 +15,14 @@ import argparse
 import sys
 from pathlib import Path
 
-import cv2
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vpce.encoding.place_cells import cells_from_table
-from vpce.io import read_metadata, vector_table, write_table
+from vpce.io import ImageInputError, load_image, read_metadata, vector_table, write_table
 
 IMAGE_FIELD = pa.field("image", pa.string())  # activations of new images are keyed by their path
-
-
-class ImageInputError(ValueError):
-    """An input image that the recorded pipeline cannot take; the message names the file."""
-
-
-def load_image(path: Path, size: tuple[int, int], resize: bool, drop_alpha: bool) -> np.ndarray:
-    """Read one image as RGB uint8 of `size` (width, height), or explain why not."""
-    if not path.is_file():
-        raise ImageInputError(f"{path}: no such file")
-    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise ImageInputError(f"{path}: not an image OpenCV can read")
-    if image.dtype != np.uint8:
-        raise ImageInputError(f"{path}: {image.dtype} pixels; only 8-bit images are supported")
-    if image.ndim == 2 or image.shape[2] == 1:
-        raise ImageInputError(f"{path}: greyscale image; the place cells were formed on RGB images")
-    if image.shape[2] == 4:
-        if not drop_alpha:
-            raise ImageInputError(f"{path}: has an alpha channel; pass --drop-alpha to discard it")
-        image = image[:, :, :3]
-    height, width = image.shape[:2]
-    if (width, height) != size:
-        if not resize:
-            raise ImageInputError(
-                f"{path}: {width}x{height} pixels, but the cells were formed on {size[0]}x{size[1]} "
-                "camera images; pass --resize to resize"
-            )
-        image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
-    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
 
 
 def recorded_extractor(cells_metadata: dict, threads: int):
@@ -109,6 +79,14 @@ def check_output(parser: argparse.ArgumentParser, output: Path, inputs: list[Pat
 
 def check_arguments(parser: argparse.ArgumentParser, args) -> None:
     """Refuse, before any work, what would fail late or destroy an input."""
+    if args.command == "export-dataset":
+        check_file_kind(parser, "--observations", args.observations, "observations")
+        if args.images.exists() and (not args.images.is_dir() or any(args.images.iterdir())):
+            parser.error(f"--images {args.images}: exists and is not an empty folder; give a new folder")
+        check_output(parser, args.poses, [args.observations])
+        if args.poses.suffix != ".csv":
+            parser.error(f"--poses {args.poses}: the poses table is written as CSV; its name ends in .csv")
+        return
     check_file_kind(parser, "--cells", args.cells, "cells")
     if args.command == "export-nwb":
         check_file_kind(parser, "--observations", args.observations, "observations")
@@ -137,8 +115,20 @@ def main(argv: list[str] | None = None) -> int:
     nwb.add_argument("--observations", required=True, type=Path, help="the observations of the cells' arena")
     nwb.add_argument("--features", required=True, type=Path, help="their features, of the cells' pipeline")
     nwb.add_argument("-o", "--output", required=True, type=Path, help="output .nwb file")
+    dataset = commands.add_parser(
+        "export-dataset", help="a walk as a recording: PNG images and a poses CSV, for `datasets`"
+    )
+    dataset.add_argument("--observations", required=True, type=Path, help="an observations file of the workflow")
+    dataset.add_argument("--images", required=True, type=Path, help="a new folder for the images")
+    dataset.add_argument("--poses", required=True, type=Path, help="the poses CSV to write")
     args = parser.parse_args(argv)
     check_arguments(parser, args)
+    if args.command == "export-dataset":
+        from vpce.steps.datasets import export_recording
+
+        n_images = export_recording(str(args.observations), args.images, args.poses)
+        print(f"wrote {n_images} images to {args.images} and their poses to {args.poses}")
+        return 0
     if args.command == "export-nwb":
         from vpce.steps.export import export_nwb
 

@@ -24,6 +24,14 @@ from vpce.world.exploration import ExplorationSpec
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
+from vpce.world.recordings import (
+    RecordingError,
+    RecordingSpec,
+    image_files,
+    match_images,
+    read_pose_table,
+    recording_poses,
+)
 from vpce.world.simulation import CameraSpec, LidarSpec
 
 
@@ -37,6 +45,58 @@ def arena_path(config: dict, name: str) -> Path:
 
 def probe_path(config: dict, name: str) -> Path:
     return Path(config["probe_dir"]) / f"{name}.yaml"
+
+
+# Sources: a name in `arenas` is a recorded dataset when it is a key of `datasets`, else a
+# simulated arena (a file in arena_dir). Every later rule treats both alike.
+
+
+def is_dataset(config: dict, name: str) -> bool:
+    return name in config.get("datasets", {})
+
+
+def simulated_arenas(config: dict, names) -> list[str]:
+    return [name for name in names if not is_dataset(config, name)]
+
+
+def source_arena_file(config: dict, name: str) -> str | None:
+    """The arena file of a source: a simulated arena's own, a dataset's optional outline."""
+    if is_dataset(config, name):
+        return config["datasets"][name].get("arena")
+    return str(arena_path(config, name))
+
+
+def stream_name(config: dict, name: str) -> str:
+    """The name a source's seeded streams are keyed by: a dataset's `stream_name`, if set
+    (a recording of a simulated walk then draws exactly that walk's numbers), else its name."""
+    if is_dataset(config, name):
+        return config["datasets"][name].get("stream_name", name)
+    return name
+
+
+def has_held_out_walk(config: dict, name: str) -> bool:
+    """Whether decoding gets a held-out walk of the source: simulated, or a dataset's `held_out`."""
+    if not config["analysis"]["held_out_walk"]:
+        return False
+    return not is_dataset(config, name) or bool(config["datasets"][name].get("held_out"))
+
+
+def source_spatial_encoding(config: dict, name: str) -> dict:
+    """The Table 2 grouping settings of a source: `spatial_encoding` (without its figure),
+    with the source's `source_settings` distances in place of the global ones."""
+    spec = {key: value for key, value in config["spatial_encoding"].items() if key != "figure"}
+    own = config.get("source_settings", {}).get(name, {})
+    return spec | {key: own[key] for key in ("close_max_m", "distant_min_m") if key in own}
+
+
+def source_analysis_settings(config: dict, name: str) -> dict:
+    """`analysis` of a source, with its own rate-map extent when `source_settings` gives one;
+    without the place-cell thresholds, which only `analysis_tables` applies."""
+    settings = {key: value for key, value in config["analysis"].items() if key != "place_cell_criteria"}
+    own = config.get("source_settings", {}).get(name, {})
+    if "rate_map_extent_m" in own:
+        settings["rate_maps"] = settings["rate_maps"] | {"extent_m": own["rate_map_extent_m"]}
+    return settings
 
 
 def camera_spec(config: dict) -> CameraSpec:
@@ -90,7 +150,7 @@ def probe_renders(config: dict) -> list[tuple[str, str]]:
 # Sections of named entries that a user's config file merges into the default's; an entry
 # set to null there is dropped (Snakemake merges mappings key by key, so without this a
 # user could only add entries, never remove the default's).
-NAMED_ENTRY_SECTIONS = ("probes", "wall_experiments")
+NAMED_ENTRY_SECTIONS = ("probes", "wall_experiments", "datasets", "source_settings")
 
 
 def drop_null_entries(config: dict) -> None:
@@ -193,14 +253,30 @@ def check_config(config: dict) -> None:
     missing = [a for a in config["cells"]["arenas"] if a not in config["arenas"]]
     if missing:
         raise ConfigError(f"cells.arenas: {missing} are not explored; add them to `arenas`")
-    most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
-    too_many = [k for k in config["cells"]["k"] if k > most_formation]
-    if too_many:
+    unknown = [name for name in config.get("source_settings", {}) if name not in config["arenas"]]
+    if unknown:
         raise ConfigError(
-            f"cells.k: {too_many} exceed the most formation observations "
-            f"exploration.iterations can give ({most_formation})"
+            f"source_settings: {unknown} are not in arenas {config['arenas']}"
+            f"{_drop_hint('source_settings', unknown[0])}"
         )
-    arena_names = list(config["arenas"]) + [arena for arenas in config["probes"].values() for arena in arenas]
+    recordings = {name: _check_dataset(config, name, entry) for name, entry in config.get("datasets", {}).items()}
+    most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
+    for arena in config["cells"]["arenas"]:
+        most = recordings[arena]["n_formation"] if arena in recordings else most_formation
+        too_many = [k for k in config["cells"]["k"] if k > most]
+        if too_many:
+            limit = f"dataset {arena!r} has" if arena in recordings else "exploration.iterations can give"
+            raise ConfigError(f"cells.k: {too_many} exceed the formation observations {limit} ({most})")
+    for probe_name, render_in in config["probes"].items():
+        recorded = [arena for arena in render_in if is_dataset(config, arena)]
+        if recorded:
+            raise ConfigError(
+                f"probes.{probe_name}: {recorded} are datasets; probes are rendered in simulated arenas only"
+                f"{_drop_hint('probes', probe_name)}"
+            )
+    arena_names = simulated_arenas(config, config["arenas"]) + [
+        arena for arenas in config["probes"].values() for arena in arenas
+    ]
     arenas = {}
     for name in dict.fromkeys(arena_names):
         key = "arenas" if name in config["arenas"] else "probes"
@@ -214,7 +290,7 @@ def check_config(config: dict) -> None:
         except (ArenaError, DisconnectedArenaError) as error:
             raise ConfigError(f"{key}: arena {name!r}: {error}") from error
         if name in config["cells"]["arenas"]:
-            _check_table2_groups(config, name, space)
+            _check_table2_groups(config, name, space, source_spatial_encoding(config, name))
         if arenas[name].name != name:
             raise ConfigError(f"{key}: arena file {path} declares name {arenas[name].name!r}, expected {name!r}")
         lowest = lowest_obstacle(arenas[name])
@@ -242,6 +318,63 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
 
 
+def _check_dataset(config: dict, name: str, entry: dict) -> dict:
+    """A dataset's poses table and image files, checked before any job (the image files'
+    contents are checked by the import job, before it decodes one); returns the number of
+    formation observations it gives."""
+    key = f"datasets.{name}"
+    hint = _drop_hint("datasets", name)
+    if name not in config["arenas"]:
+        raise ConfigError(f"{key}: not in arenas {config['arenas']}; add it (and to cells.arenas){hint}")
+    if arena_path(config, name).is_file():
+        raise ConfigError(f"{key}: the name is also the arena file {arena_path(config, name)}; rename the dataset")
+    if entry.get("arena"):
+        try:
+            load_arena(entry["arena"])
+        except ArenaError as error:
+            raise ConfigError(f"{key}.arena: {error}") from error
+    spec = {**source_analysis_settings(config, name)["rate_maps"], **source_spatial_encoding(config, name)}
+    walks = (
+        {"fitted": entry, "held_out": entry.get("held_out")} if has_held_out_walk(config, name) else {"fitted": entry}
+    )
+    for walk, files in walks.items():
+        where = key if walk == "fitted" else f"{key}.held_out"
+        try:
+            poses, defined = recording_poses(
+                read_pose_table(files["poses"]),
+                RecordingSpec(name=name, images=files["images"], poses=files["poses"]),
+                config["exploration"]["formation_fraction"],
+                np.random.default_rng(0),  # the split itself is drawn by the import job
+                files["poses"],
+                held_out=walk == "held_out",
+            )
+            match_images(poses["image"], image_files(files["images"])[1], files["poses"], files["images"])
+        except RecordingError as error:
+            raise ConfigError(f"{where}: {error}") from error
+        outside = np.maximum(np.abs(poses["x"]), np.abs(poses["y"])) > spec["extent_m"]
+        if outside.any():
+            raise ConfigError(
+                f"{where}: {int(outside.sum())} poses of {files['poses']} lie outside the rate-map grid "
+                f"[-{spec['extent_m']}, {spec['extent_m']}] m (largest |x| or |y|: "
+                f"{float(np.max(np.abs(poses[['x', 'y']].to_numpy()))):.2f}); centre the poses on the arena or set "
+                f"source_settings.{name}.rate_map_extent_m"
+            )
+        if walk == "fitted":
+            fitted, split_given = poses, defined["split"] == "split"
+    positions = fitted[["x", "y"]].to_numpy()
+    if name in config["cells"]["arenas"] and _free_extent(np.unique(positions, axis=0)) < spec["distant_min_m"]:
+        raise ConfigError(
+            f"spatial_encoding.distant_min_m: {spec['distant_min_m']} m is more than any two poses of dataset "
+            f"{name!r} are apart ({_free_extent(np.unique(positions, axis=0)):.2f} m): the Distant groups would be "
+            f"empty; set source_settings.{name}.distant_min_m"
+        )
+    if split_given:
+        n_formation = int((fitted["split"] == "formation").sum())
+    else:
+        n_formation = int(round(config["exploration"]["formation_fraction"] * len(fitted)))
+    return {"n_formation": n_formation}
+
+
 def _check_sparsity_variants(variants: list[dict]) -> None:
     """Variant names label rows of per-variant tables: each once, and the dense cells' name
     (`vpce.analysis.sparsity.DENSE`, when no variant has sparsity `none`) not taken."""
@@ -257,13 +390,13 @@ def _check_sparsity_variants(variants: list[dict]) -> None:
         )
 
 
-def _check_table2_groups(config: dict, arena: str, space) -> None:
+def _check_table2_groups(config: dict, arena: str, space, spec: dict) -> None:
     """Table 2 groups that a walk of the configured length cannot be expected to fill,
     refused before any job. Close-Same needs `group_size` other evaluation images at the
     reference's heading (or within `same_max_deg` of it); a walk of `iterations` moves has at
     most that many stops, each with one image per heading, evaluation with probability
     1 - formation_fraction. The distant groups need two free points `distant_min_m` apart."""
-    spec, exploration = config["spatial_encoding"], config["exploration"]
+    exploration = config["exploration"]
     same_headings = int(np.sum(heading_difference_deg(HEADING_ANGLES[:1], HEADING_ANGLES) <= spec["same_max_deg"]))
     expected = exploration["iterations"] * same_headings * (1 - exploration["formation_fraction"])
     if expected + 1e-9 < spec["group_size"] + 1:
@@ -305,8 +438,10 @@ def _check_model(config: dict, key: str, arena: str, method: str, k: int) -> Non
 
 
 def _check_models(config: dict) -> None:
-    if not config["wall_experiments"]:
-        raise ConfigError("wall_experiments: at least one experiment is needed (the wall figures and claims read them)")
+    figure = config["spatial_encoding"]["figure"]
+    _check_model(config, "spatial_encoding.figure", figure["arena"], figure["method"], figure["k"])
+    if not config["wall_experiments"]:  # a recording without probes: no wall figures, empty wall tables
+        return
     for key in ("matrices", "before_after"):
         name = config["wall_figures"][key]["experiment"]
         if name not in config["wall_experiments"]:
@@ -316,8 +451,6 @@ def _check_models(config: dict) -> None:
             )
     if "after" not in config["wall_experiments"][config["wall_figures"]["before_after"]["experiment"]]:
         raise ConfigError("wall_figures.before_after.experiment: that experiment has no `after` arena")
-    figure = config["spatial_encoding"]["figure"]
-    _check_model(config, "spatial_encoding.figure", figure["arena"], figure["method"], figure["k"])
     for name, experiment in config["wall_experiments"].items():
         try:
             _check_experiment(config, name, experiment)

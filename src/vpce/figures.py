@@ -14,11 +14,16 @@ from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from vpce.io import atomic_output  # noqa: E402
 from vpce.world.arena import Arena  # noqa: E402
-from vpce.world.headings import HEADING_STEP  # noqa: E402
 
 
-def draw_arena(ax, arena: Arena, wall_colour="0.35") -> None:
-    """Perimeter, internal walls (to scale) and landmarks in their colours, on an existing axis."""
+def draw_arena(ax, arena: Arena | None, wall_colour="0.35") -> None:
+    """Perimeter, internal walls (to scale) and landmarks in their colours, on an existing
+    axis; for a recording without an arena file (None), only the axes, scaled to the data."""
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    if arena is None:
+        return
     vertices = arena.perimeter.vertices()
     ax.add_patch(Polygon(vertices, closed=True, facecolor=arena.floor.rgba[:3], alpha=0.25, edgecolor="none"))
     for wall in arena.all_walls():
@@ -29,14 +34,13 @@ def draw_arena(ax, arena: Arena, wall_colour="0.35") -> None:
     limit = arena.perimeter.circumradius * 1.05
     ax.set_xlim(-limit, limit)
     ax.set_ylim(-limit, limit)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
 
 
-def draw_outline(ax, arena: Arena, colour="0.35") -> None:
+def draw_outline(ax, arena: Arena | None, colour="0.35") -> None:
     """Perimeter and internal walls as lines over a rate map: grey, seen on the map and on the
-    white outside it."""
+    white outside it (nothing for a recording without an arena file)."""
+    if arena is None:
+        return
     ax.plot(*np.vstack([arena.perimeter.vertices(), arena.perimeter.vertices()[:1]]).T, color=colour, lw=0.8)
     for wall in arena.walls:
         ax.plot(*np.column_stack([wall.start, wall.end]), color=colour, lw=1.2)
@@ -191,9 +195,10 @@ def side_boxplots_figure(values, metrics=("cosine", "euclidean")):
     return fig
 
 
-def arena_view_figure(arena: Arena, stops, stop_images: list, stop_pose) -> plt.Figure:
-    """Paper Fig. environments: the arena from above with the exploration path, and the 8
-    camera images captured at one stop (headings 0..7)."""
+def arena_view_figure(name: str, arena: Arena | None, stops, stop_images: list, stop_poses, stop_pose) -> plt.Figure:
+    """Paper Fig. environments: the arena from above with the exploration path, and the
+    camera images captured at one stop (`stop_poses`: their heading and theta; 8, at
+    headings 0..7, in a simulated walk)."""
     fig = plt.figure(figsize=(14, 4.6))
     grid = fig.add_gridspec(2, 6, width_ratios=[2.2, 1, 1, 1, 1, 0.01])
     ax = fig.add_subplot(grid[:, 0])
@@ -201,11 +206,13 @@ def arena_view_figure(arena: Arena, stops, stop_images: list, stop_pose) -> plt.
     ax.plot(stops[:, 0], stops[:, 1], color="0.3", linewidth=0.5, alpha=0.6)
     ax.scatter([stop_pose[0]], [stop_pose[1]], color="crimson", s=40, zorder=4, label="stop shown")
     ax.legend(fontsize=7, loc="lower right")
-    ax.set_title(f"{arena.name}: exploration path ({len(stops)} stops)", fontsize=9)
-    for heading, image in enumerate(stop_images):
-        image_ax = fig.add_subplot(grid[heading // 4, 1 + heading % 4])
+    ax.set_title(f"{name}: exploration path ({len(stops)} stops)", fontsize=9)
+    for slot, (image, heading, theta) in enumerate(
+        zip(stop_images[:8], stop_poses["heading"], stop_poses["theta"], strict=False)
+    ):
+        image_ax = fig.add_subplot(grid[slot // 4, 1 + slot % 4])
         image_ax.imshow(image)
-        image_ax.set_title(f"heading {heading} (theta {heading * HEADING_STEP:.2f})", fontsize=7)
+        image_ax.set_title(f"heading {heading} (theta {theta:.2f})", fontsize=7)
         image_ax.axis("off")
     fig.tight_layout()
     return fig
@@ -215,22 +222,24 @@ def coverage_figure(panels) -> plt.Figure:
     """Per explored arena: the robot's free space (reached within one step: green, never
     reached: red), and the stops the exploration visited."""
     fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 5), squeeze=False)
-    for ax, (arena, space, reached_mask, stops, summary) in zip(axes[0], panels, strict=True):
-        image = np.ones((*space.free.shape, 4))
-        image[..., 3] = 0.0
-        image[space.free & reached_mask] = (0.55, 0.85, 0.55, 0.9)
-        image[space.free & ~reached_mask] = (0.95, 0.45, 0.4, 0.9)
-        half = space.resolution / 2
-        extent = (space.xs[0] - half, space.xs[-1] + half, space.ys[0] - half, space.ys[-1] + half)
+    for ax, (name, arena, space, reached_mask, stops, summary) in zip(axes[0], panels, strict=True):
         draw_arena(ax, arena)
-        ax.imshow(image, origin="lower", extent=extent, interpolation="nearest", zorder=1)
+        stop_line = f"{summary['n_stops']} stops ({summary['distinct_pose_share']:.0%} distinct)"
+        if "infeasible_iterations" in summary:
+            stop_line += f", {summary['infeasible_iterations']} refused moves"
+        if space is not None:
+            image = np.ones((*space.free.shape, 4))
+            image[..., 3] = 0.0
+            image[space.free & reached_mask] = (0.55, 0.85, 0.55, 0.9)
+            image[space.free & ~reached_mask] = (0.95, 0.45, 0.4, 0.9)
+            half = space.resolution / 2
+            extent = (space.xs[0] - half, space.xs[-1] + half, space.ys[0] - half, space.ys[-1] + half)
+            ax.imshow(image, origin="lower", extent=extent, interpolation="nearest", zorder=1)
+            heading = f"{name}: {summary['reached_share']:.0%} of {summary['free_area_m2']:.1f} m2 reached"
+        else:
+            heading = f"{name}: recorded, no arena file (free space unknown)"
         ax.scatter(stops[:, 0], stops[:, 1], s=2, color="0.2", zorder=3)
-        ax.set_title(
-            f"{arena.name}: {summary['reached_share']:.0%} of {summary['free_area_m2']:.1f} m2 reached\n"
-            f"{summary['n_stops']} stops ({summary['distinct_pose_share']:.0%} distinct), "
-            f"{summary['infeasible_iterations']} refused moves",
-            fontsize=9,
-        )
+        ax.set_title(f"{heading}\n{stop_line}", fontsize=9)
     fig.tight_layout()
     return fig
 

@@ -55,6 +55,39 @@ def decode_rgb_png(data: bytes | None, obs_id: int = -1, source: str = "<memory>
     return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
 
 
+class ImageInputError(ValueError):
+    """An image file the feature pipeline cannot take; the message names the file."""
+
+
+def load_image(path: Path, size: tuple[int, int], resize: bool, drop_alpha: bool) -> np.ndarray:
+    """Read one image file as RGB uint8 of `size` (width, height), resized (cv2.INTER_AREA)
+    if `resize`, or explain why not."""
+    if not path.is_file():
+        raise ImageInputError(f"{path}: no such file")
+    image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise ImageInputError(f"{path}: not an image OpenCV can read")
+    if image.dtype != np.uint8:
+        raise ImageInputError(f"{path}: {image.dtype} pixels; only 8-bit images are supported")
+    if image.ndim == 2 or image.shape[2] == 1:
+        raise ImageInputError(f"{path}: greyscale image; only RGB images are supported")
+    if image.shape[2] == 4:
+        if not drop_alpha:
+            raise ImageInputError(
+                f"{path}: has an alpha channel; discard it (--drop-alpha of vpce encode, drop_alpha of a dataset)"
+            )
+        image = image[:, :, :3]
+    height, width = image.shape[:2]
+    if (width, height) != size:
+        if not resize:
+            raise ImageInputError(
+                f"{path}: {width}x{height} pixels, but {size[0]}x{size[1]} are needed; resize "
+                "(--resize of vpce encode, resize_to of a dataset)"
+            )
+        image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+    return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+
+
 def decode_depth_png(data: bytes) -> np.ndarray:
     """Depth in metres (float32) from a 16-bit millimetre PNG."""
     millimetres = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)

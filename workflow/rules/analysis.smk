@@ -16,8 +16,9 @@ rule analyse_model:
         mem_mb=3000,
         runtime=20,
     params:
-        analysis=ANALYSIS_SETTINGS,
+        analysis=analysis_settings,
         experiments=lambda wildcards: experiments_of_model(wildcards),
+        stream_name=lambda wildcards: stream_name(config, wildcards.arena),
     script:
         "../scripts/analyse_model.py"
 
@@ -35,7 +36,7 @@ rule decode_raw_features:
         mem_mb=3000,
         runtime=10,
     params:
-        analysis=ANALYSIS_SETTINGS,
+        analysis=analysis_settings,
     script:
         "../scripts/decode_raw_features.py"
 
@@ -136,7 +137,7 @@ rule analysis_tables:
 rule place_field_gallery:
     """Rate maps of the best, median and worst cells by spatial information."""
     input:
-        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+        arena=figure_arena_file,
         observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
         features=lambda w: model_file(w, SPATIAL_FIGURE, "features/{method}.parquet"),
         cells=lambda w: model_file(w, SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),
@@ -161,7 +162,7 @@ rule place_field_gallery:
         mem_mb=2000,
         runtime=5,
     params:
-        analysis=ANALYSIS_SETTINGS,
+        analysis=source_analysis_settings(config, SPATIAL_FIGURE["arena"]),
         model=SPATIAL_FIGURE,
     script:
         "../scripts/place_field_gallery.py"

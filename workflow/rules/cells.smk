@@ -22,7 +22,7 @@ rule fit_cells:
         random_state=lambda wildcards: integer_seed(
             int(wildcards.seed),
             "kmeans",
-            wildcards.arena,
+            stream_name(config, wildcards.arena),
             wildcards.method,
             wildcards.k,
         ),
@@ -93,7 +93,7 @@ rule clustering_quality:
 rule model_figures:
     """Paper Figs. activation example and pipeline, drawn from one model's real outputs."""
     input:
-        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+        arena=figure_arena_file,
         observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
         features=lambda w: model_file(w, SPATIAL_FIGURE, "features/{method}.parquet"),
         cells=lambda w: model_file(w, SPATIAL_FIGURE, "cells/{method}_k{k}.parquet"),

@@ -1,10 +1,17 @@
 from vpce.config import (
     PROBE_FILES,
     arena_path,
+    has_held_out_walk,
+    is_dataset,
     model_config_sha256,
     primary_condition,
     probe_path,
     probe_renders,
+    simulated_arenas,
+    source_analysis_settings,
+    source_arena_file,
+    source_spatial_encoding,
+    stream_name,
     wall_conditions,
 )
 from vpce.analysis.sparsity import dense_variant_name
@@ -21,16 +28,14 @@ RUN_LOGS = f"{RUN}/logs"
 RUN_BENCHMARKS = f"{RUN}/benchmarks"
 SEEDS = config["seeds"]
 MODEL_CONFIG_SHA256 = model_config_sha256(config)
-# The per-model analysis jobs' settings: all of `analysis` but the place-cell thresholds,
-# which analysis_tables applies, so that changing one reruns no shuffle.
-ANALYSIS_SETTINGS = {
-    key: value
-    for key, value in config["analysis"].items()
-    if key != "place_cell_criteria"
-}
 ARENAS_IN_USE = list(
     dict.fromkeys([*config["arenas"], *(a for a, _ in probe_renders(config))])
 )
+# Sources: simulated arenas (explored by `simulate`) and recorded datasets (`import_dataset`).
+SIMULATED = simulated_arenas(config, ARENAS_IN_USE)
+DATASETS = [name for name in config["arenas"] if is_dataset(config, name)]
+# Arenas with a file to draw: every simulated one, and datasets with an outline.
+DRAWN_ARENAS = [a for a in ARENAS_IN_USE if source_arena_file(config, a)]
 METHODS = config["features"]["methods"]
 FIT_ARENAS = config["cells"]["arenas"]
 KS = config["cells"]["k"]
@@ -55,7 +60,36 @@ def run_dir(wildcards):
 
 
 def arena_file(wildcards):
-    return str(arena_path(config, wildcards.arena))
+    """The source's arena file, or none for a dataset without an outline."""
+    return source_arena_file(config, wildcards.arena) or []
+
+
+def dataset_inputs(walk):
+    """An input function: what the import of a dataset's `walk` reads besides its images
+    (the poses table, and the outline when given)."""
+
+    def inputs(wildcards):
+        entry = config["datasets"][wildcards.arena]
+        files = entry if walk == "fitted" else entry["held_out"]
+        return {"poses": files["poses"], "arena": entry.get("arena") or []}
+
+    return inputs
+
+
+def figure_arena_file(wildcards):
+    return source_arena_file(config, SPATIAL_FIGURE["arena"]) or []
+
+
+def analysis_settings(wildcards):
+    """`analysis` for one source (its own rate-map extent), without the place-cell
+    thresholds, which analysis_tables applies, so that changing one reruns no shuffle.
+    """
+    return source_analysis_settings(config, wildcards.arena)
+
+
+def one_of(names):
+    """A wildcard constraint matching exactly these names (none: matching nothing)."""
+    return "|".join(names) or "^$"
 
 
 def probe_file(wildcards):
@@ -110,7 +144,7 @@ def wall_figure_inputs(wildcards):
         )
         experiment = config["wall_experiments"][name]
         for condition, arena in wall_conditions(experiment).items():
-            inputs[f"{name}.{condition}_arena"] = str(arena_path(config, arena))
+            inputs[f"{name}.{condition}_arena"] = source_arena_file(config, arena)
     return inputs
 
 
@@ -126,7 +160,7 @@ def experiments_of_model(wildcards):
 
 def held_out_inputs(wildcards):
     """The held-out walk of this model's arena, when the config asks for it."""
-    if not config["analysis"]["held_out_walk"]:
+    if not has_held_out_walk(config, wildcards.arena):
         return {}
     walk = f"{run_dir(wildcards)}/{wildcards.arena}/held_out"
     return {
@@ -223,13 +257,19 @@ def seed_targets():
         f"{RUN}/figures/clustering_quality.png",
         f"{RUN}/figures/coverage.png",
         f"{RUN}/figures/spatial_grouping.png",
-        f"{RUN}/figures/walls/probe_positions.png",
-        f"{RUN}/figures/walls/walls_matrices.png",
-        f"{RUN}/figures/walls/removal_matrices.png",
-        f"{RUN}/figures/walls/boxplots.png",
         f"{RUN}/figures/activation_example.png",
         f"{RUN}/figures/pipeline.png",
     ]
+    if WALL_EXPERIMENTS:
+        targets += [
+            f"{RUN}/figures/walls/{name}.png"
+            for name in (
+                "probe_positions",
+                "walls_matrices",
+                "removal_matrices",
+                "boxplots",
+            )
+        ]
     targets += expand(
         f"{RUN}/figures/arena_views/{{arena}}.png",
         arena=config["arenas"],
@@ -250,7 +290,7 @@ def all_targets():
         f"{RESULTS}/{arena}/probes/{probe}.parquet"
         for arena, probe in probe_renders(config)
     ]
-    targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=ARENAS_IN_USE)
+    targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=DRAWN_ARENAS)
     targets += [f"{RESULTS}/tables/{name}.csv" for name in summary_keys()]
     targets += [f"{RESULTS}/tables/claims.csv", f"{RESULTS}/tables/run_info.csv"]
     return targets

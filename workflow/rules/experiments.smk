@@ -11,12 +11,9 @@ rule draw_groups:
         mem_mb=1000,
         runtime=5,
     params:
-        spec={
-            key: value
-            for key, value in config["spatial_encoding"].items()
-            if key != "figure"
-        },
+        spec=lambda wildcards: source_spatial_encoding(config, wildcards.arena),
         seed=lambda wildcards: int(wildcards.seed),
+        stream_name=lambda wildcards: stream_name(config, wildcards.arena),
     script:
         "../scripts/draw_groups.py"
 
@@ -74,7 +71,7 @@ rule grouping_figure:
             w, SPATIAL_FIGURE, "activations/{method}_k{k}/evaluation.parquet"
         ),
         observations=lambda w: model_file(w, SPATIAL_FIGURE, "observations.parquet"),
-        arena=lambda w: str(arena_path(config, SPATIAL_FIGURE["arena"])),
+        arena=figure_arena_file,
     output:
         report(
             f"{RUN}/figures/spatial_grouping.png",

@@ -8,6 +8,8 @@ rule simulate:
         f"{RUN_LOGS}/simulate/{{arena}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/simulate/{{arena}}.tsv"
+    wildcard_constraints:
+        arena=one_of(SIMULATED),
     threads: 1
     resources:
         mem_mb=1000,
@@ -33,6 +35,8 @@ rule simulate_held_out:
         f"{RUN_LOGS}/simulate_held_out/{{arena}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/simulate_held_out/{{arena}}.tsv"
+    wildcard_constraints:
+        arena=one_of(SIMULATED),
     threads: 1
     resources:
         mem_mb=1000,
@@ -49,6 +53,60 @@ rule simulate_held_out:
         "../scripts/simulate.py"
 
 
+rule import_dataset:
+    """A recording (images and poses) as the observations of a source, in place of `simulate`."""
+    input:
+        unpack(dataset_inputs("fitted")),
+    output:
+        f"{RUN}/{{arena}}/observations.parquet",
+    log:
+        f"{RUN_LOGS}/import_dataset/{{arena}}.log",
+    benchmark:
+        f"{RUN_BENCHMARKS}/import_dataset/{{arena}}.tsv"
+    wildcard_constraints:
+        arena=one_of(DATASETS),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    params:
+        entry=lambda wildcards: config["datasets"][wildcards.arena],
+        seed=lambda wildcards: int(wildcards.seed),
+        robot=config["robot"],
+        exploration=config["exploration"],
+        batch_size=config["render"]["batch_size"],
+        walk="fitted",
+    script:
+        "../scripts/import_dataset.py"
+
+
+rule import_held_out_dataset:
+    """A dataset's second recording (`held_out`): the queries of held-out decoding."""
+    input:
+        unpack(dataset_inputs("held_out")),
+    output:
+        f"{RUN}/{{arena}}/held_out/observations.parquet",
+    log:
+        f"{RUN_LOGS}/import_held_out_dataset/{{arena}}.log",
+    benchmark:
+        f"{RUN_BENCHMARKS}/import_held_out_dataset/{{arena}}.tsv"
+    wildcard_constraints:
+        arena=one_of(DATASETS),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=20,
+    params:
+        entry=lambda wildcards: config["datasets"][wildcards.arena],
+        seed=lambda wildcards: int(wildcards.seed),
+        robot=config["robot"],
+        exploration=config["exploration"],
+        batch_size=config["render"]["batch_size"],
+        walk="held_out",
+    script:
+        "../scripts/import_dataset.py"
+
+
 rule render_probes:
     """Render a probe set's positions at 8 headings in one arena (paper 4.4-4.5)."""
     input:
@@ -60,6 +118,8 @@ rule render_probes:
         f"{LOGS}/render_probes/{{arena}}.{{probe_set}}.log",
     benchmark:
         f"{BENCHMARKS}/render_probes/{{arena}}.{{probe_set}}.tsv"
+    wildcard_constraints:
+        arena=one_of(SIMULATED),
     threads: 1
     resources:
         mem_mb=1000,
@@ -124,7 +184,11 @@ rule coverage:
             arena=config["arenas"],
             allow_missing=True,
         ),
-        arenas=[str(arena_path(config, arena)) for arena in config["arenas"]],
+        arenas=[
+            f
+            for f in map(lambda a: source_arena_file(config, a), config["arenas"])
+            if f
+        ],
     output:
         table=report(
             f"{RUN}/tables/coverage.csv",
@@ -142,5 +206,8 @@ rule coverage:
     resources:
         mem_mb=500,
         runtime=5,
+    params:
+        # Aligned with `observations`: each source's arena file, or none (a dataset without outline).
+        arena_files=[source_arena_file(config, a) for a in config["arenas"]],
     script:
         "../scripts/coverage.py"

@@ -28,8 +28,57 @@ properties:
     items: {$ref: "#/$defs/name"}
     minItems: 1
     uniqueItems: true
-    description: arenas to explore, by file stem in arena_dir
+    description: sources to run, each an arena file stem in arena_dir (simulated) or a key of datasets (recorded)
   arena_dir: {type: string}
+  datasets:
+    type: object
+    default: {}
+    description: >-
+      recordings (a folder of images and a poses table) that take a simulated arena's
+      place: name one in `arenas` (and `cells.arenas`) to run the DAG on it
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [images, poses]
+      properties:
+        images: {type: string, description: "a folder of PNG/JPEG files, or a glob"}
+        poses: {type: string, description: "CSV or Parquet: image, x, y, theta [, timestamp, heading, stop, split]"}
+        arena:
+          type: [string, "null"]
+          description: an arena file of the project's format drawn under the figures and measuring coverage
+        held_out:
+          type: [object, "null"]
+          description: a second, independent recording of the same place (the held-out walk of decoding)
+          additionalProperties: false
+          required: [images, poses]
+          properties:
+            images: {type: string}
+            poses: {type: string}
+        stream_name:
+          $ref: "#/$defs/name"
+          description: the name the seeded streams (split, k-means, references, shuffles) are keyed by; default the dataset's
+        stop_gap_s: {type: number, exclusiveMinimum: 0, description: "without a stop column: a timestamp gap above this starts a stop (default 1.0)"}
+        stop_distance_m: {type: number, exclusiveMinimum: 0, description: "without stop and timestamp: a move above this starts a stop (default 0.05)"}
+        resize_to:
+          type: [array, "null"]
+          items: {type: integer, minimum: 16, maximum: 4096}
+          minItems: 2
+          maxItems: 2
+          description: "[width, height] every image is resized to (cv2.INTER_AREA); absent or null: all of one size"
+        drop_alpha: {type: boolean}
+  source_settings:
+    type: object
+    default: {}
+    description: per-source (arena or dataset) values in place of the global rate-map extent and Table 2 distances
+    propertyNames: {$ref: "#/$defs/name"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      properties:
+        rate_map_extent_m: {type: number, exclusiveMinimum: 0}
+        close_max_m: {type: number, exclusiveMinimum: 0}
+        distant_min_m: {type: number, exclusiveMinimum: 0}
   probe_dir: {type: string}
   camera:
     type: object

@@ -10,5 +10,6 @@ analyse_model(
     model=model_of(snakemake.wildcards),
     settings=snakemake.params.analysis,
     experiments=snakemake.params.experiments,
+    stream_name=snakemake.params.stream_name,
     outputs=dict(snakemake.output.items()),
 )

@@ -4,4 +4,4 @@ from vpce.io import log_to_file
 from vpce.steps.simulation import arena_views
 
 log_to_file(snakemake.log[0])
-arena_views(snakemake.input.arena, snakemake.input.observations, snakemake.output[0])
+arena_views(snakemake.input.arena or None, snakemake.input.observations, snakemake.output[0])

@@ -5,5 +5,8 @@ from vpce.steps.simulation import coverage
 
 log_to_file(snakemake.log[0])
 coverage(
-    list(snakemake.input.arenas), list(snakemake.input.observations), snakemake.output.table, snakemake.output.figure
+    list(snakemake.params.arena_files),
+    list(snakemake.input.observations),
+    snakemake.output.table,
+    snakemake.output.figure,
 )

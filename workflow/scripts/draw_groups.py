@@ -9,5 +9,6 @@ draw_spatial_groups(
     dict(snakemake.params.spec),
     snakemake.params.seed,
     snakemake.wildcards.arena,
+    snakemake.params.stream_name,
     snakemake.output[0],
 )

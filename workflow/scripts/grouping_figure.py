@@ -5,7 +5,7 @@ from vpce.steps.experiments import grouping_figure
 
 log_to_file(snakemake.log[0])
 grouping_figure(
-    snakemake.input.arena,
+    snakemake.input.arena or None,
     snakemake.input.groups,
     snakemake.input.activations,
     snakemake.input.observations,

@@ -5,7 +5,7 @@ from vpce.steps.cells import model_figures
 
 log_to_file(snakemake.log[0])
 model_figures(
-    snakemake.input.arena,
+    snakemake.input.arena or None,
     dict(snakemake.input.items()),
     snakemake.params.model,
     snakemake.output.activation,

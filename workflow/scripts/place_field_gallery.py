@@ -6,7 +6,7 @@ from vpce.steps.analysis import place_field_gallery
 
 log_to_file(snakemake.log[0])
 place_field_gallery(
-    snakemake.input.arena,
+    snakemake.input.arena or None,
     dict(snakemake.input.items()),
     snakemake.params.analysis,
     snakemake.params.model,

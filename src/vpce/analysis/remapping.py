@@ -7,6 +7,17 @@ import pandas as pd
 
 from vpce.analysis.experiments import similarity
 
+# The columns of one experiment's rows (tables/remapping.csv adds `experiment` first).
+REMAPPING_COLUMNS = [
+    "side",
+    "pv_correlation_mean",
+    "pv_correlation_sd",
+    "n_poses",
+    "rate_remapping_mean",
+    "rate_remapping_median",
+    "n_cells",
+]
+
 
 def remapping(
     before_probes: pd.DataFrame, before: np.ndarray, after_probes: pd.DataFrame, after: np.ndarray
@@ -44,4 +55,4 @@ def remapping(
                 "n_cells": int(len(rate)),
             }
         )
-    return pd.DataFrame(rows)
+    return pd.DataFrame(rows, columns=REMAPPING_COLUMNS)

@@ -274,6 +274,11 @@ TEST_COLUMNS = [
     "n_labelings",
 ]
 
+# The columns of an experiment's tests table, and of tables/wall_tests.csv before the paper's.
+EXPERIMENT_TEST_COLUMNS = ["experiment", "probe_set", "probe_role", "condition", "primary"] + [
+    c for c in TEST_COLUMNS if c not in ("probe_set", "condition")
+]
+
 
 def pair_tests(values: pd.DataFrame) -> list[dict]:
     """The paper's test on every pair (Student) and Welch's, of one metric, as rows."""
@@ -403,9 +408,6 @@ def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, s
     tests = pd.concat(tests, ignore_index=True)
     tests.insert(0, "experiment", name)
     tests["primary"] = tests["condition"] == primary
-    columns = ["experiment", "probe_set", "probe_role", "condition", "primary"] + [
-        c for c in TEST_COLUMNS if c not in ("probe_set", "condition")
-    ]
     values = pd.concat(values, ignore_index=True)
     front = ["probe_set", "condition"]
-    return values[front + [c for c in values.columns if c not in front]], tests[columns]
+    return values[front + [c for c in values.columns if c not in front]], tests[EXPERIMENT_TEST_COLUMNS]

@@ -28,6 +28,7 @@ from vpce.analysis.place_fields import (
     sparsity,
     spatial_information,
 )
+from vpce.analysis.remapping import REMAPPING_COLUMNS
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.analysis.sparsity import sparsity_rows, variant_cells
 from vpce.figures import (
@@ -48,15 +49,17 @@ from vpce.steps.files import (
     read_poses,
     read_yaml,
 )
-from vpce.world.arena import load_arena
+from vpce.world.arena import optional_arena
 
 
 def decoder_spec(settings: dict) -> DecoderSpec:
     return DecoderSpec(**{**settings, "recall_radii_m": tuple(settings["recall_radii_m"])})
 
 
-def model_rng(model: dict, purpose: str):
-    return stream(model["seed"], purpose, model["arena"], model["method"], str(model["k"]))
+def model_rng(model: dict, purpose: str, stream_name: str):
+    """A model's stream for `purpose`, keyed by its source's `stream_name` (its arena's name
+    unless a dataset says otherwise), method and k."""
+    return stream(model["seed"], purpose, stream_name, model["method"], str(model["k"]))
 
 
 def place_field_table(data, settings: dict, rng, activations=None) -> pd.DataFrame:
@@ -79,7 +82,7 @@ def place_field_table(data, settings: dict, rng, activations=None) -> pd.DataFra
     )
 
 
-def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, outputs: dict) -> None:
+def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, stream_name: str, outputs: dict) -> None:
     """One model (`model`: arena, method, k, seed): its place fields, decoding and sparsity tables.
 
     `files` holds the model's observations, features, cells and spatial groups, and the
@@ -88,19 +91,23 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
     """
     decoder = decoder_spec(settings["decoder"])
     data = load_model(files["observations"], files["features"], files["cells"])
-    cells = place_field_table(data, settings, model_rng(model, "shuffles"))
+    cells = place_field_table(data, settings, model_rng(model, "shuffles", stream_name))
     write_table(
         outputs["place_fields"],
         frame_table(cells, {"kind": "place_fields", "model": model, "conventions": settings["conventions"]}),
     )
     write_table(
         outputs["variant_fields"],
-        frame_table(variant_field_table(data, model, settings), {"kind": "variant_fields", "model": model}),
+        frame_table(
+            variant_field_table(data, model, settings, stream_name), {"kind": "variant_fields", "model": model}
+        ),
     )
 
     held_out = read_held_out_walk(files) if "held_out_features" in files else None
     splits = decoding_splits(data.poses, settings, len(held_out[1]) if held_out else 0)
-    decoding = pd.DataFrame(decoding_with_baselines(data, splits, decoder, model_rng(model, "decoding"), held_out))
+    decoding = pd.DataFrame(
+        decoding_with_baselines(data, splits, decoder, model_rng(model, "decoding", stream_name), held_out)
+    )
     write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
 
     wall_probes = {}
@@ -111,13 +118,18 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, o
     groups = pq.read_table(files["groups"]).to_pandas()
     sparsity = pd.DataFrame(
         sparsity_rows(
-            data, settings["sparsity_variants"], groups, decoder, wall_probes, model_rng(model, "sparsity_permutation")
+            data,
+            settings["sparsity_variants"],
+            groups,
+            decoder,
+            wall_probes,
+            model_rng(model, "sparsity_permutation", stream_name),
         )
     )
     write_csv(outputs["sparsity"], sparsity.assign(**model_columns(model)))
 
 
-def variant_field_table(data, model: dict, settings: dict) -> pd.DataFrame:
+def variant_field_table(data, model: dict, settings: dict, stream_name: str) -> pd.DataFrame:
     """Per-cell rate-map statistics of every sparse variant's activations (columns
     `variant` and `mechanism`, its `sparsity` option, first), each variant its own shuffle stream; the place-cell
     criteria are applied to them, and to the dense cells', by `analysis_tables`."""
@@ -125,7 +137,9 @@ def variant_field_table(data, model: dict, settings: dict) -> pd.DataFrame:
     for variant in settings["sparsity_variants"]:
         if variant["sparsity"] != "none":
             activations = variant_cells(data.cells, variant).apply_sparsity(data.activations)
-            cells = place_field_table(data, settings, model_rng(model, f"shuffles:{variant['name']}"), activations)
+            cells = place_field_table(
+                data, settings, model_rng(model, f"shuffles:{variant['name']}", stream_name), activations
+            )
             cells.insert(0, "mechanism", variant["sparsity"])
             cells.insert(0, "variant", variant["name"])
             tables.append(cells)
@@ -217,14 +231,13 @@ def analysis_tables(inputs: dict, outputs: dict, place_cell_criteria: dict, dens
     facts = read_yaml(inputs["literature"])["facts"]
     write_csv(outputs["place_cells_vs_ca1"], ca1_comparison(place_cells, facts, list(MODEL_COLUMNS)))
     remapping_tables = [pd.read_csv(p) for p in inputs["remapping"]]
-    write_csv(
-        outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else pd.DataFrame()
-    )
+    no_change = pd.DataFrame(columns=["experiment", *REMAPPING_COLUMNS])  # header only, for the summaries
+    write_csv(outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else no_change)
     save_figure(place_field_statistics_figure(per_cell), outputs["statistics_figure"])
     save_figure(decoding_figure(decoding), outputs["decoding_figure"])
 
 
-def place_field_gallery(arena_file: str, files: dict, settings: dict, model: dict, outputs: dict) -> None:
+def place_field_gallery(arena_file: str | None, files: dict, settings: dict, model: dict, outputs: dict) -> None:
     """Rate maps of the best, median and worst cells of one model, by spatial information;
     and the best cell beside an ideal RatInABox place cell at its peak, of the width that
     gives the same field area, sampled on the same walk through the same pipeline."""
@@ -233,17 +246,22 @@ def place_field_gallery(arena_file: str, files: dict, settings: dict, model: dic
     x, y = data.poses["x"].to_numpy(), data.poses["y"].to_numpy()
     maps, occupancy = rate_maps(x, y, data.activations, spec)
     cells = pq.read_table(files["place_fields"]).to_pandas()
-    arena = load_arena(arena_file)
+    arena = optional_arena(arena_file)
     title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}"
     save_figure(gallery_figure(arena, maps, spec, cells, title), outputs["gallery"])
 
+    # The ideal cell's environment: the arena's perimeter, or for a recording without an
+    # arena file the smallest box around its walk.
+    if arena is not None:
+        boundary = arena.perimeter.vertices()
+    else:
+        (x0, y0), (x1, y1) = np.min(np.column_stack([x, y]), axis=0), np.max(np.column_stack([x, y]), axis=0)
+        boundary = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
     best = cells.sort_values("spatial_information", ascending=False, na_position="last").iloc[0]
     threshold = settings["field_threshold_fraction"]
     area = max(float(best["largest_field_area_m2"]), spec.bin_size_m**2)
     width = width_of_field(area, threshold)
-    ideal = ideal_place_cells(
-        np.column_stack([x, y]), [[best["peak_x_m"], best["peak_y_m"]]], width, arena.perimeter.vertices()
-    )
+    ideal = ideal_place_cells(np.column_stack([x, y]), [[best["peak_x_m"], best["peak_y_m"]]], width, boundary)
     ideal_maps, _ = rate_maps(x, y, ideal, spec)
 
     def label(name, information, sparseness, largest_field_m2):

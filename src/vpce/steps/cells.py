@@ -25,7 +25,7 @@ from vpce.io import (
     write_table,
 )
 from vpce.steps.files import evaluation_obs_ids, formation_features, images_of, read_cells, read_model, read_poses
-from vpce.world.arena import load_arena
+from vpce.world.arena import optional_arena
 
 log = logging.getLogger("vpce.steps.cells")
 
@@ -131,11 +131,13 @@ def model_figure_data(observations_file: str, features_file: str, cells_file: st
     }
 
 
-def model_figures(arena_file: str, files: dict, model: dict, activation_output: str, pipeline_output: str) -> None:
+def model_figures(
+    arena_file: str | None, files: dict, model: dict, activation_output: str, pipeline_output: str
+) -> None:
     """`files`: the model's observations, features, cells and evaluation activations."""
     data = model_figure_data(files["observations"], files["features"], files["cells"], files["activations"])
     title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}"
-    arena = load_arena(arena_file)
+    arena = optional_arena(arena_file)
     save_figure(
         activation_example_figure(arena, data["pose"], data["query_image"], data["activation"], title),
         activation_output,

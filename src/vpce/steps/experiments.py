@@ -11,7 +11,7 @@ import pyarrow.parquet as pq
 
 from vpce.analysis.claims import with_paper_effects
 from vpce.analysis.experiments import GroupingSpec, draw_groups, group_matrices, side_matrices, spatial_encoding
-from vpce.analysis.wall_statistics import PROBE_ROLES
+from vpce.analysis.wall_statistics import EXPERIMENT_TEST_COLUMNS, PROBE_ROLES
 from vpce.analysis.wall_statistics import wall_experiment as wall_experiment_tables
 from vpce.config import PROBE_FILES, primary_condition, wall_conditions
 from vpce.figures import grouping_figure as draw_grouping_figure
@@ -24,16 +24,17 @@ from vpce.figures import (
 from vpce.io import frame_table, read_metadata, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import evaluation_poses, probe_activations, read_activations, read_poses, read_yaml
-from vpce.world.arena import load_arena
+from vpce.world.arena import load_arena, optional_arena
 from vpce.world.headings import HEADING_STEP
 
 log = logging.getLogger("vpce.steps.experiments")
 
 
-def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) -> pa.Table:
-    """The paper's 200 references and their groups; the same for every method and k of an arena."""
+def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str, stream_name: str) -> pa.Table:
+    """The paper's 200 references and their groups; the same for every method and k of an
+    arena. The references are drawn from the stream keyed by `stream_name` (the arena's)."""
     groups, summary = draw_groups(
-        evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", arena)
+        evaluation_poses(observations_file), GroupingSpec(**spec), stream(seed, "references", stream_name)
     )
     log.info("spatial groups of %s: %s", arena, summary)
     if summary["n_references_used"] == 0:
@@ -45,8 +46,10 @@ def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str) ->
     return frame_table(groups, {"kind": "spatial_groups", "arena": arena, "seed": seed, **summary})
 
 
-def draw_spatial_groups(observations_file: str, spec: dict, seed: int, arena: str, output: str) -> None:
-    write_table(output, spatial_groups(observations_file, spec, seed, arena))
+def draw_spatial_groups(
+    observations_file: str, spec: dict, seed: int, arena: str, stream_name: str, output: str
+) -> None:
+    write_table(output, spatial_groups(observations_file, spec, seed, arena, stream_name))
 
 
 def spatial_encoding_rows(groups_file: str, activations_file: str, model: dict) -> pd.DataFrame:
@@ -82,10 +85,10 @@ def grouping_figure_data(groups_file: str, activations_file: str, observations_f
 
 
 def grouping_figure(
-    arena_file: str, groups_file: str, activations_file: str, observations_file: str, output: str
+    arena_file: str | None, groups_file: str, activations_file: str, observations_file: str, output: str
 ) -> None:
     reference, group_poses, matrices = grouping_figure_data(groups_file, activations_file, observations_file)
-    save_figure(draw_grouping_figure(load_arena(arena_file), reference, group_poses, matrices), output)
+    save_figure(draw_grouping_figure(optional_arena(arena_file), reference, group_poses, matrices), output)
 
 
 def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_output: str, tests_output: str) -> None:
@@ -107,8 +110,12 @@ def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_
 
 
 def wall_tests_table(tests_files: list[str], published_file: str, output: str) -> None:
-    """Every wall experiment's tests, with the paper's effects (`published_file`) beside them."""
-    tests = pd.concat([pd.read_csv(path) for path in tests_files], ignore_index=True)
+    """Every wall experiment's tests, with the paper's effects (`published_file`) beside them;
+    a config without wall experiments gets the table's header only."""
+    if tests_files:
+        tests = pd.concat([pd.read_csv(path) for path in tests_files], ignore_index=True)
+    else:
+        tests = pd.DataFrame(columns=EXPERIMENT_TEST_COLUMNS)
     write_csv(output, with_paper_effects(tests, read_yaml(published_file)))
 
 

@@ -41,10 +41,15 @@ def run_info_table(observation_files: list[str], feature_files: list[str], seed:
     rows = [("seed", seed)]
     for path in observation_files:
         meta = read_metadata(path)
+        source = meta.get("source", {"kind": "simulated"})
         rows += [
+            (f"arena.{meta['arena']}.source", source["kind"]),
             (f"arena.{meta['arena']}.sha256", meta["arena_sha256"]),
             (f"arena.{meta['arena']}.stops", meta["n_stops"]),
         ]
+        if source["kind"] == "recording":
+            rows += [(f"arena.{meta['arena']}.{key}", source[key]) for key in ("images", "poses", "poses_sha256")]
+            rows += [(f"arena.{meta['arena']}.defined.{key}", value) for key, value in source["defined"].items()]
         rows += [(f"arena.{meta['arena']}.{key}", value) for key, value in meta["coverage"].items() if key != "n_stops"]
     rows += [(f"versions.{name}", value) for name, value in read_metadata(observation_files[0])["versions"].items()]
     for path in feature_files:

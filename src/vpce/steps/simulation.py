@@ -15,7 +15,7 @@ from vpce.figures import arena_figure, arena_view_figure, coverage_figure, save_
 from vpce.io import read_metadata, with_metadata, write_csv, write_parquet_batches
 from vpce.seeds import stream
 from vpce.steps.files import images_of, read_poses, stop_positions
-from vpce.world.arena import load_arena
+from vpce.world.arena import load_arena, optional_arena
 from vpce.world.exploration import explore_arena, observation_table
 from vpce.world.free_space import free_space, reached
 from vpce.world.observations import observation_schema, render_batches
@@ -115,13 +115,19 @@ def draw_arena(arena_file: str, output: str) -> None:
     save_figure(arena_figure(load_arena(arena_file)), output)
 
 
-def arena_views(arena_file: str, observations_file: str, output: str) -> None:
-    """The arena from above with the stops in order, and the 8 images of the middle stop."""
-    poses = read_poses(observations_file, ["obs_id", "stop", "x", "y", "heading"])
-    middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values("heading")
+def arena_views(arena_file: str | None, observations_file: str, output: str) -> None:
+    """The arena from above with the stops in order, and the images of the middle stop
+    (its first 8, by heading)."""
+    poses = read_poses(observations_file, ["obs_id", "stop", "x", "y", "theta", "heading"])
+    middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values(["heading", "obs_id"]).head(8)
     images = images_of(observations_file, middle["obs_id"])
     figure = arena_view_figure(
-        load_arena(arena_file), stop_positions(observations_file), images, middle[["x", "y"]].iloc[0].to_numpy()
+        read_metadata(observations_file)["arena"],
+        optional_arena(arena_file),
+        stop_positions(observations_file),
+        images,
+        middle[["heading", "theta"]],
+        middle[["x", "y"]].iloc[0].to_numpy(),
     )
     save_figure(figure, output)
 
@@ -132,20 +138,27 @@ def coverage_table(observation_files: list[str]) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=COVERAGE_COLUMNS).sort_values("arena").reset_index(drop=True)
 
 
-def coverage_panels(arena_files: list[str], observation_files: list[str]):
-    """Per explored arena: the arena, its free space, the reached cells and the stops."""
+def coverage_panels(arena_files: list[str | None], observation_files: list[str]):
+    """Per source: its name, arena, free space, the reached cells and the stops (arena and
+    space None for a recording without an arena file)."""
     panels = []
     for arena_file, observations_file in zip(arena_files, observation_files, strict=True):
         meta = read_metadata(observations_file)
-        arena = load_arena(arena_file)
-        if arena.name != meta["arena"]:
-            raise ValueError(f"{observations_file} is of arena {meta['arena']!r}, not {arena.name!r} ({arena_file})")
-        space = free_space(arena, meta["robot"]["collision_radius"])
         stops = stop_positions(observations_file)
-        panels.append((arena, space, reached(space, stops, meta["exploration"]["step"]), stops, meta["coverage"]))
+        arena = optional_arena(arena_file)
+        if arena is None:
+            panels.append((meta["arena"], None, None, None, stops, meta["coverage"]))
+            continue
+        if arena.sha256 != meta["arena_sha256"]:
+            raise ValueError(f"{observations_file} was not made with the arena file {arena_file}")
+        space = free_space(arena, meta["robot"]["collision_radius"])
+        reached_mask = reached(space, stops, meta["exploration"]["step"])
+        panels.append((meta["arena"], arena, space, reached_mask, stops, meta["coverage"]))
     return panels
 
 
-def coverage(arena_files: list[str], observation_files: list[str], table_output: str, figure_output: str) -> None:
+def coverage(
+    arena_files: list[str | None], observation_files: list[str], table_output: str, figure_output: str
+) -> None:
     write_csv(table_output, coverage_table(observation_files))
     save_figure(coverage_figure(coverage_panels(arena_files, observation_files)), figure_output)

@@ -162,6 +162,11 @@ def load_arena(path: str | Path) -> Arena:
     return Arena(**{**arena.__dict__, "sha256": hashlib.sha256(raw_bytes).hexdigest()})
 
 
+def optional_arena(path: str | Path | None) -> Arena | None:
+    """The arena of a file, or None where a source has none (a recording without an outline)."""
+    return load_arena(path) if path else None
+
+
 def arena_from_dict(document: dict, source: str = "<arena>") -> Arena:
     """Build an Arena from its YAML document, raising ArenaError that names the offending item."""
     validate_document(document, load_schema("arena"), source, ArenaError)

@@ -151,16 +151,21 @@ def explore(scan: Callable[[float, float], np.ndarray], start, spec: Exploration
     )
 
 
+def split_labels(n: int, formation_fraction: float, rng: np.random.Generator) -> np.ndarray:
+    """`formation` for a seeded `formation_fraction` of n observations, else `evaluation`."""
+    order = rng.permutation(n)
+    split = np.full(n, "evaluation", dtype=object)
+    split[order[: int(round(formation_fraction * n))]] = "formation"
+    return split
+
+
 def observation_table(stops: np.ndarray, formation_fraction: float, rng) -> pd.DataFrame:
     """One row per (stop, heading) in capture order, with a shuffled formation/evaluation split."""
     n_stops = len(stops)
     stop = np.repeat(np.arange(n_stops), N_HEADINGS)
     heading = np.tile(np.arange(N_HEADINGS), n_stops)
     n = len(stop)
-    order = rng.permutation(n)
-    n_formation = int(round(formation_fraction * n))
-    split = np.full(n, "evaluation", dtype=object)
-    split[order[:n_formation]] = "formation"
+    split = split_labels(n, formation_fraction, rng)
     return pd.DataFrame(
         {
             "obs_id": np.arange(n, dtype=np.int64),

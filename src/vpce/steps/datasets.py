@@ -1,0 +1,155 @@
+"""Steps of recorded datasets: import a recording (images and poses) into an observations
+file of the simulator's schema, and export a simulated walk as such a recording."""
+
+from __future__ import annotations
+
+import logging
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+import vpce
+from vpce.io import atomic_output, encode_rgb_png, load_image, read_metadata, with_metadata, write_parquet_batches
+from vpce.seeds import stream
+from vpce.world.arena import load_arena
+from vpce.world.free_space import coverage, free_space
+from vpce.world.observations import observation_schema
+from vpce.world.recordings import (
+    RecordingSpec,
+    check_image_files,
+    file_sha256,
+    image_files,
+    match_images,
+    read_pose_table,
+    recording_poses,
+)
+
+log = logging.getLogger("vpce.steps.datasets")
+
+EXPORT_COLUMNS = ["image", "x", "y", "theta", "heading", "stop", "split"]
+
+
+def recording_spec(name: str, entry: dict, walk: str) -> RecordingSpec:
+    """The `RecordingSpec` of one walk (`fitted`, or `held_out` from the entry's `held_out`)."""
+    files = entry if walk == "fitted" else entry["held_out"]
+    options = {key: entry[key] for key in ("stop_gap_s", "stop_distance_m", "drop_alpha") if key in entry}
+    resize_to = entry.get("resize_to")
+    return RecordingSpec(
+        name=name,
+        images=files["images"],
+        poses=files["poses"],
+        resize_to=tuple(resize_to) if resize_to else None,
+        **options,
+    )
+
+
+def recording_coverage(poses: pd.DataFrame, arena_file: str | None, params: dict) -> dict:
+    """The coverage facts of a recording: its stops, and with an arena outline the free area
+    reached within one exploration step of a stop, as for a simulated walk."""
+    stops = poses.drop_duplicates("stop")[["x", "y"]].to_numpy()
+    distinct = len(np.unique(np.round(stops, 9), axis=0))
+    summary = {
+        "n_stops": int(len(stops)),
+        "n_distinct_stops": int(distinct),
+        "distinct_pose_share": round(distinct / len(stops), 4),
+    }
+    if arena_file:
+        space = free_space(load_arena(arena_file), params["robot"]["collision_radius"])
+        summary["free_area_m2"] = round(space.area_m2, 4)
+        summary["n_free_components"] = len(space.places())
+        summary["reached_share"] = round(coverage(space, stops, params["exploration"]["step"]), 4)
+    return summary
+
+
+def recorded_observations(name: str, entry: dict, arena_file: str | None, params: dict, walk: str = "fitted"):
+    """Check a recording and return the observations schema and a generator of batches.
+
+    Everything but decoding is checked before the first batch: the poses table, that rows
+    and image files match one to one, and every image file's header and end marker."""
+    spec = recording_spec(name, entry, walk)
+    rng = stream(params["seed"], "split", entry.get("stream_name", name))
+    poses, defined = recording_poses(
+        read_pose_table(spec.poses),
+        spec,
+        params["exploration"]["formation_fraction"],
+        rng,
+        spec.poses,
+        held_out=walk == "held_out",
+    )
+    _, files = image_files(spec.images)
+    paths = match_images(poses["image"], files, spec.poses, spec.images)
+    width, height = check_image_files(paths, spec.resize_to)
+    summary = recording_coverage(poses, arena_file, params)
+    log.info(
+        "dataset %s (%s walk): %d images of %dx%d, %s; %s", name, walk, len(poses), width, height, defined, summary
+    )
+    metadata = {
+        "kind": "observations",
+        "walk": walk,
+        "arena": name,
+        "arena_sha256": file_sha256(arena_file) if arena_file else None,
+        "source": {
+            "kind": "recording",
+            "images": spec.images,
+            "poses": spec.poses,
+            "poses_sha256": file_sha256(spec.poses),
+            "defined": defined,
+            "resize_to": list(spec.resize_to) if spec.resize_to else None,
+        },
+        "seed": params["seed"],
+        "camera": {"width": width, "height": height},
+        "robot": params["robot"],
+        "exploration": params["exploration"],
+        "coverage": summary,
+        "n_stops": summary["n_stops"],
+        "versions": {name: version(name) for name in ("numpy", "pyarrow", "opencv-python-headless")}
+        | {"vpce": vpce.__version__},
+    }
+    schema = with_metadata(observation_schema(), metadata)
+    pose_columns = [f.name for f in schema if f.name not in ("rgb_png", "depth_png")]
+
+    def batches():
+        batch_size = params["batch_size"]
+        for first in range(0, len(poses), batch_size):
+            chunk = poses.iloc[first : first + batch_size]
+            images = [
+                encode_rgb_png(load_image(path, (width, height), spec.resize_to is not None, spec.drop_alpha))
+                for path in paths[first : first + batch_size]
+            ]
+            log.info("imported images %d-%d of %d", first, first + len(chunk) - 1, len(poses))
+            columns = {column: chunk[column].to_numpy() for column in pose_columns}
+            columns.update(rgb_png=images, depth_png=[None] * len(chunk))
+            yield pa.RecordBatch.from_pydict(columns, schema=schema)
+
+    return schema, batches()
+
+
+def import_dataset(name: str, entry: dict, arena_file: str | None, params: dict, output: str, walk: str) -> None:
+    write_parquet_batches(output, *recorded_observations(name, entry, arena_file, params, walk))
+
+
+def export_recording(observations_file: str, images_dir: str | Path, poses_file: str | Path) -> int:
+    """A walk as a recording: one PNG per observation (its stored bytes, so its pixels) in
+    `images_dir`, and a poses CSV with the walk's stops, headings and split, so that a
+    dataset import of it reproduces the walk's tables. Returns the number of images."""
+    if read_metadata(observations_file).get("kind") != "observations":
+        raise ValueError(f"{observations_file}: not an observations file of the workflow")
+    images_dir, poses_file = Path(images_dir), Path(poses_file)
+    if images_dir.exists() and any(images_dir.iterdir()):
+        raise ValueError(f"{images_dir}: exists and is not empty; give a new folder")
+    images_dir.mkdir(parents=True, exist_ok=True)
+    parquet = pq.ParquetFile(observations_file)
+    rows = []
+    for batch in parquet.iter_batches(columns=[*EXPORT_COLUMNS[1:], "obs_id", "rgb_png"]):
+        frame = batch.to_pandas()
+        for obs_id, data in zip(frame["obs_id"], frame["rgb_png"], strict=True):
+            (images_dir / f"{int(obs_id):06d}.png").write_bytes(data)
+        rows.append(frame.drop(columns="rgb_png").assign(image=[f"{int(i):06d}.png" for i in frame["obs_id"]]))
+    poses = pd.concat(rows, ignore_index=True)[EXPORT_COLUMNS]
+    with atomic_output(poses_file) as temporary:
+        poses.to_csv(temporary, index=False, float_format="%.17g")
+    return len(poses)
