@@ -258,6 +258,9 @@ def _expected_failed_checks(estimator):
     if estimator.centroids == "random-sample":
         # Random-sample centroids run no Lloyd iteration, so n_iter_ is 0 by design.
         return {"check_transformer_n_iter": "random-sample centroids run no iterations"}
+    if estimator.clustering in ("agglomerative", "motion"):
+        # Ward's clustering merges, it does not iterate: n_iter_ is 0 by design.
+        return {"check_transformer_n_iter": "agglomerative clustering runs no iterations"}
     return {}
 
 
@@ -266,6 +269,9 @@ def _expected_failed_checks(estimator):
         VisualPlaceCells(n_cells=3),
         VisualPlaceCells(n_cells=3, centroids="random-sample", sparsity="kwta", sparsity_k=2),
         VisualPlaceCells(n_cells=3, sparsity="threshold", sparsity_threshold=0.3),
+        VisualPlaceCells(n_cells=3, clustering="agglomerative"),
+        VisualPlaceCells(n_cells=3, clustering="gmm"),
+        VisualPlaceCells(n_cells=3, clustering="motion", sparsity="kwta", sparsity_k=2),
     ],
     expected_failed_checks=_expected_failed_checks,
 )
@@ -487,3 +493,100 @@ def test_a_real_small_width_is_kept():
     X = np.array([[1000.0, 0.0], [1000.0, 0.1], [0.0, 1000.0], [0.0, 1000.1]], dtype=np.float32)
     model = VisualPlaceCells(n_cells=2, random_state=0).fit(X)
     np.testing.assert_allclose(sorted(model.alpha_), [0.05, 0.05], rtol=1e-3)
+
+
+# --- clusterings beyond k-means (paper section 6) -------------------------------------------
+
+
+@pytest.mark.parametrize("clustering", ["kmeans", "agglomerative", "gmm", "motion"])
+def test_every_clustering_recovers_well_separated_blobs(clustering):
+    from sklearn.metrics import adjusted_rand_score
+
+    X = blobs(n_per_blob=20)
+    truth = np.repeat(np.arange(3), 20)
+    # Blob by blob is also the walk's order, so motion continuity does not stand in the way.
+    model = VisualPlaceCells(n_cells=3, clustering=clustering, random_state=0).fit(X, stop=np.arange(len(X)))
+    assert adjusted_rand_score(truth, model.labels_) == 1.0
+    np.testing.assert_allclose(np.sort(model.counts_), [20, 20, 20])
+    order = np.argsort(model.cluster_centers_[:, 0] + 10 * model.cluster_centers_[:, 1])
+    np.testing.assert_allclose(model.cluster_centers_[order], BLOB_CENTRES, atol=0.6)
+    strongest = model.transform(X).argmax(axis=1)
+    assert adjusted_rand_score(truth, strongest) == 1.0
+
+
+def revisiting_walk():
+    """Stops 0-9 in place A, 10-19 in place B, 20-29 back in A: two images a stop."""
+    rng = np.random.default_rng(3)
+    places = np.repeat([[0.0, 0.0], [10.0, 0.0], [0.0, 0.0]], 20, axis=0)
+    return places + rng.normal(scale=0.5, size=places.shape), np.repeat(np.arange(30), 2)
+
+
+def test_motion_continuity_keeps_each_cell_one_stretch_of_the_walk():
+    X, stop = revisiting_walk()
+    appearance = VisualPlaceCells(n_cells=2, clustering="agglomerative").fit(X)
+    assert appearance.labels_[0] == appearance.labels_[-1]  # both visits of A: one cell
+    for n_cells in (2, 3, 5):
+        motion = VisualPlaceCells(n_cells=n_cells, clustering="motion").fit(X, stop=stop)
+        for cell in range(n_cells):
+            stops = np.unique(stop[motion.labels_ == cell])
+            assert np.array_equal(stops, np.arange(stops.min(), stops.max() + 1)), (n_cells, cell, stops)
+    three = VisualPlaceCells(n_cells=3, clustering="motion").fit(X, stop=stop)
+    assert len({three.labels_[0], three.labels_[20], three.labels_[-1]}) == 3  # A, B, A again
+
+
+def test_motion_graph_links_a_stop_and_its_neighbours_only():
+    from vpce.encoding.place_cells import motion_graph
+
+    graph = motion_graph(np.array([5, 5, 7, 9, 9])).toarray()  # stop numbers with gaps
+    expected = np.array(
+        [
+            [1, 1, 1, 0, 0],
+            [1, 1, 1, 0, 0],
+            [1, 1, 1, 1, 1],
+            [0, 0, 1, 1, 1],
+            [0, 0, 1, 1, 1],
+        ]
+    )
+    np.testing.assert_array_equal(graph, expected)
+
+
+def test_gmm_cells_fire_with_their_own_per_feature_widths():
+    rng = np.random.default_rng(1)
+    X = np.column_stack([rng.normal(scale=3.0, size=400), rng.normal(scale=0.3, size=400)])
+    model = VisualPlaceCells(n_cells=1, clustering="gmm", random_state=0, normalize="none").fit(X)
+    np.testing.assert_allclose(model.variances_[0], X.var(axis=0), rtol=1e-3)
+    centre = model.cluster_centers_[0]
+    along_wide, along_narrow = centre + [3.0, 0.0], centre + [0.0, 3.0]
+    raw = model.raw_activation(np.array([centre, along_wide, along_narrow]))[:, 0]
+    assert raw[0] == pytest.approx(1.0)
+    assert raw[1] == pytest.approx(np.exp(-0.5 * 9.0 / model.variances_[0, 0]), rel=1e-9)
+    assert raw[2] == pytest.approx(np.exp(-0.5 * 9.0 / model.variances_[0, 1]), rel=1e-9)
+    assert model.alpha_[0] == pytest.approx(np.sqrt(model.variances_[0].mean()))
+
+
+def test_a_gmm_cells_table_keeps_the_widths():
+    X = blobs()
+    model = VisualPlaceCells(n_cells=3, clustering="gmm", random_state=0).fit(X)
+    table = cells_to_table(model, {})
+    assert "variance" in table.column_names
+    restored = cells_from_table(table)
+    np.testing.assert_allclose(restored.transform(X), model.transform(X), atol=1e-5)
+    with pytest.raises(ValueError, match="variance"):
+        cells_from_table(table.drop_columns(["variance"]))
+    assert "variance" not in cells_to_table(VisualPlaceCells(n_cells=3, random_state=0).fit(X), {}).column_names
+
+
+def test_random_sample_centroids_need_kmeans_and_clustering_names_are_checked():
+    with pytest.raises(ValueError, match="random-sample.*clustering='kmeans'"):
+        VisualPlaceCells(n_cells=2, centroids="random-sample", clustering="gmm").fit(blobs())
+    with pytest.raises(ValueError, match="clustering must be one of"):
+        VisualPlaceCells(n_cells=2, clustering="spectral").fit(blobs())
+
+
+def test_agglomerative_cells_are_deterministic_and_alpha_is_the_largest_member_distance():
+    X = blobs()
+    first = VisualPlaceCells(n_cells=3, clustering="agglomerative", random_state=1).fit(X)
+    second = VisualPlaceCells(n_cells=3, clustering="agglomerative", random_state=2).fit(X)
+    np.testing.assert_array_equal(first.cluster_centers_, second.cluster_centers_)
+    expected = hand_alpha(X, first.cluster_centers_, first.labels_, np.max)
+    np.testing.assert_allclose(first.alpha_, expected, rtol=1e-12)

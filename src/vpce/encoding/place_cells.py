@@ -18,21 +18,27 @@ The paper leaves two cases undefined; this module defines them as follows.
   positive (all cells tie for the strongest response), and 0 when no cell fires at all
   (only possible when every cell has ``alpha == 0`` and the observation matches none).
 
-Beyond the paper, two options from its future work (section 6) are offered; their
-defaults reproduce the paper exactly. ``centroids="random-sample"`` takes the centroids
-as formation samples drawn at random instead of running k-means (a baseline: do the
-k-means centroids matter?). ``sparsity="threshold"`` or ``"kwta"`` suppresses weak
-responses at the end of ``transform``; :func:`population_sparsity` and
-:func:`active_fraction` measure how sparse a pattern is.
+Beyond the paper, options from its future work (section 6) are offered; their defaults
+reproduce the paper exactly. ``clustering`` forms the cells by another clustering than
+k-means: Ward's agglomerative clustering, a diagonal Gaussian mixture (whose cells fire
+with the mixture's own per-feature widths instead of alpha), or Ward's clustering
+constrained to the exploration's motion continuity (the ``stop`` fit parameter).
+``centroids="random-sample"`` takes the centroids as formation samples drawn at random
+instead of running k-means (a baseline: do the k-means centroids matter?).
+``sparsity="threshold"`` or ``"kwta"`` suppresses weak responses at the end of
+``transform``; :func:`population_sparsity` and :func:`active_fraction` measure how
+sparse a pattern is.
 """
 
 import json
 
 import numpy as np
 import pyarrow as pa
+from scipy import sparse
 from sklearn.base import BaseEstimator, TransformerMixin
-from sklearn.cluster import KMeans
+from sklearn.cluster import AgglomerativeClustering, KMeans
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -41,6 +47,7 @@ from vpce.io import METADATA_KEY
 _ALPHAS = ("max", "mean")
 _NORMALIZERS = ("minmax", "none")
 _CENTROIDS = ("kmeans", "random-sample")
+_CLUSTERINGS = ("kmeans", "agglomerative", "gmm", "motion")
 _SPARSITIES = ("none", "threshold", "kwta")
 # Rows per chunk are chosen so a float64 copy of a chunk stays near 64 MiB, which bounds
 # memory for the 100352-d flattened CNN features as well as for the 2048-d default.
@@ -70,6 +77,18 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
     n_init, max_iter, tol, random_state
         Passed to :class:`sklearn.cluster.KMeans` (Lloyd's algorithm). With
         ``centroids="random-sample"`` only ``random_state`` is used.
+    clustering : {"kmeans", "agglomerative", "gmm", "motion"}, default="kmeans"
+        How the formation samples are grouped into cells. ``"kmeans"``: k-means (the
+        paper). ``"agglomerative"``: Ward's agglomerative clustering (no random state).
+        ``"motion"``: Ward's clustering on a graph that links each sample to the samples
+        of its own stop and of the stops before and after it in exploration order (the
+        ``stop`` fit parameter; without it each row is its own stop, in row order), so a
+        cell is a stretch of the walk. For these three the centroid is the members' mean
+        and the width alpha as for k-means. ``"gmm"``: a Gaussian mixture with diagonal
+        covariances (``n_init``, ``max_iter``, ``tol``, ``random_state`` as for k-means);
+        the centroid is its mean and each cell fires ``exp(-sum_j (f_j - c_ij)^2 / (2
+        s_ij^2))`` with its own per-feature variances ``s_i^2`` (``variances_``) in place
+        of alpha; ``alpha_`` then reports their root mean, and is not used.
     centroids : {"kmeans", "random-sample"}, default="kmeans"
         ``"kmeans"`` forms the cells by k-means (the paper). ``"random-sample"`` is a
         baseline: the centroids are ``n_cells`` distinct formation rows drawn uniformly
@@ -105,6 +124,8 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         to the nearest centroid, and 0).
     sample_indices_ : ndarray of shape (n_cells,)
         Only with ``centroids="random-sample"``: the formation rows used as centroids.
+    variances_ : ndarray of shape (n_cells, n_features)
+        Only with ``clustering="gmm"``: each cell's per-feature variances (float64).
     n_features_in_ : int
         Feature width seen in ``fit``.
     """
@@ -122,6 +143,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         sparsity="none",
         sparsity_threshold=0.5,
         sparsity_k=10,
+        clustering="kmeans",
     ):
         self.n_cells = n_cells
         self.alpha = alpha
@@ -134,9 +156,11 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         self.sparsity = sparsity
         self.sparsity_threshold = sparsity_threshold
         self.sparsity_k = sparsity_k
+        self.clustering = clustering
 
-    def fit(self, X, y=None):
-        """Form the place cells from formation features ``X`` (``y`` is ignored)."""
+    def fit(self, X, y=None, stop=None):
+        """Form the place cells from formation features ``X`` (``y`` is ignored); ``stop``
+        (one per row, in exploration order) is read by ``clustering="motion"`` only."""
         self._check_options()
         X = validate_data(self, X, dtype=[np.float64, np.float32])
         n_samples = X.shape[0]
@@ -144,6 +168,16 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             raise ValueError(f"n_cells={self.n_cells} must be <= the number of samples, but got n_samples={n_samples}.")
         if self.centroids == "random-sample":
             return self._fit_random_sample(X)
+        if self.clustering in ("agglomerative", "motion"):
+            graph = (
+                motion_graph(stop if stop is not None else np.arange(n_samples))
+                if self.clustering == "motion"
+                else None
+            )
+            labels = AgglomerativeClustering(n_clusters=self.n_cells, linkage="ward", connectivity=graph).fit_predict(X)
+            return self._fit_labels(X, labels)
+        if self.clustering == "gmm":
+            return self._fit_gmm(X)
         kmeans = KMeans(
             n_clusters=self.n_cells,
             n_init=self.n_init,
@@ -158,6 +192,36 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         self.n_iter_ = kmeans.n_iter_
         self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
         self.alpha_ = self._cell_widths(X)
+        return self
+
+    def _fit_labels(self, X, labels):
+        """Cells from a hard clustering: centroids the members' means, alpha from the members."""
+        self.labels_ = labels.astype(np.int32)
+        self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
+        sums = np.zeros((self.n_cells, X.shape[1]))
+        np.add.at(sums, self.labels_, X.astype(np.float64))
+        self.cluster_centers_ = (sums / np.maximum(self.counts_, 1)[:, None]).astype(X.dtype)
+        self.inertia_ = _within_cluster_squares(X, self.cluster_centers_, self.labels_)
+        self.n_iter_ = 0
+        self.alpha_ = self._cell_widths(X)
+        return self
+
+    def _fit_gmm(self, X):
+        mixture = GaussianMixture(
+            n_components=self.n_cells,
+            covariance_type="diag",
+            n_init=self.n_init,
+            max_iter=self.max_iter,
+            tol=self.tol,
+            random_state=self.random_state,
+        ).fit(X)
+        self.labels_ = mixture.predict(X).astype(np.int32)
+        self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
+        self.cluster_centers_ = mixture.means_.astype(X.dtype)
+        self.variances_ = np.asarray(mixture.covariances_, dtype=np.float64)
+        self.alpha_ = np.sqrt(self.variances_.mean(axis=1))
+        self.inertia_ = _within_cluster_squares(X, self.cluster_centers_, self.labels_)
+        self.n_iter_ = int(mixture.n_iter_)
         return self
 
     def _fit_random_sample(self, X):
@@ -190,6 +254,12 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             raise ValueError(f"normalize must be one of {_NORMALIZERS}, got {self.normalize!r}.")
         if self.centroids not in _CENTROIDS:
             raise ValueError(f"centroids must be one of {_CENTROIDS}, got {self.centroids!r}.")
+        if self.clustering not in _CLUSTERINGS:
+            raise ValueError(f"clustering must be one of {_CLUSTERINGS}, got {self.clustering!r}.")
+        if self.centroids == "random-sample" and self.clustering != "kmeans":
+            raise ValueError(
+                f"centroids='random-sample' replaces k-means; it needs clustering='kmeans', got {self.clustering!r}."
+            )
         if self.sparsity not in _SPARSITIES:
             raise ValueError(f"sparsity must be one of {_SPARSITIES}, got {self.sparsity!r}.")
         threshold = self.sparsity_threshold
@@ -277,6 +347,9 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         check_is_fitted(self, ("cluster_centers_", "alpha_"))
         X = validate_data(self, X, dtype=[np.float64, np.float32], reset=False)
         centers = self.cluster_centers_.astype(np.float64)
+        if self.clustering == "gmm":
+            yield from _diagonal_exponents(X, centers, self.variances_)
+            return
         scale = 2.0 * self.alpha_**2
         degenerate = scale == 0
         for rows in _row_batches(*X.shape):
@@ -286,6 +359,44 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
                 np.divide(squared, scale, out=exponent, where=~degenerate)
             exponent[:, degenerate] = np.where(squared[:, degenerate] == 0, 0.0, np.inf)
             yield exponent
+
+
+def motion_graph(stop):
+    """Connectivity of ``clustering="motion"``: a sparse (n, n) graph linking every pair of
+    samples of one stop or of two stops adjacent in exploration order (stops are numbered
+    in that order; gaps in the numbering do not break the chain)."""
+    stop = np.asarray(stop)
+    order = np.unique(stop, return_inverse=True)[1]  # 0 .. n_stops - 1, in stop order
+    rows, cols = [], []
+    members = [np.flatnonzero(order == s) for s in range(order.max() + 1)]
+    for s, here in enumerate(members):
+        linked = np.concatenate([here, members[s + 1]]) if s + 1 < len(members) else here
+        rows.append(np.repeat(linked, len(linked)))
+        cols.append(np.tile(linked, len(linked)))
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    graph = sparse.coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(stop), len(stop))).tocsr()
+    graph.data[:] = 1.0
+    return graph
+
+
+def _within_cluster_squares(X, centers, labels):
+    """Sum of squared distances of the samples to their cell's centroid (float64)."""
+    total = 0.0
+    centers = centers.astype(np.float64)
+    for rows in _row_batches(*X.shape):
+        diff = X[rows].astype(np.float64) - centers[labels[rows]]
+        total += float(np.einsum("ij,ij->", diff, diff))
+    return total
+
+
+def _diagonal_exponents(X, centers, variances):
+    """``sum_j (f_j - c_ij)^2 / (2 s_ij^2)`` per row chunk: a diagonal Gaussian's exponent."""
+    precision = 0.5 / variances
+    constant = np.einsum("ij,ij->i", centers**2, precision)[None, :]
+    for rows in _row_batches(*X.shape):
+        chunk = X[rows].astype(np.float64)
+        exponent = chunk**2 @ precision.T - 2.0 * chunk @ (centers * precision).T + constant
+        yield np.maximum(exponent, 0.0)  # rounding below 0 is a distance of 0
 
 
 def _k_winners_take_all(activations, k):
@@ -383,7 +494,8 @@ def cells_to_table(model, metadata):
     """One row per place cell, so that a cells file alone can encode new observations.
 
     Columns: ``cell`` (int64), ``alpha`` (float64), ``count`` (int64) and ``centroid``
-    (fixed-size list of float32). Schema metadata key ``b"vpce"`` holds a JSON document
+    (fixed-size list of float32), and for ``clustering="gmm"`` ``variance`` (fixed-size
+    list of float64, the cells' widths). Schema metadata key ``b"vpce"`` holds a JSON document
     (sorted keys, so output is deterministic): ``metadata`` plus ``params`` (the
     estimator's ``get_params()``) and ``n_features_in``.
     """
@@ -397,15 +509,17 @@ def cells_to_table(model, metadata):
         pa.array(model.cluster_centers_.astype(np.float32).ravel(), type=pa.float32()),
         n_features,
     )
-    return pa.table(
-        {
-            "cell": pa.array(np.arange(n_cells, dtype=np.int64)),
-            "alpha": pa.array(np.asarray(model.alpha_, dtype=np.float64)),
-            "count": pa.array(np.asarray(model.counts_, dtype=np.int64)),
-            "centroid": centroids,
-        },
-        metadata={METADATA_KEY: json.dumps(document, sort_keys=True, default=_json_default)},
-    )
+    columns = {
+        "cell": pa.array(np.arange(n_cells, dtype=np.int64)),
+        "alpha": pa.array(np.asarray(model.alpha_, dtype=np.float64)),
+        "count": pa.array(np.asarray(model.counts_, dtype=np.int64)),
+        "centroid": centroids,
+    }
+    if model.get_params()["clustering"] == "gmm":  # the cells' own widths, in place of alpha
+        columns["variance"] = pa.FixedSizeListArray.from_arrays(
+            pa.array(np.asarray(model.variances_, dtype=np.float64).ravel(), type=pa.float64()), n_features
+        )
+    return pa.table(columns, metadata={METADATA_KEY: json.dumps(document, sort_keys=True, default=_json_default)})
 
 
 def cells_from_table(table):
@@ -434,4 +548,9 @@ def cells_from_table(table):
     model.alpha_ = table.column("alpha").to_numpy().astype(np.float64)
     model.counts_ = table.column("count").to_numpy().astype(np.int64)
     model.n_features_in_ = n_features
+    if model.clustering == "gmm":
+        if "variance" not in table.column_names:
+            raise ValueError("a clustering='gmm' cells table needs its 'variance' column.")
+        variances = table.column("variance").combine_chunks().flatten().to_numpy()
+        model.variances_ = variances.astype(np.float64).reshape(table.num_rows, n_features)
     return model
