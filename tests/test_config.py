@@ -363,8 +363,9 @@ def recorded(config, tmp_path):
     """The default config with a small recording `rec` added as a source and a fitted one."""
     from test_recordings import make_recording
 
-    entry = make_recording(tmp_path / "rec", n=400, size=(32, 24))
+    entry = make_recording(tmp_path / "rec", n=400, size=(32, 24), columns={"stop": np.arange(400) // 8})
     config["datasets"] = {"rec": entry}
+    config["source_settings"] = {"rec": {"same_max_deg": 22.5}}  # recorded headings are continuous
     config["arenas"] = [*config["arenas"], "rec"]
     config["cells"]["arenas"] = [*config["cells"]["arenas"], "rec"]
     config["cells"]["k"] = [10, 20, 100]
@@ -379,6 +380,7 @@ def test_a_dataset_passes_the_checks(recorded):
 def test_a_dataset_not_named_in_arenas(recorded):
     recorded["arenas"].remove("rec")
     recorded["cells"]["arenas"].remove("rec")
+    recorded["source_settings"] = {}
     with pytest.raises(
         ConfigError, match=r"datasets.rec: not in arenas .* \(or drop the entry: `datasets: \{rec: null\}`"
     ):
@@ -387,6 +389,7 @@ def test_a_dataset_not_named_in_arenas(recorded):
 
 def test_a_dataset_named_as_an_arena_file(recorded):
     recorded["datasets"] = {"open": recorded["datasets"]["rec"]}
+    recorded["source_settings"] = {}
     recorded["arenas"] = ["open", "walls"]
     recorded["cells"]["arenas"] = ["open", "walls"]
     with pytest.raises(ConfigError, match=r"datasets.open: the name is also the arena file"):
@@ -405,9 +408,12 @@ def test_a_dataset_with_poses_outside_the_rate_map_grid(recorded, tmp_path):
     poses = pd.read_csv(tmp_path / "rec/poses.csv")
     poses["x"] += 5.0
     poses.to_csv(tmp_path / "rec/poses.csv", index=False)
-    with pytest.raises(ConfigError, match=r"400 poses .* outside the rate-map grid \[-2.8, 2.8\].*source_settings.rec"):
+    with pytest.raises(
+        ConfigError,
+        match=r"poses.csv rows 1, 2, 3, 4, 5 ... \(400 in all\) lie outside the rate-map grid \[-2.8, 2.8\]",
+    ):
         check_config(recorded)
-    recorded["source_settings"] = {"rec": {"rate_map_extent_m": 6.5}}
+    recorded["source_settings"]["rec"]["rate_map_extent_m"] = 6.5
     check_config(recorded)
 
 
@@ -415,7 +421,7 @@ def test_a_dataset_too_small_for_its_distant_group(recorded):
     recorded["spatial_encoding"]["distant_min_m"] = 2.5  # the walk spans 2 m
     with pytest.raises(ConfigError, match=r"distant_min_m: 2.5 m is more than any two poses of dataset 'rec'"):
         check_config(recorded)
-    recorded["source_settings"] = {"rec": {"distant_min_m": 1.5}}
+    recorded["source_settings"]["rec"]["distant_min_m"] = 1.5
     check_config(recorded)
 
 
@@ -442,13 +448,42 @@ def test_source_settings_of_an_unknown_source(recorded):
 def test_source_settings_replace_the_global_values_for_that_source_only(recorded):
     from vpce.config import source_analysis_settings, source_spatial_encoding
 
-    recorded["source_settings"] = {"rec": {"rate_map_extent_m": 4.0, "close_max_m": 0.3}}
+    recorded["source_settings"] = {"rec": {"rate_map_extent_m": 4.0, "close_max_m": 0.3, "same_max_deg": 22.5}}
     assert source_analysis_settings(recorded, "rec")["rate_maps"]["extent_m"] == 4.0
     assert source_analysis_settings(recorded, "open")["rate_maps"]["extent_m"] == 2.8
     assert source_spatial_encoding(recorded, "rec")["close_max_m"] == 0.3
     assert source_spatial_encoding(recorded, "rec")["distant_min_m"] == 2.0
     assert source_spatial_encoding(recorded, "open")["close_max_m"] == 0.5
+    assert source_spatial_encoding(recorded, "rec")["same_max_deg"] == 22.5
+    assert source_spatial_encoding(recorded, "open")["same_max_deg"] == 0.0
     assert "place_cell_criteria" not in source_analysis_settings(recorded, "rec")
+
+
+def test_a_dataset_whose_continuous_headings_fill_no_same_group(recorded):
+    recorded["source_settings"] = {}  # same_max_deg 0: no two recorded headings are equal
+    with pytest.raises(ConfigError, match=r"spatial_encoding.same_max_deg: no Table 2 reference of dataset 'rec'"):
+        check_config(recorded)
+
+
+def test_a_dataset_with_fewer_stops_than_stop_blocks(recorded, tmp_path):
+    import pandas as pd
+
+    poses = pd.read_csv(tmp_path / "rec/poses.csv").drop(columns="stop")  # 5 mm apart: one stop
+    poses.to_csv(tmp_path / "rec/poses.csv", index=False)
+    with pytest.raises(ConfigError, match=r"datasets.rec: 1 stop\(s\) \(defined by distance\) are fewer than"):
+        check_config(recorded)
+
+
+def test_a_bad_held_out_recording_is_refused_before_any_job(recorded, tmp_path):
+    from test_recordings import make_recording
+
+    held = make_recording(tmp_path / "held", n=40, columns={"stop": np.arange(40) // 4})
+    (tmp_path / "held/images/img_003.png").unlink()
+    recorded["datasets"]["rec"]["held_out"] = held
+    with pytest.raises(ConfigError, match=r"datasets.rec.held_out: .* row 4 \('img_003.png'\)"):
+        check_config(recorded)
+    recorded["analysis"]["held_out_walk"] = False  # then it is not read
+    check_config(recorded)
 
 
 def test_a_dataset_entry_with_an_unknown_key_fails_the_schema(recorded):
@@ -482,12 +517,14 @@ def test_the_readmes_dataset_only_config_plans_on_the_default(tmp_path):
     entry = make_recording(tmp_path / "data/my_robot", n=800, size=(40, 30))
     poses = pd.read_csv(entry["poses"])
     poses["x"] = np.linspace(-3, 3, len(poses))  # inside the block's 4 m grid, 6 m across
+    index = np.arange(len(poses))
+    poses["timestamp"] = 2.0 * (index // 8) + 0.1 * (index % 8)  # 8 images a stop, 1.3 s between stops
     poses.to_csv(entry["poses"], index=False)
     command = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "-n", "--configfile", "mine.yaml"]
     env = {**os.environ, "PYTHONHASHSEED": "0"}
     result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, env=env)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "results/seed1/my_robot/observations.parquet" in result.stdout
-    assert "rule import_dataset" in result.stdout or "import_dataset" in result.stdout
+    assert "import_dataset" in result.stdout
     for unwanted in ("simulate", "render_probes", "wall_experiment", "results/seed1/open/"):
         assert unwanted not in result.stdout, unwanted

@@ -19,7 +19,6 @@ from vpce.world.recordings import (
     check_image_files,
     define_stops,
     image_files,
-    match_images,
     nearest_heading,
     read_pose_table,
     recording_poses,
@@ -27,6 +26,7 @@ from vpce.world.recordings import (
 
 PARAMS = {
     "seed": 3,
+    "stream_name": "rec",
     "robot": {"collision_radius": 0.25},
     "exploration": {"formation_fraction": 0.75, "step": 0.3},
     "batch_size": 4,
@@ -103,7 +103,8 @@ def test_the_seeded_split_changes_with_the_seed_and_stream_name_only(tmp_path):
 
     assert split(entry) == split(entry)
     assert split(entry) != split(entry, seed=4)
-    assert split(entry) != split({**entry, "stream_name": "open"})
+    schema, batches = recorded_observations("rec", entry, None, {**PARAMS, "stream_name": "open"}, "fitted")
+    assert split(entry) != pa.Table.from_batches(batches, schema=schema).column("split").to_pylist()
 
 
 def test_timestamps_order_the_walk_and_their_gaps_make_stops():
@@ -116,9 +117,10 @@ def test_timestamps_order_the_walk_and_their_gaps_make_stops():
             "timestamp": [5.0, 0.0, 0.5, 10.0, 10.2, 30.0],
         }
     )
-    table, defined = recording_poses(poses, RecordingSpec("r", "i", "p"), 0.5, np.random.default_rng(0), "p")
+    table, defined = recording_poses(poses, RecordingSpec("i", "p"), 0.5, np.random.default_rng(0), "p")
     assert table["image"].tolist() == list("bcadef")  # by timestamp
     assert table["stop"].tolist() == [0, 0, 1, 2, 2, 3]  # gaps above 1 s
+    assert table["row"].tolist() == [2, 3, 1, 4, 5, 6]  # each row's place in the file
     assert defined["stops"] == "timestamp"
 
 
@@ -134,7 +136,7 @@ def test_given_stops_headings_and_split_are_kept():
             "split": ["formation", "evaluation", "formation", "formation"],
         }
     )
-    table, defined = recording_poses(poses, RecordingSpec("r", "i", "p"), 0.5, np.random.default_rng(0), "p")
+    table, defined = recording_poses(poses, RecordingSpec("i", "p"), 0.5, np.random.default_rng(0), "p")
     assert table["stop"].tolist() == [0, 0, 1, 1]  # renumbered by first appearance
     assert table["split"].tolist() == poses["split"].tolist()
     assert defined == {"order": "rows", "stops": "stop", "headings": "heading", "split": "split"}
@@ -143,6 +145,8 @@ def test_given_stops_headings_and_split_are_kept():
 def test_nearest_heading_bins_to_the_eight_headings():
     theta = np.array([0.0, 0.39, 0.40, math.pi, -math.pi / 4, 2 * math.pi - 0.1])
     assert nearest_heading(theta).tolist() == [0, 0, 1, 4, 7, 0]
+    ties = np.array([1, 3, 5]) * math.pi / 8  # halfway between two headings: the higher one
+    assert nearest_heading(ties).tolist() == [1, 2, 3]
 
 
 def test_distance_rule_makes_stops_of_images_taken_in_place():
@@ -161,10 +165,30 @@ def test_resize_to_resizes_mixed_sizes(tmp_path):
 def test_a_glob_selects_images_and_names_them_relative_to_its_folder(tmp_path):
     entry = make_recording(tmp_path, n=3)
     (tmp_path / "images" / "notes.txt").write_text("not an image")
-    root, files = image_files(str(tmp_path / "images" / "*.png"))
-    assert root == tmp_path / "images"
+    files = image_files(str(tmp_path / "images" / "*.png"))
     assert list(files) == ["img_000.png", "img_001.png", "img_002.png"]
-    assert list(image_files(entry["images"])[1]) == list(files)  # the folder form ignores other files
+    assert files["img_001.png"] == tmp_path / "images" / "img_001.png"
+    assert list(image_files(entry["images"])) == list(files)  # the folder form ignores other files
+
+
+def test_a_recursive_glob_names_images_by_their_subfolder(tmp_path):
+    for day in ("day1", "day2"):
+        (tmp_path / "rec" / day).mkdir(parents=True)
+        cv2.imwrite(str(tmp_path / "rec" / day / "a.jpg"), np.zeros((8, 8, 3), np.uint8))
+    assert list(image_files(str(tmp_path / "rec" / "**" / "*.jpg"))) == ["day1/a.jpg", "day2/a.jpg"]
+    with pytest.raises(RecordingError, match="is not a folder"):
+        image_files(str(tmp_path / "rec" / "day1" / "a.jpg"))
+
+
+def test_a_parquet_poses_table_with_datetime_timestamps(tmp_path):
+    entry = make_recording(tmp_path, n=6)
+    poses = pd.read_csv(entry["poses"])
+    poses["timestamp"] = pd.to_datetime("2026-01-01") + pd.to_timedelta([0, 0.5, 5, 5.5, 10, 10.5], unit="s")
+    poses.to_parquet(tmp_path / "poses.parquet")
+    schema, batches = import_rows({**entry, "poses": str(tmp_path / "poses.parquet")})
+    table = pa.Table.from_batches(batches, schema=schema).to_pandas()
+    assert table["stop"].tolist() == [0, 0, 1, 1, 2, 2]  # gaps of 4.5 s in seconds, not nanoseconds
+    assert read_schema_metadata(schema)["source"]["defined"]["stops"] == "timestamp"
 
 
 def test_jpeg_images_are_read(tmp_path):
@@ -274,7 +298,7 @@ def test_an_empty_folder(tmp_path):
 def test_missing_columns_and_files(tmp_path):
     pd.DataFrame({"image": ["a.png"], "x": [0.0]}).to_csv(tmp_path / "p.csv", index=False)
     with pytest.raises(RecordingError, match=r"p.csv: no column y, theta"):
-        recording_poses(read_pose_table(tmp_path / "p.csv"), RecordingSpec("r", "i", "p"), 0.5, None, "p.csv")
+        recording_poses(read_pose_table(tmp_path / "p.csv"), RecordingSpec("i", "p"), 0.5, None, "p.csv")
     with pytest.raises(RecordingError, match="does not exist"):
         read_pose_table(tmp_path / "absent.csv")
     (tmp_path / "p.txt").write_text("image,x,y,theta\n")
@@ -284,7 +308,7 @@ def test_missing_columns_and_files(tmp_path):
 
 def test_stops_that_are_not_consecutive(tmp_path):
     entry = make_recording(tmp_path, n=4, columns={"stop": [0, 1, 0, 2]})
-    assert "rows of stop 0 are not consecutive" in message(entry)
+    assert "rows of stop 0 are not consecutive in walk order: rows 1, 3" in message(entry)
 
 
 def test_a_split_that_is_not_formation_or_evaluation(tmp_path):
@@ -300,24 +324,66 @@ def test_headings_out_of_range(tmp_path):
 def test_an_rgba_image_needs_drop_alpha(tmp_path):
     entry = make_recording(tmp_path, n=3)
     cv2.imwrite(str(tmp_path / "images" / "img_001.png"), np.zeros((24, 32, 4), np.uint8))
-    with pytest.raises(ValueError, match="img_001.png: has an alpha channel"):
+    with pytest.raises(RecordingError, match="img_001.png: has an alpha channel; set drop_alpha"):
         import_rows(entry)
     schema, batches = import_rows({**entry, "drop_alpha": True})
     assert sum(len(b) for b in batches) == 3
 
 
-def test_match_images_names_rows_one_based():
-    files = {"a.png": None}
-    with pytest.raises(RecordingError, match=r"row 2 \('b.png'\)"):
-        match_images(["a.png", "b.png"], files, "p.csv", "imgs")
+def test_a_missing_image_is_named_by_its_row_in_the_file_after_a_timestamp_sort(tmp_path):
+    entry = make_recording(tmp_path, n=4, columns={"timestamp": [3.0, 2.0, 1.0, 0.0]})
+    (tmp_path / "images" / "img_000.png").unlink()
+    assert "row 1 ('img_000.png')" in message(entry)  # first in the file, last in the walk
 
 
 def test_check_image_files_returns_the_common_size(tmp_path):
-    entry = make_recording(tmp_path, n=3, size=(20, 10))
+    make_recording(tmp_path, n=3, size=(20, 10))
     paths = sorted((tmp_path / "images").iterdir())
-    assert check_image_files(paths, None) == (20, 10)
-    assert check_image_files(paths, (8, 8)) == (8, 8)
-    assert len(paths) == len(pd.read_csv(entry["poses"]))
+    assert check_image_files(paths, RecordingSpec("i", "p")) == (20, 10)
+    assert check_image_files(paths, RecordingSpec("i", "p", resize_to=(8, 8))) == (8, 8)
+
+
+@pytest.mark.parametrize("suffix", [".png", ".jpg"])
+def test_bytes_after_the_end_marker_are_allowed(tmp_path, suffix):
+    entry = make_recording(tmp_path, n=3, suffix=suffix)
+    path = tmp_path / "images" / f"img_001{suffix}"
+    path.write_bytes(path.read_bytes() + b"camera trailer")
+    schema, batches = import_rows(entry)
+    assert sum(len(b) for b in batches) == 3
+
+
+def test_a_jpeg_with_fill_bytes_before_a_marker(tmp_path):
+    entry = make_recording(tmp_path, n=2, suffix=".jpg")
+    path = tmp_path / "images" / "img_000.jpg"
+    data = path.read_bytes()
+    path.write_bytes(data[:2] + b"\xff\xff" + data[2:])  # fill bytes are allowed before any marker
+    assert cv2.imread(str(path)) is not None
+    schema, batches = import_rows(entry)
+    assert sum(len(b) for b in batches) == 2
+
+
+@pytest.mark.parametrize(
+    ("pixels", "suffix", "expected"),
+    [
+        (np.zeros((24, 32), np.uint8), ".png", "grey image; only RGB"),
+        (np.zeros((24, 32), np.uint8), ".jpg", "grey image; only RGB"),
+        (np.zeros((24, 32, 3), np.uint16), ".png", "16-bit pixels; only 8-bit"),
+    ],
+)
+def test_grey_and_16_bit_images_are_refused_from_their_headers(tmp_path, pixels, suffix, expected):
+    entry = make_recording(tmp_path, n=3, suffix=suffix)
+    cv2.imwrite(str(tmp_path / "images" / f"img_001{suffix}"), pixels)
+    text = message(entry)
+    assert f"img_001{suffix}" in text and expected in text
+
+
+def test_non_finite_timestamps_and_negative_stops(tmp_path):
+    entry = make_recording(tmp_path / "a", n=3, columns={"timestamp": [0.0, np.nan, 2.0]})
+    assert "column timestamp is not a finite number in row 2 " in message(entry)
+    entry = make_recording(tmp_path / "b", n=3, columns={"stop": [0, -1, 1]})
+    assert "column stop must be an integer >= 0; row 2 " in message(entry)
+    entry = make_recording(tmp_path / "c", n=3, columns={"stop": [0, 0.5, 1]})
+    assert "column stop must be an integer >= 0; row 2 " in message(entry)
 
 
 def test_a_held_out_recording_is_all_held_out(tmp_path):

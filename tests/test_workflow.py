@@ -751,6 +751,7 @@ def test_a_dataset_only_config_runs_the_dag_without_a_simulator(smoke_run, tmp_p
         cells=dict(smoke["cells"], arenas=["rec"], k=[3]),
         features=dict(smoke["features"], methods=["multimodal"]),
         datasets={"rec": {"images": "rec/images", "poses": "rec/poses.csv"}},
+        source_settings={"rec": {"rate_map_extent_m": 3.0, "close_max_m": 0.7}},
         probes={name: None for name in smoke["probes"]},
         wall_experiments={name: None for name in smoke["wall_experiments"]},
         spatial_encoding=dict(smoke["spatial_encoding"], figure={"arena": "rec", "method": "multimodal", "k": 3}),
@@ -790,3 +791,11 @@ def test_a_dataset_only_config_runs_the_dag_without_a_simulator(smoke_run, tmp_p
         assert (figures / figure).stat().st_size > 0, figure
     assert not (figures / "walls").exists()
     assert (data / "results/tables/claims.csv").is_file()
+    # The source's own settings reach the jobs that use them (recorded in their files).
+    model = seed_dir(data, config) / "rec/analysis/multimodal_k3.place_fields.parquet"
+    assert read_metadata(model)["rate_maps"]["extent_m"] == 3.0
+    groups = read_metadata(seed_dir(data, config) / "rec/experiments/spatial_groups.parquet")
+    assert (
+        groups["spec"]["close_max_m"] == 0.7
+        and groups["spec"]["distant_min_m"] == smoke["spatial_encoding"]["distant_min_m"]
+    )

@@ -26,11 +26,12 @@ from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.recordings import (
     RecordingError,
-    RecordingSpec,
     image_files,
     match_images,
     read_pose_table,
     recording_poses,
+    recording_spec,
+    rows_named,
 )
 from vpce.world.simulation import CameraSpec, LidarSpec
 
@@ -81,12 +82,15 @@ def has_held_out_walk(config: dict, name: str) -> bool:
     return not is_dataset(config, name) or bool(config["datasets"][name].get("held_out"))
 
 
+SOURCE_SPATIAL_KEYS = ("close_max_m", "distant_min_m", "same_max_deg", "different_min_deg")
+
+
 def source_spatial_encoding(config: dict, name: str) -> dict:
     """The Table 2 grouping settings of a source: `spatial_encoding` (without its figure),
-    with the source's `source_settings` distances in place of the global ones."""
+    with the source's `source_settings` distances and angles in place of the global ones."""
     spec = {key: value for key, value in config["spatial_encoding"].items() if key != "figure"}
     own = config.get("source_settings", {}).get(name, {})
-    return spec | {key: own[key] for key in ("close_max_m", "distant_min_m") if key in own}
+    return spec | {key: own[key] for key in SOURCE_SPATIAL_KEYS if key in own}
 
 
 def source_analysis_settings(config: dict, name: str) -> dict:
@@ -333,46 +337,80 @@ def _check_dataset(config: dict, name: str, entry: dict) -> dict:
             load_arena(entry["arena"])
         except ArenaError as error:
             raise ConfigError(f"{key}.arena: {error}") from error
-    spec = {**source_analysis_settings(config, name)["rate_maps"], **source_spatial_encoding(config, name)}
-    walks = (
-        {"fitted": entry, "held_out": entry.get("held_out")} if has_held_out_walk(config, name) else {"fitted": entry}
-    )
-    for walk, files in walks.items():
+    analysis = source_analysis_settings(config, name)
+    extent = analysis["rate_maps"]["extent_m"]
+    walks = ("fitted", "held_out") if has_held_out_walk(config, name) else ("fitted",)
+    for walk in walks:
         where = key if walk == "fitted" else f"{key}.held_out"
+        spec = recording_spec(entry, walk)
         try:
             poses, defined = recording_poses(
-                read_pose_table(files["poses"]),
-                RecordingSpec(name=name, images=files["images"], poses=files["poses"]),
+                read_pose_table(spec.poses),
+                spec,
                 config["exploration"]["formation_fraction"],
                 np.random.default_rng(0),  # the split itself is drawn by the import job
-                files["poses"],
+                spec.poses,
                 held_out=walk == "held_out",
             )
-            match_images(poses["image"], image_files(files["images"])[1], files["poses"], files["images"])
+            match_images(poses, image_files(spec.images), spec.poses, spec.images)
         except RecordingError as error:
             raise ConfigError(f"{where}: {error}") from error
-        outside = np.maximum(np.abs(poses["x"]), np.abs(poses["y"])) > spec["extent_m"]
+        outside = (np.maximum(np.abs(poses["x"]), np.abs(poses["y"])) > extent).to_numpy()
         if outside.any():
             raise ConfigError(
-                f"{where}: {int(outside.sum())} poses of {files['poses']} lie outside the rate-map grid "
-                f"[-{spec['extent_m']}, {spec['extent_m']}] m (largest |x| or |y|: "
+                f"{where}: {spec.poses} {rows_named(np.sort(poses['row'].to_numpy()[outside]))} lie outside the "
+                f"rate-map grid [-{extent}, {extent}] m (largest |x| or |y|: "
                 f"{float(np.max(np.abs(poses[['x', 'y']].to_numpy()))):.2f}); centre the poses on the arena or set "
                 f"source_settings.{name}.rate_map_extent_m"
             )
+        n_stops = int(poses["stop"].nunique())
+        if config["analysis"]["enabled"] and n_stops < config["analysis"]["stop_blocks"]:
+            raise ConfigError(
+                f"{where}: {n_stops} stop(s) (defined by {defined['stops']}) are fewer than analysis.stop_blocks "
+                f"({config['analysis']['stop_blocks']}); give a stop column, or a smaller stop_gap_s / stop_distance_m"
+            )
         if walk == "fitted":
             fitted, split_given = poses, defined["split"] == "split"
-    positions = fitted[["x", "y"]].to_numpy()
-    if name in config["cells"]["arenas"] and _free_extent(np.unique(positions, axis=0)) < spec["distant_min_m"]:
+    if name in config["cells"]["arenas"]:
+        _check_recorded_table2_groups(config, name, fitted, split_given)
+    if split_given:
+        return {"n_formation": int((fitted["split"] == "formation").sum())}
+    return {"n_formation": int(round(config["exploration"]["formation_fraction"] * len(fitted)))}
+
+
+def _check_recorded_table2_groups(config: dict, name: str, poses, split_given: bool) -> None:
+    """Table 2 groups a recording cannot fill, refused before any job: Distant needs two
+    poses `distant_min_m` apart, and Close-Same needs, for at least one reference, `group_size`
+    other evaluation images within `close_max_m` and `same_max_deg` (recorded headings are
+    continuous: a same_max_deg of 0 matches almost nothing). Without a split column the
+    evaluation share is expected, (1 - formation_fraction) of the candidates."""
+    spec = source_spatial_encoding(config, name)
+    positions = poses[["x", "y"]].to_numpy()
+    extent = _free_extent(np.unique(positions, axis=0))
+    if extent < spec["distant_min_m"]:
         raise ConfigError(
             f"spatial_encoding.distant_min_m: {spec['distant_min_m']} m is more than any two poses of dataset "
-            f"{name!r} are apart ({_free_extent(np.unique(positions, axis=0)):.2f} m): the Distant groups would be "
-            f"empty; set source_settings.{name}.distant_min_m"
+            f"{name!r} are apart ({extent:.2f} m): the Distant groups would be empty; set "
+            f"source_settings.{name}.distant_min_m"
         )
     if split_given:
-        n_formation = int((fitted["split"] == "formation").sum())
+        candidates, share = poses[poses["split"] == "evaluation"], 1.0
     else:
-        n_formation = int(round(config["exploration"]["formation_fraction"] * len(fitted)))
-    return {"n_formation": n_formation}
+        candidates, share = poses, 1.0 - config["exploration"]["formation_fraction"]
+    references = candidates.iloc[np.linspace(0, len(candidates) - 1, min(len(candidates), 500)).astype(int)]
+    close = cdist(references[["x", "y"]].to_numpy(), candidates[["x", "y"]].to_numpy()) <= spec["close_max_m"]
+    same = (
+        heading_difference_deg(references["theta"].to_numpy(), candidates["theta"].to_numpy()) <= spec["same_max_deg"]
+    )
+    best = (float((close & same).sum(axis=1).max()) - 1.0) * share  # less the reference itself
+    if best + 1e-9 < spec["group_size"]:
+        raise ConfigError(
+            f"spatial_encoding.same_max_deg: no Table 2 reference of dataset {name!r} can have {spec['group_size']} "
+            f"Close-Same members (evaluation images within close_max_m {spec['close_max_m']} m and same_max_deg "
+            f"{spec['same_max_deg']} deg; at best {max(best, 0.0):.1f} expected): set "
+            f"source_settings.{name}.same_max_deg (recorded headings are continuous; 22.5 is half a heading bin) "
+            "or close_max_m"
+        )
 
 
 def _check_sparsity_variants(variants: list[dict]) -> None:

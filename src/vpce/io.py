@@ -6,6 +6,7 @@ only when complete, so an interrupted job never leaves a truncated file that loo
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import os
@@ -109,6 +110,15 @@ def atomic_output(path: str | Path):
     finally:
         if temporary.exists():
             temporary.unlink()
+
+
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 of a file's bytes, read in 1 MiB blocks."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
 
 def with_metadata(schema: pa.Schema, metadata: dict) -> pa.Schema:

@@ -34,6 +34,15 @@ ARENAS_IN_USE = list(
 # Sources: simulated arenas (explored by `simulate`) and recorded datasets (`import_dataset`).
 SIMULATED = simulated_arenas(config, ARENAS_IN_USE)
 DATASETS = [name for name in config["arenas"] if is_dataset(config, name)]
+# What an import reads of the rest of the config (nothing else reruns it): the split's
+# share, and the robot and step that measure coverage on an arena file.
+DATASET_IMPORT_SETTINGS = {
+    "exploration": {
+        key: config["exploration"][key] for key in ("formation_fraction", "step")
+    },
+    "robot": {"collision_radius": config["robot"]["collision_radius"]},
+    "batch_size": config["render"]["batch_size"],
+}
 # Arenas with a file to draw: every simulated one, and datasets with an outline.
 DRAWN_ARENAS = [a for a in ARENAS_IN_USE if source_arena_file(config, a)]
 METHODS = config["features"]["methods"]

@@ -70,11 +70,10 @@ rule import_dataset:
         mem_mb=1000,
         runtime=20,
     params:
+        **DATASET_IMPORT_SETTINGS,
         entry=lambda wildcards: config["datasets"][wildcards.arena],
         seed=lambda wildcards: int(wildcards.seed),
-        robot=config["robot"],
-        exploration=config["exploration"],
-        batch_size=config["render"]["batch_size"],
+        stream_name=lambda wildcards: stream_name(config, wildcards.arena),
         walk="fitted",
     script:
         "../scripts/import_dataset.py"
@@ -97,11 +96,10 @@ rule import_held_out_dataset:
         mem_mb=1000,
         runtime=20,
     params:
+        **DATASET_IMPORT_SETTINGS,
         entry=lambda wildcards: config["datasets"][wildcards.arena],
         seed=lambda wildcards: int(wildcards.seed),
-        robot=config["robot"],
-        exploration=config["exploration"],
-        batch_size=config["render"]["batch_size"],
+        stream_name=lambda wildcards: stream_name(config, wildcards.arena),
         walk="held_out",
     script:
         "../scripts/import_dataset.py"

@@ -79,6 +79,8 @@ properties:
         rate_map_extent_m: {type: number, exclusiveMinimum: 0}
         close_max_m: {type: number, exclusiveMinimum: 0}
         distant_min_m: {type: number, exclusiveMinimum: 0}
+        same_max_deg: {type: number, minimum: 0, maximum: 180}
+        different_min_deg: {type: number, minimum: 0, maximum: 180}
   probe_dir: {type: string}
   camera:
     type: object

@@ -94,7 +94,15 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, s
     cells = place_field_table(data, settings, model_rng(model, "shuffles", stream_name))
     write_table(
         outputs["place_fields"],
-        frame_table(cells, {"kind": "place_fields", "model": model, "conventions": settings["conventions"]}),
+        frame_table(
+            cells,
+            {
+                "kind": "place_fields",
+                "model": model,
+                "conventions": settings["conventions"],
+                "rate_maps": settings["rate_maps"],
+            },
+        ),
     )
     write_table(
         outputs["variant_fields"],

@@ -4,28 +4,34 @@ file of the simulator's schema, and export a simulated walk as such a recording.
 from __future__ import annotations
 
 import logging
-from importlib.metadata import version
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-import vpce
-from vpce.io import atomic_output, encode_rgb_png, load_image, read_metadata, with_metadata, write_parquet_batches
+from vpce.io import (
+    atomic_output,
+    encode_rgb_png,
+    file_sha256,
+    load_image,
+    read_metadata,
+    with_metadata,
+    write_parquet_batches,
+)
 from vpce.seeds import stream
+from vpce.steps.simulation import software_versions
 from vpce.world.arena import load_arena
-from vpce.world.free_space import coverage, free_space
+from vpce.world.exploration import free_space_summary, stop_summary
+from vpce.world.free_space import free_space
 from vpce.world.observations import observation_schema
 from vpce.world.recordings import (
-    RecordingSpec,
     check_image_files,
-    file_sha256,
     image_files,
     match_images,
     read_pose_table,
     recording_poses,
+    recording_spec,
 )
 
 log = logging.getLogger("vpce.steps.datasets")
@@ -33,35 +39,14 @@ log = logging.getLogger("vpce.steps.datasets")
 EXPORT_COLUMNS = ["image", "x", "y", "theta", "heading", "stop", "split"]
 
 
-def recording_spec(name: str, entry: dict, walk: str) -> RecordingSpec:
-    """The `RecordingSpec` of one walk (`fitted`, or `held_out` from the entry's `held_out`)."""
-    files = entry if walk == "fitted" else entry["held_out"]
-    options = {key: entry[key] for key in ("stop_gap_s", "stop_distance_m", "drop_alpha") if key in entry}
-    resize_to = entry.get("resize_to")
-    return RecordingSpec(
-        name=name,
-        images=files["images"],
-        poses=files["poses"],
-        resize_to=tuple(resize_to) if resize_to else None,
-        **options,
-    )
-
-
 def recording_coverage(poses: pd.DataFrame, arena_file: str | None, params: dict) -> dict:
-    """The coverage facts of a recording: its stops, and with an arena outline the free area
+    """The coverage facts of a recording: its stops, and with an arena file the free area
     reached within one exploration step of a stop, as for a simulated walk."""
     stops = poses.drop_duplicates("stop")[["x", "y"]].to_numpy()
-    distinct = len(np.unique(np.round(stops, 9), axis=0))
-    summary = {
-        "n_stops": int(len(stops)),
-        "n_distinct_stops": int(distinct),
-        "distinct_pose_share": round(distinct / len(stops), 4),
-    }
+    summary = stop_summary(stops)
     if arena_file:
         space = free_space(load_arena(arena_file), params["robot"]["collision_radius"])
-        summary["free_area_m2"] = round(space.area_m2, 4)
-        summary["n_free_components"] = len(space.places())
-        summary["reached_share"] = round(coverage(space, stops, params["exploration"]["step"]), 4)
+        summary |= free_space_summary(space, stops, params["exploration"]["step"])
     return summary
 
 
@@ -69,9 +54,11 @@ def recorded_observations(name: str, entry: dict, arena_file: str | None, params
     """Check a recording and return the observations schema and a generator of batches.
 
     Everything but decoding is checked before the first batch: the poses table, that rows
-    and image files match one to one, and every image file's header and end marker."""
-    spec = recording_spec(name, entry, walk)
-    rng = stream(params["seed"], "split", entry.get("stream_name", name))
+    and image files match one to one, and every image file's header and end marker.
+    `params`: `seed`, `stream_name` (the key of its split stream), `batch_size`,
+    `exploration` (`formation_fraction`, `step`), `robot` (`collision_radius`)."""
+    spec = recording_spec(entry, walk)
+    rng = stream(params["seed"], "split", params["stream_name"])
     poses, defined = recording_poses(
         read_pose_table(spec.poses),
         spec,
@@ -80,9 +67,8 @@ def recorded_observations(name: str, entry: dict, arena_file: str | None, params
         spec.poses,
         held_out=walk == "held_out",
     )
-    _, files = image_files(spec.images)
-    paths = match_images(poses["image"], files, spec.poses, spec.images)
-    width, height = check_image_files(paths, spec.resize_to)
+    paths = match_images(poses, image_files(spec.images), spec.poses, spec.images)
+    width, height = check_image_files(paths, spec)
     summary = recording_coverage(poses, arena_file, params)
     log.info(
         "dataset %s (%s walk): %d images of %dx%d, %s; %s", name, walk, len(poses), width, height, defined, summary
@@ -106,8 +92,7 @@ def recorded_observations(name: str, entry: dict, arena_file: str | None, params
         "exploration": params["exploration"],
         "coverage": summary,
         "n_stops": summary["n_stops"],
-        "versions": {name: version(name) for name in ("numpy", "pyarrow", "opencv-python-headless")}
-        | {"vpce": vpce.__version__},
+        "versions": software_versions(),
     }
     schema = with_metadata(observation_schema(), metadata)
     pose_columns = [f.name for f in schema if f.name not in ("rgb_png", "depth_png")]

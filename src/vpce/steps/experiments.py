@@ -43,7 +43,7 @@ def spatial_groups(observations_file: str, spec: dict, seed: int, arena: str, st
             f"{spec['group_size']} members in every grouping (references lacking each: "
             f"{summary['skipped_by_grouping']}); the walk is too short or the spatial_encoding thresholds too strict"
         )
-    return frame_table(groups, {"kind": "spatial_groups", "arena": arena, "seed": seed, **summary})
+    return frame_table(groups, {"kind": "spatial_groups", "arena": arena, "seed": seed, "spec": spec, **summary})
 
 
 def draw_spatial_groups(

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import hashlib
-from pathlib import Path
-
-from vpce.io import read_metadata
+from vpce.io import file_sha256, read_metadata
 from vpce.nwb import model_nwb_file, write_nwb
 from vpce.steps.files import load_model
 
@@ -38,7 +35,7 @@ def export_nwb(
     data = load_model(observations_file, features_file, cells_file)
     provenance = {
         **cells,
-        "cells_sha256": hashlib.sha256(Path(cells_file).read_bytes()).hexdigest(),
+        "cells_sha256": file_sha256(cells_file),
         "model_config_sha256": model_config_sha256,
     }
     arena = {"name": observations["arena"], "sha256": observations["arena_sha256"]}

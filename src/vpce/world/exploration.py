@@ -228,14 +228,28 @@ def explore_arena(
 def exploration_summary(space, trace: ExplorationTrace, spec: ExplorationSpec) -> dict:
     """Coverage and repetition of one exploration, for run_info and the coverage table."""
     n_feasible = int(trace.feasible.sum())
-    distinct = len(np.unique(np.round(trace.stops, 9), axis=0)) if len(trace.stops) else 0
+    return {
+        **free_space_summary(space, trace.stops, spec.step),
+        **stop_summary(trace.stops),
+        "feasible_iterations": n_feasible,
+        "infeasible_iterations": int(len(trace.feasible) - n_feasible),
+    }
+
+
+def free_space_summary(space, stops: np.ndarray, reach: float) -> dict:
+    """The free space of a walk's arena, and the share of it within `reach` of a stop."""
     return {
         "free_area_m2": round(space.area_m2, 4),
         "n_free_components": len(space.places()),
-        "reached_share": round(coverage(space, trace.stops, spec.step), 4),
-        "n_stops": len(trace.stops),
+        "reached_share": round(coverage(space, stops, reach), 4),
+    }
+
+
+def stop_summary(stops: np.ndarray) -> dict:
+    """How many stops a walk made (n, 2), and how many of them at distinct positions."""
+    distinct = len(np.unique(np.round(stops, 9), axis=0)) if len(stops) else 0
+    return {
+        "n_stops": len(stops),
         "n_distinct_stops": int(distinct),
-        "distinct_pose_share": round(distinct / len(trace.stops), 4) if len(trace.stops) else float("nan"),
-        "feasible_iterations": n_feasible,
-        "infeasible_iterations": int(len(trace.feasible) - n_feasible),
+        "distinct_pose_share": round(distinct / len(stops), 4) if len(stops) else float("nan"),
     }

@@ -10,21 +10,22 @@ Conventions (they decide Table 2's groups and the rate maps):
 * Poses: ``x``, ``y`` in metres and ``theta`` in radians, counter-clockwise from +x,
   within [-2 pi, 2 pi] (a larger value is refused: most likely degrees).
 * Order: the exploration order is the table's row order, or ``timestamp`` order when the
-  table has one (stable sort); ``obs_id`` numbers the rows in that order.
+  table has one (stable sort; a datetime column counts in seconds); ``obs_id`` numbers
+  the rows in that order. Messages name rows by their 1-based place in the file.
 * Stops: the ``stop`` column when given (rows of one stop must be consecutive); else a new
   stop starts where ``timestamp`` jumps by more than ``stop_gap_s``; else where the
   position moves by more than ``stop_distance_m`` from the previous row. Stops are
   numbered 0, 1, ... in order of first appearance.
 * Headings: the ``heading`` column (0 .. 7) when given; else ``theta`` binned to the
-  nearest of the 8 headings. Table 2's heading groups and the rate maps use the
-  continuous ``theta``, ``x`` and ``y``; only heading tuning uses the bins.
+  nearest of the 8 headings (a tie goes to the higher one). Table 2's heading groups and
+  the rate maps use the continuous ``theta``, ``x`` and ``y``; heading tuning, decoding's
+  heading accuracy and the arena-view titles use the bins.
 * Split: the ``split`` column (``formation`` / ``evaluation``) when given; else seeded as
   for a simulated walk (`split_labels`).
 """
 
 from __future__ import annotations
 
-import hashlib
 import math
 import struct
 from dataclasses import dataclass
@@ -49,9 +50,8 @@ class RecordingError(ValueError):
 
 @dataclass(frozen=True)
 class RecordingSpec:
-    """One `datasets` entry of the config (see config/README.md)."""
+    """One walk of a `datasets` entry of the config (see config/README.md)."""
 
-    name: str
     images: str
     poses: str
     stop_gap_s: float = 1.0
@@ -60,10 +60,21 @@ class RecordingSpec:
     drop_alpha: bool = False
 
 
-def image_files(images: str) -> tuple[Path, dict[str, Path]]:
-    """(root, name -> file) of a recording's images: every PNG/JPEG file directly in a
-    folder, or the files a glob matches (``**`` recurses). Names are paths relative to the
-    root (the folder, or the glob's part before its first wildcard), with ``/``."""
+def recording_spec(entry: dict, walk: str) -> RecordingSpec:
+    """The spec of one walk of a dataset entry: `fitted`, or `held_out` (the entry's
+    `held_out` files, with the entry's options)."""
+    files = entry if walk == "fitted" else entry["held_out"]
+    options = {key: entry[key] for key in ("stop_gap_s", "stop_distance_m", "drop_alpha") if key in entry}
+    resize_to = entry.get("resize_to")
+    return RecordingSpec(
+        images=files["images"], poses=files["poses"], resize_to=tuple(resize_to) if resize_to else None, **options
+    )
+
+
+def image_files(images: str) -> dict[str, Path]:
+    """name -> file of a recording's images: every PNG/JPEG file directly in a folder, or
+    the files a glob matches (``**`` recurses; a path with * ? or [ is a glob). Names are
+    paths relative to the folder, or to the glob's part before its first wildcard, with /."""
     parts = Path(images).parts
     wild = next((i for i, part in enumerate(parts) if GLOB_CHARACTERS & set(part)), None)
     if wild is None:
@@ -79,35 +90,46 @@ def image_files(images: str) -> tuple[Path, dict[str, Path]]:
     found = {path.relative_to(root).as_posix(): path for path in files if path.suffix.lower() in IMAGE_SUFFIXES}
     if not found:
         raise RecordingError(f"images: {images} holds no image file ({', '.join(IMAGE_SUFFIXES)})")
-    return root, dict(sorted(found.items()))
+    return dict(sorted(found.items()))
 
 
 def read_pose_table(path: str | Path) -> pd.DataFrame:
-    """The poses table (CSV or Parquet) as read, before any check."""
+    """The poses table (CSV or Parquet) as read; a datetime or duration `timestamp` in seconds."""
     path = Path(path)
     if not path.is_file():
         raise RecordingError(f"poses: {path} does not exist")
     if path.suffix.lower() == ".csv":
-        return pd.read_csv(path)
-    if path.suffix.lower() == ".parquet":
-        return pd.read_parquet(path)
-    raise RecordingError(f"poses: {path} is neither .csv nor .parquet")
+        poses = pd.read_csv(path)
+    elif path.suffix.lower() == ".parquet":
+        poses = pd.read_parquet(path)
+    else:
+        raise RecordingError(f"poses: {path} is neither .csv nor .parquet")
+    if "timestamp" in poses.columns:
+        stamp = poses["timestamp"]
+        if pd.api.types.is_datetime64_any_dtype(stamp):
+            poses["timestamp"] = (stamp - stamp.min()).dt.total_seconds()
+        elif pd.api.types.is_timedelta64_dtype(stamp):
+            poses["timestamp"] = stamp.dt.total_seconds()
+    return poses
+
+
+def rows_named(rows) -> str:
+    """Data rows (1-based, a CSV's header line not counted), the first few of them."""
+    rows = np.asarray(rows)
+    shown = ", ".join(str(r) for r in rows[:_SHOWN])
+    return f"row{'s' if len(rows) > 1 else ''} {shown}{' ...' if len(rows) > _SHOWN else ''} ({len(rows)} in all)"
 
 
 def _rows(mask: np.ndarray) -> str:
-    """The first failing data rows, 1-based (a CSV's header line is not counted)."""
-    rows = np.flatnonzero(mask) + 1
-    shown = ", ".join(str(r) for r in rows[:_SHOWN])
-    return f"row{'s' if len(rows) > 1 else ''} {shown}{' ...' if len(rows) > _SHOWN else ''} ({len(rows)} in all)"
+    return rows_named(np.flatnonzero(mask) + 1)
 
 
 def check_pose_table(poses: pd.DataFrame, source: str, held_out: bool = False) -> None:
     """Refuse a table that cannot describe a walk, naming the file, column and rows."""
     missing = [c for c in REQUIRED_COLUMNS if c not in poses.columns]
     if missing:
-        raise RecordingError(
-            f"{source}: no column {', '.join(missing)} (columns: {', '.join(map(str, poses.columns))})"
-        )
+        columns = ", ".join(map(str, poses.columns))
+        raise RecordingError(f"{source}: no column {', '.join(missing)} (columns: {columns})")
     if poses.empty:
         raise RecordingError(f"{source}: no rows")
     names = poses["image"]
@@ -150,7 +172,9 @@ def check_pose_table(poses: pd.DataFrame, source: str, held_out: bool = False) -
 
 
 def walk_order(poses: pd.DataFrame) -> pd.DataFrame:
-    """The rows in exploration order: by timestamp (stable) when there is one."""
+    """The rows in exploration order (by timestamp, stably, when there is one), each with
+    `row`, its 1-based place in the file."""
+    poses = poses.assign(row=np.arange(1, len(poses) + 1))
     if "timestamp" in poses.columns:
         poses = poses.sort_values("timestamp", kind="stable")
     return poses.reset_index(drop=True)
@@ -164,7 +188,12 @@ def define_stops(poses: pd.DataFrame, stop_gap_s: float, stop_distance_m: float,
         revisited = pd.Series(given[starts]).duplicated().to_numpy()
         if revisited.any():
             stop = given[starts][revisited][0]
-            raise RecordingError(f"{source}: the rows of stop {stop} are not consecutive (in walk order)")
+            rows = (
+                poses["row"].to_numpy()[given == stop] if "row" in poses.columns else np.flatnonzero(given == stop) + 1
+            )
+            raise RecordingError(
+                f"{source}: the rows of stop {stop} are not consecutive in walk order: {rows_named(rows)}"
+            )
     elif "timestamp" in poses.columns:
         starts = np.r_[True, np.diff(poses["timestamp"].to_numpy(dtype=float)) > stop_gap_s]
     else:
@@ -174,15 +203,15 @@ def define_stops(poses: pd.DataFrame, stop_gap_s: float, stop_distance_m: float,
 
 
 def nearest_heading(theta: np.ndarray) -> np.ndarray:
-    """The nearest of the 8 headings (index 0 .. 7) to each angle."""
-    return np.mod(np.round(np.asarray(theta, dtype=float) / HEADING_STEP), N_HEADINGS).astype(np.int64)
+    """The nearest of the 8 headings (index 0 .. 7) to each angle; a tie goes to the higher."""
+    return np.mod(np.floor(np.asarray(theta, dtype=float) / HEADING_STEP + 0.5), N_HEADINGS).astype(np.int64)
 
 
 def recording_poses(
     poses: pd.DataFrame, spec: RecordingSpec, formation_fraction: float, rng, source: str, held_out: bool = False
 ) -> tuple[pd.DataFrame, dict]:
-    """The observation poses (`vpce.world.observations.POSE_FIELDS` plus `image`) of a
-    checked table, and how its stops, headings and split were defined."""
+    """The observation poses (`vpce.world.observations.POSE_FIELDS`, plus `image` and the
+    file `row`) of a checked table, and how its order, stops, headings and split were defined."""
     check_pose_table(poses, source, held_out)
     poses = walk_order(poses)
     n = len(poses)
@@ -210,17 +239,20 @@ def recording_poses(
             "heading": heading,
             "split": split,
             "image": poses["image"].astype(str).to_numpy(),
+            "row": poses["row"].to_numpy(),
         }
     )
     return table, defined
 
 
-def match_images(names, files: dict[str, Path], source: str, images: str) -> list[Path]:
-    """The file of each pose row's image; every row must have one and every image a row."""
-    names = list(names)
+def match_images(poses: pd.DataFrame, files: dict[str, Path], source: str, images: str) -> list[Path]:
+    """The file of each pose's image (`poses`: `image` and file `row`); every row must have
+    one and every image a row."""
+    names = poses["image"].tolist()
     missing = [i for i, name in enumerate(names) if name not in files]
     if missing:
-        shown = ", ".join(f"row {i + 1} ({names[i]!r})" for i in missing[:_SHOWN])
+        rows = poses["row"].to_numpy()
+        shown = ", ".join(f"row {rows[i]} ({names[i]!r})" for i in sorted(missing, key=lambda i: rows[i])[:_SHOWN])
         raise RecordingError(f"{source}: {len(missing)} pose row(s) have no image in {images}: {shown}")
     unposed = sorted(set(files) - set(names))
     if unposed:
@@ -233,53 +265,97 @@ def match_images(names, files: dict[str, Path], source: str, images: str) -> lis
 # --------------------------------------------------------------------------- image files
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
-PNG_END = b"IEND\xaeB`\x82"
 JPEG_START, JPEG_END = b"\xff\xd8", b"\xff\xd9"
 _JPEG_FRAMES = {0xC0, 0xC1, 0xC2, 0xC3, 0xC5, 0xC6, 0xC7, 0xC9, 0xCA, 0xCB, 0xCD, 0xCE, 0xCF}
+_JPEG_BARE_MARKERS = {0x01, 0xD8, *range(0xD0, 0xD8)}  # markers without a length field
+# PNG colour type -> (channels as OpenCV reads them, alpha); 3 is a palette, read as RGB.
+_PNG_COLOURS = {0: ("grey", False), 2: ("rgb", False), 3: ("rgb", False), 4: ("grey", True), 6: ("rgb", True)}
 
 
-def image_size(data: bytes, path: Path) -> tuple[int, int]:
-    """(width, height) of a complete PNG or JPEG file, from its header, without decoding;
-    a file that is neither, or that ends before its end marker (truncated), is refused."""
+@dataclass(frozen=True)
+class ImageHeader:
+    """What a PNG or JPEG file's header says: its size, channels and bit depth."""
+
+    width: int
+    height: int
+    colour: str  # "rgb", "grey" or "cmyk"
+    alpha: bool
+    bits: int
+
+
+def image_header(data: bytes, path: Path) -> ImageHeader:
+    """The header of a complete PNG or JPEG file, read without decoding; a file that is
+    neither, or that ends before its end marker (truncated), is refused. Bytes after the
+    end marker (a camera's trailer) are allowed."""
     if data.startswith(PNG_SIGNATURE):
-        if not data.endswith(PNG_END) or len(data) < 33:
-            raise RecordingError(f"{path}: truncated PNG (no IEND chunk at the end)")
-        return struct.unpack(">II", data[16:24])
-    if data.startswith(JPEG_START):
-        if not data.rstrip(b"\x00").endswith(JPEG_END):
-            raise RecordingError(f"{path}: truncated JPEG (no end-of-image marker)")
-        at = 2
-        while at + 9 < len(data):
-            if data[at] != 0xFF:
+        if len(data) < 33 or data[12:16] != b"IHDR":
+            raise RecordingError(f"{path}: truncated PNG (no header chunk)")
+        at = 8
+        while at + 8 <= len(data):
+            length, kind = struct.unpack(">I", data[at : at + 4])[0], data[at + 4 : at + 8]
+            if kind == b"IEND":
                 break
-            marker, length = data[at + 1], struct.unpack(">H", data[at + 2 : at + 4])[0]
-            if marker in _JPEG_FRAMES:
-                height, width = struct.unpack(">HH", data[at + 5 : at + 9])
-                return width, height
-            at += 2 + length
-        raise RecordingError(f"{path}: JPEG without a readable frame header")
+            at += 12 + length
+        else:
+            raise RecordingError(f"{path}: truncated PNG (no IEND chunk)")
+        width, height = struct.unpack(">II", data[16:24])
+        bits = 8 if data[25] == 3 else data[24]  # a palette's indices may be narrower; its colours are 8-bit
+        colour, alpha = _PNG_COLOURS.get(data[25], ("unknown", False))
+        return ImageHeader(width, height, colour, alpha, bits)
+    if data.startswith(JPEG_START):
+        at, frame = 2, None
+        while at < len(data) and frame is None:
+            if data[at] != 0xFF:
+                raise RecordingError(f"{path}: JPEG without a readable frame header")
+            while at < len(data) and data[at] == 0xFF:  # fill bytes
+                at += 1
+            if at >= len(data):
+                break
+            marker, at = data[at], at + 1
+            if marker in _JPEG_BARE_MARKERS:
+                continue
+            if at + 2 > len(data):
+                break
+            if marker in _JPEG_FRAMES and at + 8 <= len(data):
+                precision, (height, width), components = (
+                    data[at + 2],
+                    struct.unpack(">HH", data[at + 3 : at + 7]),
+                    data[at + 7],
+                )
+                frame = ImageHeader(
+                    width, height, {1: "grey", 3: "rgb", 4: "cmyk"}.get(components, "unknown"), False, precision
+                )
+                frame_at = at
+            at += struct.unpack(">H", data[at : at + 2])[0]
+        if frame is None:
+            raise RecordingError(f"{path}: JPEG without a readable frame header (truncated?)")
+        if data.rfind(JPEG_END) < frame_at:
+            raise RecordingError(f"{path}: truncated JPEG (no end-of-image marker after its frame)")
+        return frame
     raise RecordingError(f"{path}: neither a PNG nor a JPEG file (by its first bytes)")
 
 
-def check_image_files(paths: list[Path], resize_to: tuple[int, int] | None) -> tuple[int, int]:
-    """Every image complete and, unless `resize_to` is set, of one size; return the size the
-    observations get. Reads headers only, so a bad file stops the import before any decoding."""
+def check_image_files(paths: list[Path], spec: RecordingSpec) -> tuple[int, int]:
+    """Every image complete, 8-bit RGB (an alpha channel only with `drop_alpha`) and, unless
+    `resize_to` is set, of one size; return the size the observations get. Reads headers
+    only, so a bad file stops the import before any image is decoded."""
     first_size, first_path = None, None
     for path in paths:
-        size = image_size(path.read_bytes(), path)
+        header = image_header(path.read_bytes(), path)
+        if header.bits != 8:
+            raise RecordingError(f"{path}: {header.bits}-bit pixels; only 8-bit images are supported")
+        if header.colour != "rgb":
+            raise RecordingError(f"{path}: {header.colour} image; only RGB images are supported")
+        if header.alpha and not spec.drop_alpha:
+            raise RecordingError(
+                f"{path}: has an alpha channel; set drop_alpha: true in the dataset's entry to discard it"
+            )
+        size = (header.width, header.height)
         if first_size is None:
             first_size, first_path = size, path
-        elif size != first_size and resize_to is None:
+        elif size != first_size and spec.resize_to is None:
             raise RecordingError(
                 f"{path}: {size[0]}x{size[1]} pixels, but {first_path} is {first_size[0]}x{first_size[1]}: "
                 "images of mixed sizes need resize_to (width, height) in the dataset's entry"
             )
-    return tuple(resize_to) if resize_to is not None else first_size
-
-
-def file_sha256(path: str | Path) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
+    return tuple(spec.resize_to) if spec.resize_to is not None else first_size

@@ -4,7 +4,6 @@ download (ResNet50), or the PyPI package that ships EfficientNet-Lite0's."""
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import logging
 import os
 import socket
@@ -16,6 +15,8 @@ from typing import Any
 
 import torch
 import torchvision
+
+from vpce.io import file_sha256
 
 log = logging.getLogger("vpce.features")
 
@@ -62,14 +63,6 @@ def efficientnet_lite0_weights_file() -> Path:
     if not path.is_file():  # pragma: no cover - broken installation
         raise WeightsUnavailableError(f"EfficientNet-Lite0 weights file missing: {path}")
     return path
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def _load_state_dict(path: Path) -> dict:
@@ -145,12 +138,12 @@ def resnet50_imagenet_weights(weights_path, download: bool, timeout: float) -> W
     if weights_path is not None:
         path = Path(weights_path).expanduser()
         if path.is_file():
-            return Weights(_load_state_dict(path), "path", str(path.resolve()), _sha256(path))
+            return Weights(_load_state_dict(path), "path", str(path.resolve()), file_sha256(path))
         reasons.append(f"weights_path {str(path)!r} does not exist")
         log.warning("ResNet50 weights_path %s does not exist; trying torchvision's cache", path)
     cache = resnet50_cache_path()
     if cache.is_file():
-        return Weights(_load_state_dict(cache), "cache", str(cache), _sha256(cache))
+        return Weights(_load_state_dict(cache), "cache", str(cache), file_sha256(cache))
     reasons.append(f"not in torchvision's cache ({cache})")
     if download:
         try:
@@ -159,7 +152,7 @@ def resnet50_imagenet_weights(weights_path, download: bool, timeout: float) -> W
             reasons.append(f"download failed ({type(exc).__name__}: {exc})")
         else:
             file = str(cache) if cache.is_file() else None
-            return Weights(state, "download", file, _sha256(cache) if file else None)
+            return Weights(state, "download", file, file_sha256(cache) if file else None)
     else:
         reasons.append("download disabled (option 'download': false)")
     raise WeightsUnavailableError(_missing_resnet50_message(reasons), reasons)
@@ -167,7 +160,7 @@ def resnet50_imagenet_weights(weights_path, download: bool, timeout: float) -> W
 
 def _packaged_efficientnet() -> Weights:
     path = efficientnet_lite0_weights_file()
-    return Weights(None, "package", str(path), _sha256(path))
+    return Weights(None, "package", str(path), file_sha256(path))
 
 
 def choose_backbone(backbone: str, weights: str, weights_path, download: bool, timeout: float):
