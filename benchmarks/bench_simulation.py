@@ -20,9 +20,9 @@ import pyarrow.parquet as pq
 import pybullet
 import yaml
 
-from vpce.config import arena_path, camera_spec, lidar_spec
+from vpce.config import arena_path
 from vpce.io import write_parquet_batches
-from vpce.steps.simulation import simulated_observations
+from vpce.steps.simulation import camera_spec, lidar_spec, simulated_observations
 from vpce.world.arena import load_arena
 from vpce.world.simulation import Simulator
 

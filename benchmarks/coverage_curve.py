@@ -16,7 +16,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vpce.config import arena_path, exploration_spec, lidar_spec
+from vpce.config import arena_path
+from vpce.steps.simulation import exploration_spec, lidar_spec
 from vpce.world.arena import load_arena
 from vpce.world.exploration import explore_arena
 from vpce.world.free_space import coverage

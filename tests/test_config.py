@@ -11,7 +11,7 @@ from snakemake.utils import validate
 from snakemake_interface_common.exceptions import WorkflowError
 
 from conftest import REPO, SNAKEMAKE, run_snakemake
-from vpce.config import ConfigError, check_config
+from vpce.config_checks import ConfigError, check_config
 
 
 @pytest.fixture

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
-from vpce.config import ConfigError, check_config, exploration_spec, lidar_spec
+from vpce.config_checks import ConfigError, check_config
+from vpce.steps.simulation import exploration_spec, lidar_spec
 from vpce.world.arena import arena_from_dict, load_arena
 from vpce.world.exploration import explore_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, coverage, free_space, start_position

@@ -16,7 +16,7 @@ LAYERS = [
     ("vpce.encoding",),
     ("vpce.analysis",),
     ("vpce.figures",),
-    ("vpce.config",),
+    ("vpce.config", "vpce.config_checks"),
     ("vpce.steps",),
     ("vpce.cli",),
 ]

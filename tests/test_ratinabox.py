@@ -13,7 +13,7 @@ import yaml
 
 from vpce.analysis.ideal_cells import ideal_place_cells, width_of_field
 from vpce.analysis.place_fields import RateMapSpec, cell_statistics
-from vpce.config import exploration_spec, lidar_spec
+from vpce.steps.simulation import exploration_spec, lidar_spec
 from vpce.world.arena import load_arena
 from vpce.world.exploration import explore_arena
 from vpce.world.simulation import CameraSpec, Simulator

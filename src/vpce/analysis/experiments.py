@@ -38,7 +38,6 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 from scipy.spatial.distance import cdist
-from scipy.stats import ttest_ind
 
 METRICS = ("cosine", "pearson", "euclidean")
 GROUPINGS = ("Close-Same", "Close-Different", "Distant-Same", "Distant-Different")
@@ -392,6 +391,8 @@ def same_vs_opposite_tests(values: pd.DataFrame) -> pd.DataFrame:
     Cohen's d is then NaN, never +-inf. Each pair is treated as independent, as in the
     paper, which overstates significance when pairs share probes.
     """
+    from scipy.stats import ttest_ind  # here: the Table 2 steps import this module, and scipy.stats costs them 0.4 s
+
     _require_columns(values, ["same_side", "metric", "value"], "values")
     present = list(pd.unique(values["metric"]))
     order = [m for m in METRICS if m in present] + [m for m in present if m not in METRICS]

@@ -31,13 +31,6 @@ from vpce.analysis.place_fields import (
 from vpce.analysis.remapping import REMAPPING_COLUMNS
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.analysis.sparsity import sparsity_rows, variant_cells
-from vpce.figures import (
-    decoding_figure,
-    ideal_comparison_figure,
-    place_field_statistics_figure,
-    save_figure,
-)
-from vpce.figures import place_field_gallery as gallery_figure
 from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
@@ -220,6 +213,8 @@ def analysis_tables(inputs: dict, outputs: dict, place_cell_criteria: dict, dens
     says which model it is of (its metadata, or its arena, method and k columns). The
     place-cell criteria (`analysis.place_cell_criteria`) are applied here, so that changing
     one reruns this job only; the dense cells are named `dense_variant`."""
+    from vpce.figures import decoding_figure, place_field_statistics_figure, save_figure
+
     per_cell, summary = place_field_summaries(inputs["place_fields"])
     write_csv(outputs["place_fields"], summary)
     variants = [
@@ -249,6 +244,9 @@ def place_field_gallery(arena_file: str | None, files: dict, settings: dict, mod
     """Rate maps of the best, median and worst cells of one model, by spatial information;
     and the best cell beside an ideal RatInABox place cell at its peak, of the width that
     gives the same field area, sampled on the same walk through the same pipeline."""
+    from vpce.figures import ideal_comparison_figure, save_figure
+    from vpce.figures import place_field_gallery as gallery_figure
+
     data = load_model(files["observations"], files["features"], files["cells"])
     spec = RateMapSpec(**settings["rate_maps"])
     x, y = data.poses["x"].to_numpy(), data.poses["y"].to_numpy()

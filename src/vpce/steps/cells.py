@@ -14,7 +14,6 @@ from threadpoolctl import threadpool_info
 
 from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table
 from vpce.encoding.place_cells import clustering_quality as quality_metrics
-from vpce.figures import activation_example_figure, clustering_quality_figure, pipeline_figure, save_figure
 from vpce.io import (
     atomic_output,
     read_aligned_vectors,
@@ -100,6 +99,8 @@ def quality_table(rows: list[dict]) -> pd.DataFrame:
 
 
 def clustering_quality(quality_files: list[str], table_output: str, figure_output: str) -> None:
+    from vpce.figures import clustering_quality_figure, save_figure
+
     table = quality_table([json.loads(Path(path).read_text()) for path in quality_files])
     write_csv(table_output, table)
     save_figure(clustering_quality_figure(table), figure_output)
@@ -135,6 +136,8 @@ def model_figures(
     arena_file: str | None, files: dict, model: dict, activation_output: str, pipeline_output: str
 ) -> None:
     """`files`: the model's observations, features, cells and evaluation activations."""
+    from vpce.figures import activation_example_figure, pipeline_figure, save_figure
+
     data = model_figure_data(files["observations"], files["features"], files["cells"], files["activations"])
     title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}"
     arena = optional_arena(arena_file)

@@ -1,5 +1,6 @@
 """Steps of `rules/experiments.smk`: the paper's spatial-encoding groups and Table 2, the
-wall experiments' similarities and tests, and their figures."""
+wall experiments' similarities and tests, and their figures. The wall statistics (scipy's)
+and matplotlib are imported by the steps that use them (see `vpce.steps`)."""
 
 from __future__ import annotations
 
@@ -9,18 +10,8 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from vpce.analysis.claims import with_paper_effects
 from vpce.analysis.experiments import GroupingSpec, draw_groups, group_matrices, side_matrices, spatial_encoding
-from vpce.analysis.wall_statistics import EXPERIMENT_TEST_COLUMNS, PROBE_ROLES
-from vpce.analysis.wall_statistics import wall_experiment as wall_experiment_tables
 from vpce.config import PROBE_FILES, primary_condition, wall_conditions
-from vpce.figures import grouping_figure as draw_grouping_figure
-from vpce.figures import (
-    probe_positions_figure,
-    save_figure,
-    side_boxplots_figure,
-    side_matrices_figure,
-)
 from vpce.io import frame_table, read_metadata, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import evaluation_poses, probe_activations, read_activations, read_poses, read_yaml
@@ -87,6 +78,9 @@ def grouping_figure_data(groups_file: str, activations_file: str, observations_f
 def grouping_figure(
     arena_file: str | None, groups_file: str, activations_file: str, observations_file: str, output: str
 ) -> None:
+    from vpce.figures import grouping_figure as draw_grouping_figure
+    from vpce.figures import save_figure
+
     reference, group_poses, matrices = grouping_figure_data(groups_file, activations_file, observations_file)
     save_figure(draw_grouping_figure(optional_arena(arena_file), reference, group_poses, matrices), output)
 
@@ -94,6 +88,9 @@ def grouping_figure(
 def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_output: str, tests_output: str) -> None:
     """Read one experiment's probes and activations (keys `<prefix><condition>_probes` and
     `_activations`, prefix per probe role) and write its pair values and tests."""
+    from vpce.analysis.wall_statistics import PROBE_ROLES
+    from vpce.analysis.wall_statistics import wall_experiment as wall_experiment_tables
+
     observed, probe_sets = {}, {}
     for role in PROBE_ROLES:
         prefix, _ = PROBE_FILES[role]
@@ -112,6 +109,9 @@ def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_
 def wall_tests_table(tests_files: list[str], published_file: str, output: str) -> None:
     """Every wall experiment's tests, with the paper's effects (`published_file`) beside them;
     a config without wall experiments gets the table's header only."""
+    from vpce.analysis.claims import with_paper_effects
+    from vpce.analysis.wall_statistics import EXPERIMENT_TEST_COLUMNS
+
     if tests_files:
         tests = pd.concat([pd.read_csv(path) for path in tests_files], ignore_index=True)
     else:
@@ -161,6 +161,8 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
 
 def wall_figures(inputs: dict, experiments: dict, figures: dict, outputs: dict) -> None:
     """`outputs`: paths of the figures `positions`, `matrices`, `removal` and `boxplots`."""
+    from vpce.figures import probe_positions_figure, save_figure, side_boxplots_figure, side_matrices_figure
+
     data = wall_figure_data(inputs, experiments, figures)
     save_figure(probe_positions_figure(data["positions"]), outputs["positions"])
     save_figure(side_matrices_figure(data["matrices"]), outputs["matrices"])

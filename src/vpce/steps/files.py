@@ -9,7 +9,6 @@ import pyarrow.parquet as pq
 import yaml
 
 from vpce.analysis.model import ModelData
-from vpce.encoding.place_cells import cells_from_table
 from vpce.io import decode_rgb_png, read_aligned_vectors, read_metadata, read_vectors
 
 MODEL_COLUMNS = ("arena", "method", "k")  # what names a model in a seed's tables
@@ -43,7 +42,10 @@ def read_poses(observations_file: str, columns: list[str]) -> pd.DataFrame:
 
 
 def read_cells(cells_file: str):
-    """The fitted `VisualPlaceCells` of a cells file."""
+    """The fitted `VisualPlaceCells` of a cells file (scikit-learn is imported here: most
+    steps that read this module's files read no cells)."""
+    from vpce.encoding.place_cells import cells_from_table
+
     return cells_from_table(pq.read_table(cells_file))
 
 

@@ -7,7 +7,6 @@ from importlib.metadata import version
 
 import pandas as pd
 
-from vpce.analysis.claims import check_claims, compare_table1, compare_table2, compare_wall_tests, paper_wall_tests
 from vpce.analysis.place_cell_classification import PlaceCellCriteria, place_cell_claims
 from vpce.analysis.replicates import stack_seeds, summarise
 from vpce.analysis.replicates import summarise_claims as claims_across_seeds
@@ -19,6 +18,8 @@ def paper_comparison(published_file: str, tables: dict, outputs: dict, place_cel
     """`tables`: this seed's clustering quality, spatial encoding and wall tests (CSV paths),
     and its place-cell classification (`place_cells`) when the analysis ran: its claim is
     judged with `place_cell_criteria` (`analysis.place_cell_criteria`)."""
+    from vpce.analysis.claims import check_claims, compare_table1, compare_table2, compare_wall_tests, paper_wall_tests
+
     published = read_yaml(published_file)
     quality = pd.read_csv(tables["quality"])
     spatial = pd.read_csv(tables["spatial"])

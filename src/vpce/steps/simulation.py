@@ -10,17 +10,15 @@ import pandas as pd
 import pyarrow as pa
 
 import vpce
-from vpce.config import camera_spec, exploration_spec, lidar_spec
-from vpce.figures import arena_figure, arena_view_figure, coverage_figure, save_figure
 from vpce.io import read_metadata, with_metadata, write_csv, write_parquet_batches
 from vpce.seeds import stream
 from vpce.steps.files import images_of, read_poses, stop_positions
 from vpce.world.arena import load_arena, optional_arena
-from vpce.world.exploration import explore_arena, observation_table
+from vpce.world.exploration import ExplorationSpec, explore_arena, observation_table
 from vpce.world.free_space import free_space, reached
 from vpce.world.observations import observation_schema, render_batches
 from vpce.world.probes import check_probes_fit, load_probe_set, probe_table
-from vpce.world.simulation import Simulator
+from vpce.world.simulation import CameraSpec, LidarSpec, Simulator
 
 log = logging.getLogger("vpce.steps.simulation")
 
@@ -35,6 +33,27 @@ COVERAGE_COLUMNS = [
     "feasible_iterations",
     "infeasible_iterations",
 ]
+
+
+def camera_spec(config: dict) -> CameraSpec:
+    return CameraSpec(**config["camera"])
+
+
+def lidar_spec(config: dict) -> LidarSpec:
+    return LidarSpec(**config["lidar"])
+
+
+def exploration_spec(config: dict) -> ExplorationSpec:
+    section = config["exploration"]
+    return ExplorationSpec(
+        iterations=section["iterations"],
+        step=section["step"],
+        clearance=config["robot"]["collision_radius"],
+        sector_half_width_deg=section["sector_half_width_deg"],
+        bias_weights=tuple(section["bias_weights"]),
+        step_noise_m=section["actuation_noise"]["step_m"],
+        heading_noise_deg=section["actuation_noise"]["heading_deg"],
+    )
 
 
 def software_versions() -> dict:
@@ -112,12 +131,16 @@ def _closing(simulator: Simulator, batches):
 
 
 def draw_arena(arena_file: str, output: str) -> None:
+    from vpce.figures import arena_figure, save_figure
+
     save_figure(arena_figure(load_arena(arena_file)), output)
 
 
 def arena_views(arena_file: str | None, observations_file: str, output: str) -> None:
     """The arena from above with the stops in order, and the images of the middle stop
     (its first 8, by heading)."""
+    from vpce.figures import arena_view_figure, save_figure
+
     poses = read_poses(observations_file, ["obs_id", "stop", "x", "y", "theta", "heading"])
     middle = poses[poses["stop"] == poses["stop"].max() // 2].sort_values(["heading", "obs_id"]).head(8)
     images = images_of(observations_file, middle["obs_id"])
@@ -160,5 +183,7 @@ def coverage_panels(arena_files: list[str | None], observation_files: list[str])
 def coverage(
     arena_files: list[str | None], observation_files: list[str], table_output: str, figure_output: str
 ) -> None:
+    from vpce.figures import coverage_figure, save_figure
+
     write_csv(table_output, coverage_table(observation_files))
     save_figure(coverage_figure(coverage_panels(arena_files, observation_files)), figure_output)

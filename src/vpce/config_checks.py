@@ -1,0 +1,349 @@
+"""The semantic checks a JSON schema cannot make, run on the config before any job.
+
+The Snakefile validates the config against `workflow/schemas/config.schema.yaml` and then
+calls `check_config`, so that a missing arena file or an impossible range stops the run
+before any job starts, with a message naming the key.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial.distance import cdist
+
+from vpce.analysis.experiments import heading_difference_deg
+from vpce.analysis.sparsity import DENSE
+from vpce.config import (
+    PROBE_FILES,
+    arena_path,
+    has_held_out_walk,
+    is_dataset,
+    probe_path,
+    simulated_arenas,
+    source_analysis_settings,
+    source_spatial_encoding,
+)
+from vpce.world.arena import ArenaError, load_arena
+from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
+from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
+from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
+from vpce.world.recordings import (
+    RecordingError,
+    image_files,
+    match_images,
+    read_pose_table,
+    recording_poses,
+    recording_spec,
+    rows_named,
+)
+
+
+class ConfigError(ValueError):
+    """A config value that cannot work; the message names the key."""
+
+
+def _drop_hint(section: str, name: str) -> str:
+    return f" (or drop the entry: `{section}: {{{name}: null}}` in your config file)"
+
+
+def check_finite(value, key: str = "") -> None:
+    """Every number finite: YAML's .inf and .nan pass a JSON schema's `number` and then
+    render white images or explore nothing."""
+    if isinstance(value, dict):
+        for name, item in value.items():
+            check_finite(item, f"{key}.{name}" if key else str(name))
+    elif isinstance(value, list):
+        for index, item in enumerate(value):
+            check_finite(item, f"{key}[{index}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{key}: {value} is not a finite number")
+
+
+def lowest_obstacle(arena) -> tuple[str, float]:
+    """(name, height) of the lowest thing the LiDAR must see: the perimeter, a wall, a landmark."""
+    heights = [("the perimeter", arena.perimeter.height)]
+    heights += [(f"wall {wall.name!r}", wall.height) for wall in arena.walls]
+    heights += [(f"landmark {landmark.name!r}", landmark.height) for landmark in arena.landmarks]
+    return min(heights, key=lambda item: item[1])
+
+
+def check_config(config: dict) -> None:
+    """Raise ConfigError naming the key of the first value that cannot work."""
+    check_finite(config)
+    camera, lidar = config["camera"], config["lidar"]
+    if camera["near"] >= camera["far"]:
+        raise ConfigError(f"camera.near ({camera['near']}) must be smaller than camera.far ({camera['far']})")
+    if lidar["min_range"] >= lidar["max_range"]:
+        raise ConfigError(
+            f"lidar.min_range ({lidar['min_range']}) must be smaller than lidar.max_range ({lidar['max_range']})"
+        )
+    if lidar["min_range"] >= config["robot"]["collision_radius"]:
+        raise ConfigError(
+            f"lidar.min_range ({lidar['min_range']}) must be below robot.collision_radius "
+            f"({config['robot']['collision_radius']}): the LiDAR must see every obstacle the robot can come near, "
+            "or moves into unseen obstacles pass the feasibility test"
+        )
+    if config["exploration"]["step"] + config["robot"]["collision_radius"] >= lidar["max_range"]:
+        raise ConfigError("exploration.step + robot.collision_radius must be below lidar.max_range")
+    _check_sparsity_variants(config["analysis"]["sparsity_variants"])
+    missing = [a for a in config["cells"]["arenas"] if a not in config["arenas"]]
+    if missing:
+        raise ConfigError(f"cells.arenas: {missing} are not explored; add them to `arenas`")
+    unknown = [name for name in config.get("source_settings", {}) if name not in config["arenas"]]
+    if unknown:
+        raise ConfigError(
+            f"source_settings: {unknown} are not in arenas {config['arenas']}"
+            f"{_drop_hint('source_settings', unknown[0])}"
+        )
+    recordings = {name: _check_dataset(config, name, entry) for name, entry in config.get("datasets", {}).items()}
+    most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
+    for arena in config["cells"]["arenas"]:
+        most = recordings[arena]["n_formation"] if arena in recordings else most_formation
+        too_many = [k for k in config["cells"]["k"] if k > most]
+        if too_many:
+            limit = f"dataset {arena!r} has" if arena in recordings else "exploration.iterations can give"
+            raise ConfigError(f"cells.k: {too_many} exceed the formation observations {limit} ({most})")
+    for probe_name, render_in in config["probes"].items():
+        recorded = [arena for arena in render_in if is_dataset(config, arena)]
+        if recorded:
+            raise ConfigError(
+                f"probes.{probe_name}: {recorded} are datasets; probes are rendered in simulated arenas only"
+                f"{_drop_hint('probes', probe_name)}"
+            )
+    arena_names = simulated_arenas(config, config["arenas"]) + [
+        arena for arenas in config["probes"].values() for arena in arenas
+    ]
+    arenas = {}
+    for name in dict.fromkeys(arena_names):
+        key = "arenas" if name in config["arenas"] else "probes"
+        path = arena_path(config, name)
+        if not path.is_file():
+            raise ConfigError(f"{key}: arena {name!r}: file {path} does not exist (arena_dir: {config['arena_dir']})")
+        try:
+            arenas[name] = load_arena(path)
+            space = check_connected(arenas[name], config["robot"]["collision_radius"], source=str(path))
+            check_start(arenas[name], space.radius)
+        except (ArenaError, DisconnectedArenaError) as error:
+            raise ConfigError(f"{key}: arena {name!r}: {error}") from error
+        if name in config["cells"]["arenas"]:
+            _check_table2_groups(config, name, space, source_spatial_encoding(config, name))
+        if arenas[name].name != name:
+            raise ConfigError(f"{key}: arena file {path} declares name {arenas[name].name!r}, expected {name!r}")
+        lowest = lowest_obstacle(arenas[name])
+        if lidar["mount_height"] >= lowest[1]:
+            raise ConfigError(
+                f"lidar.mount_height ({lidar['mount_height']} m) must be below the lowest obstacle of arena {name!r} "
+                f"({lowest[0]}, {lowest[1]} m high): the LiDAR would scan over it and the robot drive through it"
+            )
+    for probe_name, render_in in config["probes"].items():
+        path = probe_path(config, probe_name)
+        hint = _drop_hint("probes", probe_name)
+        if not path.is_file():
+            raise ConfigError(
+                f"probes.{probe_name}: file {path} does not exist (probe_dir: {config['probe_dir']}){hint}"
+            )
+        try:
+            probe_set = load_probe_set(path)
+            for arena in render_in:
+                check_probes_fit(probe_set, arenas[arena], config["robot"]["collision_radius"], str(path))
+        except ProbeSetError as error:
+            raise ConfigError(f"probes.{probe_name}: {error}{hint}") from error
+    _check_models(config)
+    for key in ("published", "ca1_literature"):
+        if not Path(config["report"][key]).is_file():
+            raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
+
+
+def _check_dataset(config: dict, name: str, entry: dict) -> dict:
+    """A dataset's poses table and image files, checked before any job (the image files'
+    contents are checked by the import job, before it decodes one); returns the number of
+    formation observations it gives."""
+    key = f"datasets.{name}"
+    hint = _drop_hint("datasets", name)
+    if name not in config["arenas"]:
+        raise ConfigError(f"{key}: not in arenas {config['arenas']}; add it (and to cells.arenas){hint}")
+    if arena_path(config, name).is_file():
+        raise ConfigError(f"{key}: the name is also the arena file {arena_path(config, name)}; rename the dataset")
+    if entry.get("arena"):
+        try:
+            load_arena(entry["arena"])
+        except ArenaError as error:
+            raise ConfigError(f"{key}.arena: {error}") from error
+    analysis = source_analysis_settings(config, name)
+    extent = analysis["rate_maps"]["extent_m"]
+    walks = ("fitted", "held_out") if has_held_out_walk(config, name) else ("fitted",)
+    for walk in walks:
+        where = key if walk == "fitted" else f"{key}.held_out"
+        spec = recording_spec(entry, walk)
+        try:
+            poses, defined = recording_poses(
+                read_pose_table(spec.poses),
+                spec,
+                config["exploration"]["formation_fraction"],
+                np.random.default_rng(0),  # the split itself is drawn by the import job
+                spec.poses,
+                held_out=walk == "held_out",
+            )
+            match_images(poses, image_files(spec.images), spec.poses, spec.images)
+        except RecordingError as error:
+            raise ConfigError(f"{where}: {error}") from error
+        outside = (np.maximum(np.abs(poses["x"]), np.abs(poses["y"])) > extent).to_numpy()
+        if outside.any():
+            raise ConfigError(
+                f"{where}: {spec.poses} {rows_named(np.sort(poses['row'].to_numpy()[outside]))} lie outside the "
+                f"rate-map grid [-{extent}, {extent}] m (largest |x| or |y|: "
+                f"{float(np.max(np.abs(poses[['x', 'y']].to_numpy()))):.2f}); centre the poses on the arena or set "
+                f"source_settings.{name}.rate_map_extent_m"
+            )
+        n_stops = int(poses["stop"].nunique())
+        if config["analysis"]["enabled"] and n_stops < config["analysis"]["stop_blocks"]:
+            raise ConfigError(
+                f"{where}: {n_stops} stop(s) (defined by {defined['stops']}) are fewer than analysis.stop_blocks "
+                f"({config['analysis']['stop_blocks']}); give a stop column, or a smaller stop_gap_s / stop_distance_m"
+            )
+        if walk == "fitted":
+            fitted, split_given = poses, defined["split"] == "split"
+    if name in config["cells"]["arenas"]:
+        _check_recorded_table2_groups(config, name, fitted, split_given)
+    if split_given:
+        return {"n_formation": int((fitted["split"] == "formation").sum())}
+    return {"n_formation": int(round(config["exploration"]["formation_fraction"] * len(fitted)))}
+
+
+def _check_recorded_table2_groups(config: dict, name: str, poses, split_given: bool) -> None:
+    """Table 2 groups a recording cannot fill, refused before any job: Distant needs two
+    poses `distant_min_m` apart, and Close-Same needs, for at least one reference, `group_size`
+    other evaluation images within `close_max_m` and `same_max_deg` (recorded headings are
+    continuous: a same_max_deg of 0 matches almost nothing). Without a split column the
+    evaluation share is expected, (1 - formation_fraction) of the candidates."""
+    spec = source_spatial_encoding(config, name)
+    positions = poses[["x", "y"]].to_numpy()
+    extent = _free_extent(np.unique(positions, axis=0))
+    if extent < spec["distant_min_m"]:
+        raise ConfigError(
+            f"spatial_encoding.distant_min_m: {spec['distant_min_m']} m is more than any two poses of dataset "
+            f"{name!r} are apart ({extent:.2f} m): the Distant groups would be empty; set "
+            f"source_settings.{name}.distant_min_m"
+        )
+    if split_given:
+        candidates, share = poses[poses["split"] == "evaluation"], 1.0
+    else:
+        candidates, share = poses, 1.0 - config["exploration"]["formation_fraction"]
+    references = candidates.iloc[np.linspace(0, len(candidates) - 1, min(len(candidates), 500)).astype(int)]
+    close = cdist(references[["x", "y"]].to_numpy(), candidates[["x", "y"]].to_numpy()) <= spec["close_max_m"]
+    same = (
+        heading_difference_deg(references["theta"].to_numpy(), candidates["theta"].to_numpy()) <= spec["same_max_deg"]
+    )
+    best = (float((close & same).sum(axis=1).max()) - 1.0) * share  # less the reference itself
+    if best + 1e-9 < spec["group_size"]:
+        raise ConfigError(
+            f"spatial_encoding.same_max_deg: no Table 2 reference of dataset {name!r} can have {spec['group_size']} "
+            f"Close-Same members (evaluation images within close_max_m {spec['close_max_m']} m and same_max_deg "
+            f"{spec['same_max_deg']} deg; at best {max(best, 0.0):.1f} expected): set "
+            f"source_settings.{name}.same_max_deg (recorded headings are continuous; 22.5 is half a heading bin) "
+            "or close_max_m"
+        )
+
+
+def _check_sparsity_variants(variants: list[dict]) -> None:
+    """Variant names label rows of per-variant tables: each once, and the dense cells' name
+    (`vpce.analysis.sparsity.DENSE`, when no variant has sparsity `none`) not taken."""
+    names = [variant["name"] for variant in variants]
+    repeated = sorted({name for name in names if names.count(name) > 1})
+    if repeated:
+        raise ConfigError(f"analysis.sparsity_variants: names {repeated} are used more than once")
+    sparse_dense = [v["name"] for v in variants if v["name"] == DENSE and v["sparsity"] != "none"]
+    if sparse_dense and not any(v["sparsity"] == "none" for v in variants):
+        raise ConfigError(
+            f"analysis.sparsity_variants: {DENSE!r} names the dense cells when no variant has sparsity none; "
+            "give this sparse variant another name"
+        )
+
+
+def _check_table2_groups(config: dict, arena: str, space, spec: dict) -> None:
+    """Table 2 groups that a walk of the configured length cannot be expected to fill,
+    refused before any job. Close-Same needs `group_size` other evaluation images at the
+    reference's heading (or within `same_max_deg` of it); a walk of `iterations` moves has at
+    most that many stops, each with one image per heading, evaluation with probability
+    1 - formation_fraction. The distant groups need two free points `distant_min_m` apart."""
+    exploration = config["exploration"]
+    same_headings = int(np.sum(heading_difference_deg(HEADING_ANGLES[:1], HEADING_ANGLES) <= spec["same_max_deg"]))
+    expected = exploration["iterations"] * same_headings * (1 - exploration["formation_fraction"])
+    if expected + 1e-9 < spec["group_size"] + 1:
+        raise ConfigError(
+            f"spatial_encoding.group_size: {spec['group_size']} Close-Same members need at least "
+            f"{spec['group_size'] + 1} evaluation images at the reference's {same_headings} heading(s); a walk of "
+            f"exploration.iterations ({exploration['iterations']}) moves gives at most {expected:.1f} on average "
+            f"in arena {arena!r} (x (1 - formation_fraction)): every Table 2 reference would be skipped"
+        )
+    extent = _free_extent(space.cell_centres(space.free))
+    if extent < spec["distant_min_m"]:
+        raise ConfigError(
+            f"spatial_encoding.distant_min_m: {spec['distant_min_m']} m is more than any two free points of arena "
+            f"{arena!r} are apart ({extent:.2f} m): the Distant groups would be empty"
+        )
+
+
+def _free_extent(points: np.ndarray) -> float:
+    """The largest distance between two of `points` (free cells; all of them, so for an
+    arena with `allow_disconnected` this bounds the walk's component from above)."""
+    if len(points) < 2:
+        return 0.0
+    try:
+        hull = points[ConvexHull(points).vertices]
+    except QhullError:  # collinear or too few: the farthest point from an end is the other end
+        end = points[np.lexsort(points.T[::-1])[0]]
+        return float(np.max(np.linalg.norm(points - end, axis=1)))
+    return float(np.max(cdist(hull, hull)))
+
+
+def _check_model(config: dict, key: str, arena: str, method: str, k: int) -> None:
+    """A (arena, method, k) reference must be one the workflow fits."""
+    if arena not in config["cells"]["arenas"]:
+        raise ConfigError(f"{key}: arena {arena!r} is not in cells.arenas {config['cells']['arenas']}")
+    if method not in config["features"]["methods"]:
+        raise ConfigError(f"{key}: method {method!r} is not in features.methods {config['features']['methods']}")
+    if k not in config["cells"]["k"]:
+        raise ConfigError(f"{key}: k = {k} is not in cells.k {config['cells']['k']}")
+
+
+def _check_models(config: dict) -> None:
+    figure = config["spatial_encoding"]["figure"]
+    _check_model(config, "spatial_encoding.figure", figure["arena"], figure["method"], figure["k"])
+    if not config["wall_experiments"]:  # a recording without probes: no wall figures, empty wall tables
+        return
+    for key in ("matrices", "before_after"):
+        name = config["wall_figures"][key]["experiment"]
+        if name not in config["wall_experiments"]:
+            raise ConfigError(
+                f"wall_figures.{key}.experiment: {name!r} is not a key of wall_experiments "
+                f"{sorted(config['wall_experiments'])}"
+            )
+    if "after" not in config["wall_experiments"][config["wall_figures"]["before_after"]["experiment"]]:
+        raise ConfigError("wall_figures.before_after.experiment: that experiment has no `after` arena")
+    for name, experiment in config["wall_experiments"].items():
+        try:
+            _check_experiment(config, name, experiment)
+        except ConfigError as error:
+            raise ConfigError(f"{error}{_drop_hint('wall_experiments', name)}") from None
+
+
+def _check_experiment(config: dict, name: str, experiment: dict) -> None:
+    """A wall experiment's model is fitted and its probes are rendered where it reads them."""
+    key = f"wall_experiments.{name}"
+    _check_model(config, key, experiment["cells_arena"], experiment["method"], experiment["k"])
+    for _, set_key in PROBE_FILES.values():
+        probe_set = experiment[set_key]
+        rendered = config["probes"].get(probe_set)
+        if rendered is None:
+            raise ConfigError(f"{key}.{set_key}: {probe_set!r} is not a key of probes")
+        for condition in ("before", "after"):
+            arena = experiment.get(condition)
+            if arena is not None and arena not in rendered:
+                raise ConfigError(
+                    f"{key}.{condition}: probe set {probe_set!r} is not rendered in arena "
+                    f"{arena!r}; add it to probes.{probe_set}"
+                )
