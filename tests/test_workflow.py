@@ -701,14 +701,9 @@ def test_a_recording_of_a_simulated_walk_reproduces_its_tables(smoke_run, tmp_pa
         assert len(recorded) and len(recorded) == len(simulated), name
         pd.testing.assert_frame_equal(recorded, simulated, check_exact=True, obj=name)
     coverage = pd.read_csv(tables / "coverage.csv").set_index("arena")
-    shared = [
-        "free_area_m2",
-        "n_free_components",
-        "reached_share",
-        "n_stops",
-        "n_distinct_stops",
-        "distinct_pose_share",
-    ]
+    from vpce.steps.simulation import COVERAGE_COLUMNS
+
+    shared = [c for c in COVERAGE_COLUMNS if c not in ("arena", "feasible_iterations", "infeasible_iterations")]
     pd.testing.assert_series_equal(
         coverage.loc["open_recorded", shared], coverage.loc["open", shared], check_names=False
     )
