@@ -16,6 +16,7 @@ from vpce.config import (
 )
 from vpce.analysis.sparsity import dense_variant_name
 from vpce.seeds import integer_seed
+from vpce.world.recordings import recording_spec
 
 # Seed-independent outputs (probe renders and their features, arena drawings, the
 # across-seed tables) live under results/; everything a seed changes lives under
@@ -79,8 +80,10 @@ def dataset_inputs(walk):
 
     def inputs(wildcards):
         entry = config["datasets"][wildcards.arena]
-        files = entry if walk == "fitted" else entry["held_out"]
-        return {"poses": files["poses"], "arena": entry.get("arena") or []}
+        return {
+            "poses": recording_spec(entry, walk).poses,
+            "arena": entry.get("arena") or [],
+        }
 
     return inputs
 

@@ -7,7 +7,6 @@ import logging
 from pathlib import Path
 
 import pandas as pd
-import pyarrow as pa
 import pyarrow.parquet as pq
 
 from vpce.io import (
@@ -24,7 +23,7 @@ from vpce.steps.simulation import software_versions
 from vpce.world.arena import load_arena
 from vpce.world.exploration import free_space_summary, stop_summary
 from vpce.world.free_space import free_space
-from vpce.world.observations import observation_schema
+from vpce.world.observations import observation_batch, observation_schema
 from vpce.world.recordings import (
     check_image_files,
     image_files,
@@ -95,7 +94,6 @@ def recorded_observations(name: str, entry: dict, arena_file: str | None, params
         "versions": software_versions(),
     }
     schema = with_metadata(observation_schema(), metadata)
-    pose_columns = [f.name for f in schema if f.name not in ("rgb_png", "depth_png")]
 
     def batches():
         batch_size = params["batch_size"]
@@ -106,9 +104,7 @@ def recorded_observations(name: str, entry: dict, arena_file: str | None, params
                 for path in paths[first : first + batch_size]
             ]
             log.info("imported images %d-%d of %d", first, first + len(chunk) - 1, len(poses))
-            columns = {column: chunk[column].to_numpy() for column in pose_columns}
-            columns.update(rgb_png=images, depth_png=[None] * len(chunk))
-            yield pa.RecordBatch.from_pydict(columns, schema=schema)
+            yield observation_batch(chunk, schema, images, [None] * len(chunk))
 
     return schema, batches()
 

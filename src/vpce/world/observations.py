@@ -30,13 +30,18 @@ def observation_schema(extra_fields: list[pa.Field] = ()) -> pa.Schema:
     return pa.schema(POSE_FIELDS + list(extra_fields) + IMAGE_FIELDS)
 
 
+def observation_batch(poses: pd.DataFrame, schema: pa.Schema, rgb_png: list, depth_png: list) -> pa.RecordBatch:
+    """One record batch of `schema`: the pose columns of `poses` beside their encoded images."""
+    columns = {f.name: poses[f.name].to_numpy() for f in schema if f.name not in ("rgb_png", "depth_png")}
+    return pa.RecordBatch.from_pydict({**columns, "rgb_png": rgb_png, "depth_png": depth_png}, schema=schema)
+
+
 def render_batches(
     simulator: Simulator, poses: pd.DataFrame, schema: pa.Schema, batch_size: int = 256
 ) -> Iterator[pa.RecordBatch]:
     """Render every pose (x, y, theta) and yield batches with PNG-encoded images, logging progress."""
     total = len(poses)
     started = time.perf_counter()
-    pose_columns = [f.name for f in schema if f.name not in ("rgb_png", "depth_png")]
     for first in range(0, total, batch_size):
         chunk = poses.iloc[first : first + batch_size]
         log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
@@ -48,6 +53,4 @@ def render_batches(
         done = first + len(chunk)
         elapsed = time.perf_counter() - started
         log.info("rendered %d/%d images (%.1f img/s)", done, total, done / elapsed if elapsed else 0.0)
-        columns = {name: chunk[name].to_numpy() for name in pose_columns}
-        columns.update(rgb_png=rgb_png, depth_png=depth_png)
-        yield pa.RecordBatch.from_pydict(columns, schema=schema)
+        yield observation_batch(chunk, schema, rgb_png, depth_png)

@@ -181,16 +181,15 @@ def walk_order(poses: pd.DataFrame) -> pd.DataFrame:
 
 
 def define_stops(poses: pd.DataFrame, stop_gap_s: float, stop_distance_m: float, source: str) -> np.ndarray:
-    """Stop index of each row (rows in walk order), numbered from 0 by first appearance."""
+    """Stop index of each row (rows in walk order, each with its file `row`), numbered from 0
+    by first appearance."""
     if "stop" in poses.columns:
         given = poses["stop"].to_numpy(dtype=np.int64)
         starts = np.r_[True, given[1:] != given[:-1]]
         revisited = pd.Series(given[starts]).duplicated().to_numpy()
         if revisited.any():
             stop = given[starts][revisited][0]
-            rows = (
-                poses["row"].to_numpy()[given == stop] if "row" in poses.columns else np.flatnonzero(given == stop) + 1
-            )
+            rows = poses["row"].to_numpy()[given == stop]
             raise RecordingError(
                 f"{source}: the rows of stop {stop} are not consecutive in walk order: {rows_named(rows)}"
             )
