@@ -794,3 +794,70 @@ def test_a_dataset_only_config_runs_the_dag_without_a_simulator(smoke_run, tmp_p
         groups["spec"]["close_max_m"] == 0.7
         and groups["spec"]["distant_min_m"] == smoke["spatial_encoding"]["distant_min_m"]
     )
+
+
+def test_other_clusterings_join_the_tables_and_leave_the_k_means_results_as_they_were(smoke_run, tmp_path):
+    """`cells.clusterings` added to a copy of the smoke run: only the new models' jobs and the
+    tables run; every per-model table gains the clustering column, and its k-means rows equal
+    the run without it; the paper's comparisons and claims stay byte-identical; the
+    comparison table and figure hold every model at the compared k."""
+    import shutil
+
+    from vpce.steps.files import kmeans_rows
+
+    workdir, config = smoke_run
+    copy = tmp_path / "clusterings"
+    shutil.copytree(workdir, copy, symlinks=True)
+    k = config["cells"]["k"][-1]
+    others = ["agglomerative", "gmm", "motion"]
+    config = dict(config, cells=dict(config["cells"], clusterings={name: [k] for name in others}))
+    (copy / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    result = run_snakemake(copy)
+    log = result.stdout + result.stderr
+    fitted = re.findall(
+        r"cells/\w+_k([\w-]+)\.parquet", "\n".join(line for line in log.splitlines() if "output:" in line)
+    )
+    assert fitted and all("-" in label for label in fitted), fitted  # no k-means fit reran
+    assert not re.search(r"\(Rule: (simulate|extract_features|render_probes)\)", log)
+
+    before, after = seed_dir(workdir, config) / "tables", seed_dir(copy, config) / "tables"
+    n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"])
+    for name in ROUND_TRIP_TABLES:
+        table = pd.read_csv(after / f"{name}.csv")
+        assert table.columns[table.columns.get_loc("k") + 1] == "clustering", name
+        assert set(table["clustering"].dropna()) == {"kmeans", *others}, name
+        pd.testing.assert_frame_equal(
+            kmeans_rows(table), pd.read_csv(before / f"{name}.csv"), check_dtype=False, obj=name
+        )
+    for name in ("paper_vs_run_table1", "paper_vs_run_table2", "paper_vs_run_wall_tests", "claims"):
+        assert (after / f"{name}.csv").read_bytes() == (before / f"{name}.csv").read_bytes(), name
+
+    comparison = pd.read_csv(after / "clusterings.csv")
+    assert len(comparison) == n_models * (1 + len(others)) and set(comparison["k"]) == {k}
+    assert (
+        comparison.groupby(["arena", "method"])["clustering"]
+        .apply(list)
+        .map(lambda names: names == ["kmeans", *others])
+        .all()
+    )
+    quality = pd.read_csv(after / "clustering_quality.csv")
+    assert np.allclose(
+        comparison["silhouette"],
+        comparison.merge(quality, on=["arena", "method", "k", "clustering"])["silhouette_y"],
+    )
+    controls = comparison.groupby(["arena", "method"])["random_centroids_median_error_m_per_image"].nunique()
+    assert (controls == 1).all(), "the random-centroid control of a k does not depend on the clustering"
+    assert (seed_dir(copy, config) / "figures/clusterings.png").stat().st_size > 0
+    across = pd.read_csv(copy / "results/tables/clusterings.csv")
+    assert (across["n_seeds"] == 1).all() and len(across) == len(comparison)
+
+    arena, method = config["cells"]["arenas"][0], config["features"]["methods"][0]
+    gmm = pq.read_table(seed_dir(copy, config) / f"{arena}/cells/{method}_k{k}-gmm.parquet")
+    assert "variance" in gmm.column_names
+    assert read_metadata(seed_dir(copy, config) / f"{arena}/cells/{method}_k{k}-motion.parquet")["model"] == {
+        "arena": arena,
+        "method": method,
+        "k": k,
+        "clustering": "motion",
+        "seed": config["seeds"][0],
+    }

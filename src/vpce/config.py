@@ -13,6 +13,8 @@ import json
 import re
 from pathlib import Path
 
+from vpce.encoding.clusterings import CLUSTERINGS, KMEANS
+
 
 def arena_path(config: dict, name: str) -> Path:
     return Path(config["arena_dir"]) / f"{name}.yaml"
@@ -54,6 +56,35 @@ def has_held_out_walk(config: dict, name: str) -> bool:
     if not config["analysis"]["held_out_walk"]:
         return False
     return not is_dataset(config, name) or bool(config["datasets"][name].get("held_out"))
+
+
+# Place-cell models: the k-means cells of `cells.k` (the paper's), and the clusterings
+# of `cells.clusterings`, each with its k list. A model is named in paths by its label:
+# "100" for k-means, "100-gmm" for another clustering, so k-means paths never change.
+MODEL_LABEL_PATTERN = r"\d+(-(" + "|".join(CLUSTERINGS[1:]) + "))?"
+
+
+def model_label(k: int, clustering: str = KMEANS) -> str:
+    return str(k) if clustering == KMEANS else f"{k}-{clustering}"
+
+
+def parse_model_label(label: str) -> tuple[int, str]:
+    """(k, clustering) of a model label; the inverse of `model_label`."""
+    k, _, clustering = str(label).partition("-")
+    return int(k), clustering or KMEANS
+
+
+def extra_clusterings(config: dict) -> dict[str, list[int]]:
+    """`cells.clusterings`: the clusterings beyond k-means and their k lists (none by default)."""
+    return config["cells"].get("clusterings") or {}
+
+
+def model_labels(config: dict) -> list[str]:
+    """Every fitted model's label: the k-means k first, then each other clustering's."""
+    labels = [model_label(k) for k in config["cells"]["k"]]
+    for clustering, ks in extra_clusterings(config).items():
+        labels += [model_label(k, clustering) for k in ks]
+    return labels
 
 
 SOURCE_SPATIAL_KEYS = ("close_max_m", "distant_min_m", "same_max_deg", "different_min_deg")

@@ -19,6 +19,7 @@ from vpce.analysis.sparsity import DENSE
 from vpce.config import (
     PROBE_FILES,
     arena_path,
+    extra_clusterings,
     has_held_out_walk,
     is_dataset,
     probe_path,
@@ -100,12 +101,15 @@ def check_config(config: dict) -> None:
         )
     recordings = {name: _check_dataset(config, name, entry) for name, entry in config.get("datasets", {}).items()}
     most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
+    k_lists = {"cells.k": config["cells"]["k"]}
+    k_lists.update({f"cells.clusterings.{name}": ks for name, ks in extra_clusterings(config).items()})
     for arena in config["cells"]["arenas"]:
         most = recordings[arena]["n_formation"] if arena in recordings else most_formation
-        too_many = [k for k in config["cells"]["k"] if k > most]
-        if too_many:
-            limit = f"dataset {arena!r} has" if arena in recordings else "exploration.iterations can give"
-            raise ConfigError(f"cells.k: {too_many} exceed the formation observations {limit} ({most})")
+        for key, ks in k_lists.items():
+            too_many = [k for k in ks if k > most]
+            if too_many:
+                limit = f"dataset {arena!r} has" if arena in recordings else "exploration.iterations can give"
+                raise ConfigError(f"{key}: {too_many} exceed the formation observations {limit} ({most})")
     for probe_name, render_in in config["probes"].items():
         recorded = [arena for arena in render_in if is_dataset(config, arena)]
         if recorded:

@@ -88,6 +88,45 @@ def clustering_quality_figure(table):
     return fig
 
 
+CLUSTERING_PANELS = {
+    "silhouette": "silhouette (Table 1, higher is better)",
+    "close_same_minus_distant_different": "cosine, Close-Same minus Distant-Different",
+    "median_spatial_information": "median spatial information (bits)",
+    "fraction_place_cells": "share of place cells",
+    "median_error_m_per_image": "median decoding error, per image (m)",
+    "median_error_m_held_out_walk": "median decoding error, held-out walk (m)",
+}
+
+
+def clusterings_figure(table):
+    """The clusterings side by side: a bar per arena and method in each clustering's group,
+    a panel per measure (those the table has), a row per k; on the decoding panels the
+    random-centroid control of the same k is a black tick on each bar."""
+    panels = {column: label for column, label in CLUSTERING_PANELS.items() if column in table.columns}
+    ks = sorted(set(table["k"]))
+    clusterings = list(dict.fromkeys(table["clustering"]))
+    sources = list(dict.fromkeys(zip(table["arena"], table["method"], strict=True)))
+    width = 0.8 / len(sources)
+    fig, axes = plt.subplots(len(ks), len(panels), figsize=(3.4 * len(panels), 3.0 * len(ks)), squeeze=False)
+    for row, k in enumerate(ks):
+        at_k = table[table["k"] == k]
+        for col, (column, label) in enumerate(panels.items()):
+            ax = axes[row, col]
+            for offset, (arena, method) in enumerate(sources):
+                rows = at_k[(at_k["arena"] == arena) & (at_k["method"] == method)].set_index("clustering")
+                rows = rows.reindex(clusterings)
+                x = np.arange(len(clusterings)) + (offset - (len(sources) - 1) / 2) * width
+                ax.bar(x, rows[column].to_numpy(dtype=float), width=width, label=f"{arena}, {method}")
+                control = column.replace("median_error_m", "random_centroids_median_error_m")
+                if control != column and control in rows.columns:
+                    ax.scatter(x, rows[control].to_numpy(dtype=float), marker="_", color="black", s=80, zorder=3)
+            ax.set_xticks(np.arange(len(clusterings)), clusterings, fontsize=8)
+            ax.set_title(f"k = {k}: {label}", fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 METRIC_LABELS = {"cosine": "cosine similarity", "pearson": "Pearson correlation", "euclidean": "Euclidean distance"}
 SIDE_COLOURS = ("tab:blue", "tab:orange")
 

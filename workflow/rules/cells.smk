@@ -1,5 +1,7 @@
 rule fit_cells:
-    """k-means place cells on the formation split, with the Table 1 metrics (paper 3.1.2, 4.2)."""
+    """k-means place cells on the formation split, with the Table 1 metrics (paper 3.1.2, 4.2);
+    or the cells of another clustering (`cells.clusterings`), its label in the k wildcard.
+    """
     input:
         features=f"{RUN}/{{arena}}/features/{{method}}.parquet",
         observations=f"{RUN}/{{arena}}/observations.parquet",
@@ -19,13 +21,7 @@ rule fit_cells:
             key: config["cells"][key]
             for key in ("alpha", "normalize", "n_init", "max_iter", "tol")
         },
-        random_state=lambda wildcards: integer_seed(
-            int(wildcards.seed),
-            "kmeans",
-            stream_name(config, wildcards.arena),
-            wildcards.method,
-            wildcards.k,
-        ),
+        random_state=fit_random_state,
     script:
         "../scripts/fit_cells.py"
 
@@ -88,6 +84,34 @@ rule clustering_quality:
         runtime=5,
     script:
         "../scripts/clustering_quality.py"
+
+
+rule compare_clusterings:
+    """Clusterings beyond k-means beside it (`cells.clusterings`): Tables 1 and 2, place
+    fields and decoding, per model at each k they were fitted at."""
+    input:
+        unpack(clustering_comparison_inputs),
+    output:
+        table=report(
+            f"{RUN}/tables/clusterings.csv",
+            caption="../report/clusterings_table.rst",
+            category="Clusterings beyond k-means",
+        ),
+        figure=report(
+            f"{RUN}/figures/clusterings.png",
+            caption="../report/clusterings_figure.rst",
+            category="Clusterings beyond k-means",
+        ),
+    log:
+        f"{RUN_LOGS}/compare_clusterings.log",
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        dense_variant=dense_variant_name(config["analysis"]["sparsity_variants"]),
+    script:
+        "../scripts/compare_clusterings.py"
 
 
 rule model_figures:

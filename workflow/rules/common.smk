@@ -1,9 +1,13 @@
 from vpce.config import (
+    MODEL_LABEL_PATTERN,
     PROBE_FILES,
     arena_path,
+    extra_clusterings,
     has_held_out_walk,
     is_dataset,
     model_config_sha256,
+    model_labels,
+    parse_model_label,
     primary_condition,
     probe_path,
     probe_renders,
@@ -48,7 +52,9 @@ DATASET_IMPORT_SETTINGS = {
 DRAWN_ARENAS = [a for a in ARENAS_IN_USE if source_arena_file(config, a)]
 METHODS = config["features"]["methods"]
 FIT_ARENAS = config["cells"]["arenas"]
-KS = config["cells"]["k"]
+# Every fitted model's label, the `k` wildcard: "100" for k-means, "100-gmm" for another.
+MODEL_LABELS = model_labels(config)
+CLUSTERINGS_COMPARED = bool(extra_clusterings(config))
 SPATIAL_FIGURE = config["spatial_encoding"]["figure"]
 WALL_EXPERIMENTS = list(config["wall_experiments"])
 CHANGE_EXPERIMENTS = [
@@ -62,7 +68,7 @@ wildcard_constraints:
     probe_arena="|".join(ARENAS_IN_USE),
     probe_set="|".join(config["probes"]) or "^$",
     method="|".join(METHODS),
-    k=r"\d+",
+    k=MODEL_LABEL_PATTERN,
 
 
 def run_dir(wildcards):
@@ -115,7 +121,34 @@ def feature_threads(wildcards):
 
 def model_files(pattern):
     """`pattern` for every fitted model of one seed (the seed stays a wildcard)."""
-    return expand(pattern, arena=FIT_ARENAS, method=METHODS, k=KS, allow_missing=True)
+    return expand(
+        pattern, arena=FIT_ARENAS, method=METHODS, k=MODEL_LABELS, allow_missing=True
+    )
+
+
+def clustering_comparison_inputs(wildcards):
+    """The seed's Tables 1 and 2, and its place-field, place-cell and decoding tables when
+    the analysis runs."""
+    names = {"quality": "clustering_quality", "spatial": "spatial_encoding"}
+    if config["analysis"]["enabled"]:
+        names.update(
+            {name: name for name in ("place_fields", "place_cells", "decoding")}
+        )
+    return {
+        key: f"{run_dir(wildcards)}/tables/{name}.csv" for key, name in names.items()
+    }
+
+
+def fit_random_state(wildcards):
+    """A fit's seed: k-means keeps its stream ("kmeans"); another clustering has its own."""
+    k, clustering = parse_model_label(wildcards.k)
+    return integer_seed(
+        int(wildcards.seed),
+        clustering,
+        stream_name(config, wildcards.arena),
+        wildcards.method,
+        str(k),
+    )
 
 
 def model_file(wildcards, model, suffix):
@@ -245,10 +278,36 @@ ANALYSIS_SUMMARY_KEYS = {
 }
 
 
+# The tables with a row per model, which gain the clustering column (the paper's
+# comparisons keep the k-means rows only).
+MODEL_TABLES = (
+    "clustering_quality",
+    "spatial_encoding",
+    "place_fields",
+    "decoding",
+    "sparsity",
+    "place_cells",
+)
+
+
 def summary_keys():
+    """The per-seed tables summarised across seeds and their key columns; with other
+    clusterings, a model is also named by its clustering, and their comparison is one more.
+    """
+    keys = {**SUMMARY_KEYS}
     if config["analysis"]["enabled"]:
-        return {**SUMMARY_KEYS, **ANALYSIS_SUMMARY_KEYS}
-    return SUMMARY_KEYS
+        keys.update(ANALYSIS_SUMMARY_KEYS)
+    if CLUSTERINGS_COMPARED:
+        keys = {
+            name: (
+                [*columns[:3], "clustering", *columns[3:]]
+                if name in MODEL_TABLES
+                else columns
+            )
+            for name, columns in keys.items()
+        }
+        keys["clusterings"] = ["arena", "method", "k", "clustering"]
+    return keys
 
 
 def seed_targets():
@@ -272,6 +331,8 @@ def seed_targets():
         f"{RUN}/figures/activation_example.png",
         f"{RUN}/figures/pipeline.png",
     ]
+    if CLUSTERINGS_COMPARED:
+        targets.append(f"{RUN}/figures/clusterings.png")
     if WALL_EXPERIMENTS:
         targets += [
             f"{RUN}/figures/walls/{name}.png"

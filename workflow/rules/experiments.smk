@@ -36,14 +36,10 @@ rule spatial_encoding:
 
 
 rule spatial_encoding_table:
-    """Paper Table 2, every arena, method and k (including k = 500)."""
+    """Paper Table 2, every model: arena, method and k (including k = 500), and clustering."""
     input:
-        expand(
-            f"{RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
-            arena=FIT_ARENAS,
-            method=METHODS,
-            k=KS,
-            allow_missing=True,
+        model_files(
+            f"{RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv"
         ),
     output:
         report(

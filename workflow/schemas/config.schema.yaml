@@ -16,6 +16,11 @@ $defs:
       arena: {$ref: "#/$defs/name"}
       method: {enum: [multimodal, cnn]}
       k: {type: integer, minimum: 1}
+  cluster_counts:
+    type: array
+    items: {type: integer, minimum: 2}
+    minItems: 1
+    uniqueItems: true
 properties:
   seeds:
     type: array
@@ -200,6 +205,17 @@ properties:
         items: {type: integer, minimum: 2}
         minItems: 1
         uniqueItems: true
+        description: the k of the k-means cells (the paper's model)
+      clusterings:
+        type: object
+        additionalProperties: false
+        description: >-
+          clusterings beyond k-means, each with its own k list, fitted and measured beside the
+          k-means cells (the tables gain a `clustering` column); none by default
+        properties:
+          agglomerative: {$ref: "#/$defs/cluster_counts"}
+          gmm: {$ref: "#/$defs/cluster_counts"}
+          motion: {$ref: "#/$defs/cluster_counts"}
       alpha: {enum: [max, mean]}
       normalize: {enum: [minmax, none]}
       n_init: {type: integer, minimum: 1}

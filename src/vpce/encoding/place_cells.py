@@ -42,12 +42,12 @@ from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from vpce.encoding.clusterings import CLUSTERINGS
 from vpce.io import METADATA_KEY
 
 _ALPHAS = ("max", "mean")
 _NORMALIZERS = ("minmax", "none")
 _CENTROIDS = ("kmeans", "random-sample")
-_CLUSTERINGS = ("kmeans", "agglomerative", "gmm", "motion")
 _SPARSITIES = ("none", "threshold", "kwta")
 # Rows per chunk are chosen so a float64 copy of a chunk stays near 64 MiB, which bounds
 # memory for the 100352-d flattened CNN features as well as for the 2048-d default.
@@ -254,8 +254,8 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             raise ValueError(f"normalize must be one of {_NORMALIZERS}, got {self.normalize!r}.")
         if self.centroids not in _CENTROIDS:
             raise ValueError(f"centroids must be one of {_CENTROIDS}, got {self.centroids!r}.")
-        if self.clustering not in _CLUSTERINGS:
-            raise ValueError(f"clustering must be one of {_CLUSTERINGS}, got {self.clustering!r}.")
+        if self.clustering not in CLUSTERINGS:
+            raise ValueError(f"clustering must be one of {CLUSTERINGS}, got {self.clustering!r}.")
         if self.centroids == "random-sample" and self.clustering != "kmeans":
             raise ValueError(
                 f"centroids='random-sample' replaces k-means; it needs clustering='kmeans', got {self.clustering!r}."

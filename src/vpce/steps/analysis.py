@@ -34,13 +34,15 @@ from vpce.analysis.sparsity import sparsity_rows, variant_cells
 from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
-    MODEL_COLUMNS,
+    kmeans_rows,
     load_model,
     model_columns,
+    model_key_columns,
     probe_activations,
     read_model,
     read_poses,
     read_yaml,
+    with_clustering_column,
 )
 from vpce.world.arena import optional_arena
 
@@ -192,17 +194,20 @@ def place_field_summaries(place_field_files: list[str]) -> tuple[pd.DataFrame, p
     models = [model_columns(read_model(path)) for path in place_field_files]
     if len({tuple(model.values()) for model in models}) < len(models):
         raise ValueError(f"place-field files of the same model: {models}")
-    per_cell = pd.concat(
-        [
-            pq.read_table(path).to_pandas().assign(**model)
-            for path, model in zip(place_field_files, models, strict=True)
-        ],
-        ignore_index=True,
+    per_cell = with_clustering_column(
+        pd.concat(
+            [
+                pq.read_table(path).to_pandas().assign(**model)
+                for path, model in zip(place_field_files, models, strict=True)
+            ],
+            ignore_index=True,
+        )
     )
+    key = model_key_columns(per_cell)
     summary = pd.DataFrame(
         [
-            {**model, **ensemble_summary(per_cell[(per_cell[list(model)] == pd.Series(model)).all(axis=1)])}
-            for model in models
+            {**dict(zip(key, values, strict=True)), **ensemble_summary(rows)}
+            for values, rows in per_cell.groupby(key, sort=False)
         ]
     )
     return per_cell, summary
@@ -222,22 +227,25 @@ def analysis_tables(inputs: dict, outputs: dict, place_cell_criteria: dict, dens
     ]
     place_cells = classification_table(
         per_cell,
-        pd.concat(variants, ignore_index=True),
+        with_clustering_column(pd.concat(variants, ignore_index=True)),
         PlaceCellCriteria(**place_cell_criteria),
         dense_variant,
-        list(MODEL_COLUMNS),
+        model_key_columns(per_cell),
     )
     write_csv(outputs["place_cells"], place_cells)
     decoding = pd.concat([pd.read_csv(p) for p in [*inputs["decoding"], *inputs["raw"]]], ignore_index=True)
+    decoding = with_clustering_column(decoding)
     write_csv(outputs["decoding"], decoding)
-    write_csv(outputs["sparsity"], pd.concat([pd.read_csv(p) for p in inputs["sparsity"]], ignore_index=True))
+    sparsity = with_clustering_column(pd.concat([pd.read_csv(p) for p in inputs["sparsity"]], ignore_index=True))
+    write_csv(outputs["sparsity"], sparsity)
     facts = read_yaml(inputs["literature"])["facts"]
-    write_csv(outputs["place_cells_vs_ca1"], ca1_comparison(place_cells, facts, list(MODEL_COLUMNS)))
+    write_csv(outputs["place_cells_vs_ca1"], ca1_comparison(place_cells, facts, model_key_columns(place_cells)))
     remapping_tables = [pd.read_csv(p) for p in inputs["remapping"]]
     no_change = pd.DataFrame(columns=["experiment", *REMAPPING_COLUMNS])  # header only, for the summaries
     write_csv(outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else no_change)
-    save_figure(place_field_statistics_figure(per_cell), outputs["statistics_figure"])
-    save_figure(decoding_figure(decoding), outputs["decoding_figure"])
+    # The figures run over k: the k-means models' (other clusterings have their own figure).
+    save_figure(place_field_statistics_figure(kmeans_rows(per_cell)), outputs["statistics_figure"])
+    save_figure(decoding_figure(kmeans_rows(decoding)), outputs["decoding_figure"])
 
 
 def place_field_gallery(arena_file: str | None, files: dict, settings: dict, model: dict, outputs: dict) -> None:

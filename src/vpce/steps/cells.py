@@ -23,7 +23,18 @@ from vpce.io import (
     write_csv,
     write_table,
 )
-from vpce.steps.files import evaluation_obs_ids, formation_features, images_of, read_cells, read_model, read_poses
+from vpce.steps.files import (
+    clustering_of,
+    evaluation_obs_ids,
+    formation_features,
+    images_of,
+    kmeans_rows,
+    model_key_columns,
+    read_cells,
+    read_model,
+    read_poses,
+    with_clustering_column,
+)
 from vpce.world.arena import optional_arena
 
 log = logging.getLogger("vpce.steps.cells")
@@ -34,12 +45,14 @@ QUALITY_COLUMNS = ["arena", "method", "k", "silhouette", "davies_bouldin", "cali
 def fitted_cells(features_file: str, observations_file: str, model: dict, options: dict, random_state: int):
     """Form the place cells of `model` (arena, method, k, seed) on the formation split; return
     the cells table and the Table 1 metrics."""
-    _, X = formation_features(features_file, observations_file)
-    log.info("k-means: %d formation observations x %d features, k = %d", *X.shape, model["k"])
+    stop, X = formation_features(features_file, observations_file)
+    clustering = clustering_of(model)
+    log.info("%s: %d formation observations x %d features, k = %d", clustering, *X.shape, model["k"])
     log.info("thread pools: %s", [(pool["internal_api"], pool["num_threads"]) for pool in threadpool_info()])
     started = time.perf_counter()
-    cells = VisualPlaceCells(n_cells=model["k"], random_state=random_state, **options).fit(X)
-    log.info("k-means done in %.1f s (%d iterations)", time.perf_counter() - started, cells.n_iter_)
+    cells = VisualPlaceCells(n_cells=model["k"], clustering=clustering, random_state=random_state, **options)
+    cells.fit(X, stop=stop)
+    log.info("%s done in %.1f s (%d iterations)", clustering, time.perf_counter() - started, cells.n_iter_)
     metadata = {
         "kind": "cells",
         "model": model,
@@ -95,7 +108,10 @@ def encode(cells_file: str, features_file: str, observations_file: str | None, o
 
 
 def quality_table(rows: list[dict]) -> pd.DataFrame:
-    return pd.DataFrame(rows)[QUALITY_COLUMNS].sort_values(["arena", "method", "k"]).reset_index(drop=True)
+    """Table 1 rows, sorted by model; with a clustering column when any model has one."""
+    table = with_clustering_column(pd.DataFrame(rows))
+    columns = model_key_columns(table)
+    return table[[*columns, *QUALITY_COLUMNS[3:]]].sort_values(columns).reset_index(drop=True)
 
 
 def clustering_quality(quality_files: list[str], table_output: str, figure_output: str) -> None:
@@ -103,7 +119,26 @@ def clustering_quality(quality_files: list[str], table_output: str, figure_outpu
 
     table = quality_table([json.loads(Path(path).read_text()) for path in quality_files])
     write_csv(table_output, table)
-    save_figure(clustering_quality_figure(table), figure_output)
+    save_figure(clustering_quality_figure(kmeans_rows(table)), figure_output)  # over k: k-means
+
+
+def compare_clusterings(tables: dict, dense_variant: str, table_output: str, figure_output: str) -> None:
+    """`tables`: the seed's `quality` and `spatial` tables (CSV paths), and its
+    `place_fields`, `place_cells` and `decoding` when the analysis ran."""
+    from vpce.analysis.clusterings import clustering_comparison
+    from vpce.figures import clusterings_figure, save_figure
+
+    read = {key: pd.read_csv(path) for key, path in tables.items()}
+    table = clustering_comparison(
+        read["quality"],
+        read["spatial"],
+        read.get("place_fields"),
+        read.get("place_cells"),
+        read.get("decoding"),
+        dense_variant=dense_variant,
+    )
+    write_csv(table_output, table)
+    save_figure(clusterings_figure(table), figure_output)
 
 
 def model_figure_data(observations_file: str, features_file: str, cells_file: str, activations_file: str) -> dict:

@@ -14,7 +14,15 @@ from vpce.analysis.experiments import GroupingSpec, draw_groups, group_matrices,
 from vpce.config import PROBE_FILES, primary_condition, wall_conditions
 from vpce.io import frame_table, read_metadata, write_csv, write_table
 from vpce.seeds import stream
-from vpce.steps.files import evaluation_poses, probe_activations, read_activations, read_poses, read_yaml
+from vpce.steps.files import (
+    evaluation_poses,
+    model_columns,
+    probe_activations,
+    read_activations,
+    read_poses,
+    read_yaml,
+    with_clustering_column,
+)
 from vpce.world.arena import load_arena, optional_arena
 from vpce.world.headings import HEADING_STEP
 
@@ -44,11 +52,11 @@ def draw_spatial_groups(
 
 
 def spatial_encoding_rows(groups_file: str, activations_file: str, model: dict) -> pd.DataFrame:
-    """Table 2 rows of one model (`model`: its arena, method and k)."""
+    """Table 2 rows of one model (`model`: its arena, method and k, and its clustering if not k-means)."""
     groups = pq.read_table(groups_file).to_pandas()
     table = spatial_encoding(groups, *read_activations(activations_file))
-    for column in ("k", "method", "arena"):
-        table.insert(0, column, model[column])
+    for position, (column, value) in enumerate(model_columns(model).items()):
+        table.insert(position, column, value)
     return table
 
 
@@ -57,7 +65,8 @@ def spatial_encoding_table(groups_file: str, activations_file: str, model: dict,
 
 
 def concat_tables(tables: list[str], output: str) -> None:
-    write_csv(output, pd.concat([pd.read_csv(path) for path in tables], ignore_index=True))
+    """Per-model tables in one (a clustering column when any model has one)."""
+    write_csv(output, with_clustering_column(pd.concat([pd.read_csv(path) for path in tables], ignore_index=True)))
 
 
 def grouping_figure_data(groups_file: str, activations_file: str, observations_file: str):

@@ -9,9 +9,15 @@ import pyarrow.parquet as pq
 import yaml
 
 from vpce.analysis.model import ModelData
+from vpce.config import parse_model_label
+from vpce.encoding.clusterings import KMEANS
 from vpce.io import decode_rgb_png, read_aligned_vectors, read_metadata, read_vectors
 
-MODEL_COLUMNS = ("arena", "method", "k")  # what names a model in a seed's tables
+# What names a model in a seed's tables; a model of a clustering other than k-means also
+# has `clustering` (the column appears only when such a model is configured, so that the
+# k-means tables stay as they are).
+MODEL_COLUMNS = ("arena", "method", "k")
+CLUSTERING = "clustering"
 
 
 def read_yaml(path: str):
@@ -21,12 +27,49 @@ def read_yaml(path: str):
 
 
 def model_of(wildcards) -> dict:
-    """A per-model job's model: its arena, method, k and seed, recorded in what it writes."""
-    return {"arena": wildcards.arena, "method": wildcards.method, "k": int(wildcards.k), "seed": int(wildcards.seed)}
+    """A per-model job's model: its arena, method, k (and clustering, when not k-means) and
+    seed, recorded in what it writes. The `k` wildcard is the model's label."""
+    k, clustering = parse_model_label(wildcards.k)
+    model = {"arena": wildcards.arena, "method": wildcards.method, "k": k}
+    if clustering != KMEANS:
+        model[CLUSTERING] = clustering
+    return {**model, "seed": int(wildcards.seed)}
+
+
+def clustering_of(model: dict) -> str:
+    return model.get(CLUSTERING, KMEANS)
 
 
 def model_columns(model: dict) -> dict:
-    return {column: model[column] for column in MODEL_COLUMNS}
+    columns = [*MODEL_COLUMNS, CLUSTERING] if CLUSTERING in model else MODEL_COLUMNS
+    return {column: model[column] for column in columns}
+
+
+def model_key_columns(table: pd.DataFrame) -> list[str]:
+    """The columns that name a model in `table`: with `clustering` where it has one."""
+    return [*MODEL_COLUMNS, CLUSTERING] if CLUSTERING in table.columns else list(MODEL_COLUMNS)
+
+
+def with_clustering_column(table: pd.DataFrame) -> pd.DataFrame:
+    """Rows of several models gathered in one table: where any has a clustering, every
+    k-means row says `kmeans`, and the column stands after `k`; rows of no model (raw
+    features, no k) keep it empty. A table of k-means models only is returned as it is."""
+    if CLUSTERING not in table.columns:
+        return table
+    table = table.copy()
+    clustering = table.pop(CLUSTERING)
+    clustering = clustering.where(clustering.notna() | table["k"].isna(), KMEANS)
+    table.insert(table.columns.get_loc("k") + 1, CLUSTERING, clustering)
+    return table
+
+
+def kmeans_rows(table: pd.DataFrame) -> pd.DataFrame:
+    """The rows of k-means models (and of no model: raw features), without the clustering
+    column: what the paper's own tables and claims, and the figures over k, are made of."""
+    if CLUSTERING not in table.columns:
+        return table
+    keep = table[CLUSTERING].isna() | (table[CLUSTERING] == KMEANS)
+    return table[keep].drop(columns=CLUSTERING).reset_index(drop=True)
 
 
 def read_model(path: str) -> dict:
@@ -60,11 +103,12 @@ def evaluation_poses(observations_file: str) -> pd.DataFrame:
 
 
 def formation_features(features_file: str, observations_file: str) -> tuple[np.ndarray, np.ndarray]:
-    """(obs_id, X) of the formation split, checking that features and observations line up."""
-    observations = read_poses(observations_file, ["obs_id", "split"])
+    """(stop, X) of the formation split in exploration order (the stop of each row, which
+    the motion-continuity clustering links), checking that features and observations line up."""
+    observations = read_poses(observations_file, ["obs_id", "stop", "split"])
     features = read_aligned_vectors(features_file, "feature", observations, observations_file)
     mask = (observations["split"] == "formation").to_numpy()
-    return observations["obs_id"].to_numpy()[mask], features[mask]
+    return observations["stop"].to_numpy()[mask], features[mask]
 
 
 def load_model(observations_file: str, features_file: str, cells_file: str) -> ModelData:

@@ -11,7 +11,7 @@ from vpce.analysis.place_cell_classification import PlaceCellCriteria, place_cel
 from vpce.analysis.replicates import stack_seeds, summarise
 from vpce.analysis.replicates import summarise_claims as claims_across_seeds
 from vpce.io import read_metadata, write_csv
-from vpce.steps.files import MODEL_COLUMNS, read_yaml
+from vpce.steps.files import MODEL_COLUMNS, kmeans_rows, read_yaml
 
 
 def paper_comparison(published_file: str, tables: dict, outputs: dict, place_cell_criteria: dict) -> None:
@@ -21,8 +21,9 @@ def paper_comparison(published_file: str, tables: dict, outputs: dict, place_cel
     from vpce.analysis.claims import check_claims, compare_table1, compare_table2, compare_wall_tests, paper_wall_tests
 
     published = read_yaml(published_file)
-    quality = pd.read_csv(tables["quality"])
-    spatial = pd.read_csv(tables["spatial"])
+    # The paper's model is k-means: other clusterings have their own comparison.
+    quality = kmeans_rows(pd.read_csv(tables["quality"]))
+    spatial = kmeans_rows(pd.read_csv(tables["spatial"]))
     wall_tests = pd.read_csv(tables["wall_tests"])
     write_csv(outputs["table1"], compare_table1(quality, published))
     write_csv(outputs["table2"], compare_table2(spatial, published))
@@ -30,7 +31,9 @@ def paper_comparison(published_file: str, tables: dict, outputs: dict, place_cel
     claims = check_claims(published, quality, spatial, wall_tests)
     if tables.get("place_cells"):  # an empty input list when analysis.enabled is false
         rows = place_cell_claims(
-            pd.read_csv(tables["place_cells"]), list(MODEL_COLUMNS), PlaceCellCriteria(**place_cell_criteria)
+            kmeans_rows(pd.read_csv(tables["place_cells"])),
+            list(MODEL_COLUMNS),
+            PlaceCellCriteria(**place_cell_criteria),
         )
         claims = pd.concat([claims, pd.DataFrame(rows, columns=claims.columns)], ignore_index=True)
     write_csv(outputs["claims"], claims)

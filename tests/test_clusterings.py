@@ -1,0 +1,221 @@
+"""Clusterings beyond k-means in the tables (issue 15, part 2): model labels, the
+clustering column that appears only with them, the k-means rows the paper's comparisons
+keep, the comparison table, and the config keys."""
+
+from __future__ import annotations
+
+import copy
+import re
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from snakemake.utils import validate
+from snakemake_interface_common.exceptions import WorkflowError
+
+from conftest import REPO
+from vpce.analysis.clusterings import clustering_comparison, compared_ks
+from vpce.config import MODEL_LABEL_PATTERN, model_label, model_labels, parse_model_label
+from vpce.config_checks import ConfigError, check_config
+from vpce.encoding.clusterings import CLUSTERINGS, KMEANS
+from vpce.encoding.place_cells import VisualPlaceCells
+from vpce.steps.cells import quality_table
+from vpce.steps.files import kmeans_rows, model_columns, model_key_columns, model_of, with_clustering_column
+
+SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
+
+
+@pytest.fixture
+def config(monkeypatch):
+    monkeypatch.chdir(REPO)
+    return copy.deepcopy(yaml.safe_load((REPO / "config/config.yaml").read_text()))
+
+
+def test_a_model_label_names_k_and_clustering_and_k_means_keeps_its_old_name():
+    assert model_label(100) == "100"
+    assert model_label(100, "gmm") == "100-gmm"
+    for k, clustering in [(3, KMEANS), (100, "agglomerative"), (500, "gmm"), (20, "motion")]:
+        label = model_label(k, clustering)
+        assert parse_model_label(label) == (k, clustering)
+        assert re.fullmatch(MODEL_LABEL_PATTERN, label)
+    assert not re.fullmatch(MODEL_LABEL_PATTERN, "100-spectral")
+    assert not re.fullmatch(MODEL_LABEL_PATTERN, "100-kmeans")  # k-means has one name only
+
+
+def test_model_labels_list_k_means_first_then_each_clustering(config):
+    assert model_labels(config) == [str(k) for k in config["cells"]["k"]]
+    config["cells"]["clusterings"] = {"gmm": [100], "motion": [20, 100]}
+    assert model_labels(config) == [*map(str, config["cells"]["k"]), "100-gmm", "20-motion", "100-motion"]
+
+
+def test_a_jobs_model_has_a_clustering_only_when_it_is_not_k_means():
+    wildcards = SimpleNamespace(arena="open", method="cnn", k="5", seed="7")
+    assert model_of(wildcards) == {"arena": "open", "method": "cnn", "k": 5, "seed": 7}
+    assert list(model_columns(model_of(wildcards))) == ["arena", "method", "k"]
+    wildcards.k = "5-gmm"
+    model = model_of(wildcards)
+    assert model == {"arena": "open", "method": "cnn", "k": 5, "clustering": "gmm", "seed": 7}
+    assert model_columns(model) == {"arena": "open", "method": "cnn", "k": 5, "clustering": "gmm"}
+
+
+def test_the_config_schema_and_the_estimator_know_the_same_clusterings():
+    schema = yaml.safe_load(SCHEMA.read_text())
+    named = schema["properties"]["cells"]["properties"]["clusterings"]["properties"]
+    assert (KMEANS, *named) == CLUSTERINGS
+    for clustering in CLUSTERINGS:
+        VisualPlaceCells(n_cells=2, clustering=clustering)._check_options()
+
+
+def test_an_unknown_clustering_or_a_bad_k_is_refused_by_the_schema(config):
+    config["cells"]["clusterings"] = {"spectral": [100]}
+    with pytest.raises(WorkflowError, match="spectral"):
+        validate(config, str(SCHEMA))
+    config["cells"]["clusterings"] = {"gmm": [1]}
+    with pytest.raises(WorkflowError, match="minimum"):
+        validate(config, str(SCHEMA))
+
+
+def test_a_clusterings_k_above_the_formation_images_is_refused_naming_its_key(config):
+    config["cells"]["clusterings"] = {"gmm": [100, 50000]}
+    validate(config, str(SCHEMA))
+    with pytest.raises(ConfigError, match=r"^cells.clusterings.gmm: \[50000\] exceed the formation observations"):
+        check_config(config)
+
+
+def per_model_rows():
+    """Two models of k = 5 (k-means, gmm), one of k = 3, and a raw-feature row (no k)."""
+    return pd.DataFrame(
+        {
+            "arena": ["open"] * 4,
+            "method": ["cnn"] * 4,
+            "k": [5, 5, 3, np.nan],
+            "clustering": [np.nan, "gmm", np.nan, np.nan],
+            "value": [1.0, 2.0, 3.0, 4.0],
+        }
+    )
+
+
+def test_the_clustering_column_names_k_means_rows_and_leaves_rows_of_no_model_empty():
+    table = with_clustering_column(per_model_rows()[["arena", "method", "k", "value", "clustering"]])
+    assert list(table.columns) == ["arena", "method", "k", "clustering", "value"]
+    assert table["clustering"].tolist()[:3] == ["kmeans", "gmm", "kmeans"]
+    assert pd.isna(table["clustering"].iloc[3])
+    assert model_key_columns(table) == ["arena", "method", "k", "clustering"]
+
+
+def test_a_table_of_k_means_models_only_is_left_as_it_is():
+    table = per_model_rows().drop(columns="clustering")
+    assert with_clustering_column(table) is table
+    assert kmeans_rows(table) is table
+    assert model_key_columns(table) == ["arena", "method", "k"]
+
+
+def test_the_k_means_rows_keep_raw_feature_rows_and_drop_the_column():
+    rows = kmeans_rows(with_clustering_column(per_model_rows()))
+    assert "clustering" not in rows.columns
+    assert rows["value"].tolist() == [1.0, 3.0, 4.0]
+
+
+def test_table_1_gains_the_clustering_column_only_with_another_clustering():
+    metrics = {"silhouette": 0.1, "davies_bouldin": 2.0, "calinski_harabasz": 30.0, "n_formation": 40}
+    kmeans_only = quality_table([{"arena": "open", "method": "cnn", "k": k, "seed": 7, **metrics} for k in (5, 3)])
+    assert list(kmeans_only.columns[:3]) == ["arena", "method", "k"] and "clustering" not in kmeans_only
+    assert kmeans_only["k"].tolist() == [3, 5]
+    mixed = quality_table(
+        [
+            {"arena": "open", "method": "cnn", "k": 5, "clustering": "gmm", "seed": 7, **metrics},
+            {"arena": "open", "method": "cnn", "k": 5, "seed": 7, **metrics},
+        ]
+    )
+    assert list(mixed.columns[:4]) == ["arena", "method", "k", "clustering"]
+    assert mixed["clustering"].tolist() == ["gmm", "kmeans"]
+
+
+def comparison_inputs():
+    key = {"arena": "open", "method": "cnn"}
+    quality = pd.DataFrame(
+        [
+            {**key, "k": 3, "clustering": "kmeans", "silhouette": 0.3, "davies_bouldin": 1.0, "calinski_harabasz": 9.0},
+            {**key, "k": 5, "clustering": "kmeans", "silhouette": 0.5, "davies_bouldin": 1.5, "calinski_harabasz": 8.0},
+            {**key, "k": 5, "clustering": "gmm", "silhouette": 0.2, "davies_bouldin": 2.5, "calinski_harabasz": 7.0},
+        ]
+    )
+    # Only cosine, reference-to-member rows are compared: the others hold -1 to show it.
+    spatial = pd.DataFrame(
+        [
+            {
+                **key,
+                "k": k,
+                "clustering": clustering,
+                "grouping": grouping,
+                "metric": metric,
+                "pairs": pairs,
+                "mean": value if (metric, pairs) == ("cosine", "reference") else -1.0,
+            }
+            for k, clustering, base in [(3, "kmeans", 0.0), (5, "kmeans", 0.1), (5, "gmm", 0.2)]
+            for grouping, value in [("Close-Same", 0.9 - base), ("Distant-Different", 0.4 + base)]
+            for metric in ("cosine", "pearson")
+            for pairs in ("reference", "within")
+        ]
+    )
+    decoding = pd.DataFrame(
+        [
+            {
+                **key,
+                "k": 5,
+                "clustering": "kmeans",
+                "split": "per_image",
+                "decoder": "place_cells",
+                "median_error_m": 0.4,
+            },
+            {**key, "k": 5, "clustering": "gmm", "split": "per_image", "decoder": "place_cells", "median_error_m": 0.6},
+            {
+                **key,
+                "k": 5,
+                "clustering": "kmeans",
+                "split": "per_image",
+                "decoder": "random_centroids",
+                "median_error_m": 0.7,
+            },
+            {
+                **key,
+                "k": 5,
+                "clustering": "gmm",
+                "split": "per_image",
+                "decoder": "random_centroids",
+                "median_error_m": 0.7,
+            },
+            {
+                **key,
+                "k": np.nan,
+                "clustering": np.nan,
+                "split": "per_image",
+                "decoder": "raw_features",
+                "median_error_m": 0.3,
+            },
+        ]
+    )
+    return quality, spatial, decoding
+
+
+def test_the_comparison_has_a_row_per_model_at_each_compared_k_with_its_own_numbers():
+    quality, spatial, decoding = comparison_inputs()
+    assert compared_ks(quality) == [5]
+    table = clustering_comparison(quality, spatial, decoding=decoding)
+    assert table[["k", "clustering"]].values.tolist() == [[5, "kmeans"], [5, "gmm"]]
+    assert table["silhouette"].tolist() == [0.5, 0.2]
+    np.testing.assert_allclose(table["cosine_Close-Same"], [0.8, 0.7])
+    np.testing.assert_allclose(table["close_same_minus_distant_different"], [0.8 - 0.5, 0.7 - 0.6])
+    assert table["median_error_m_per_image"].tolist() == [0.4, 0.6]
+    assert table["random_centroids_median_error_m_per_image"].tolist() == [0.7, 0.7]
+    assert "place_fields" not in table.columns and "fraction_place_cells" not in table.columns
+
+
+def test_a_comparison_without_another_clustering_is_refused():
+    quality, spatial, _ = comparison_inputs()
+    with pytest.raises(ValueError, match="no clustering other than k-means"):
+        clustering_comparison(quality[quality["clustering"] == "kmeans"], spatial)
+    with pytest.raises(ValueError, match="no clustering other than k-means"):
+        clustering_comparison(quality.drop(columns="clustering"), spatial)
