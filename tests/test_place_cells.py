@@ -564,6 +564,18 @@ def test_gmm_cells_fire_with_their_own_per_feature_widths():
     assert model.alpha_[0] == pytest.approx(np.sqrt(model.variances_[0].mean()))
 
 
+def test_gmm_cells_fit_float32_features_with_a_nearly_constant_feature():
+    """In float32, scikit-learn's diagonal variance of a feature near 300 with spread 1e-4
+    cancels below zero and the fit fails; the estimator fits in float64 and keeps the
+    features' dtype for its centroids."""
+    rng = np.random.default_rng(0)
+    X = np.hstack([rng.normal(size=(200, 3)), np.full((200, 2), 300.0)]).astype(np.float32)
+    X[:, 3] += rng.normal(scale=1e-4, size=200).astype(np.float32)
+    model = VisualPlaceCells(n_cells=4, clustering="gmm", random_state=0).fit(X)
+    assert model.cluster_centers_.dtype == np.float32
+    assert np.isfinite(model.transform(X)).all() and (model.variances_ > 0).all()
+
+
 def test_a_gmm_cells_table_keeps_the_widths():
     X = blobs()
     model = VisualPlaceCells(n_cells=3, clustering="gmm", random_state=0).fit(X)

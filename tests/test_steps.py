@@ -128,3 +128,16 @@ def test_table2_groups_no_reference_can_fill_fail_their_job_with_the_reason(tmp_
     spec = {"n_references": 8, "group_size": 2, "close_max_m": 0.5, "distant_min_m": 2.0}
     with pytest.raises(ValueError, match=r"arena 'open': none of 8 Table 2 references .*'Close-Same': 8"):
         spatial_groups(str(path), {**spec, "same_max_deg": 0.0, "different_min_deg": 90.0}, 1, "open", "open")
+
+
+def test_the_error_that_ends_a_job_is_in_its_log(tmp_path):
+    """Snakemake says "check log file(s) for error details": the traceback must be there."""
+    import subprocess
+    import sys
+
+    log = tmp_path / "job.log"
+    script = f"from vpce.io import log_to_file\nlog_to_file({str(log)!r})\nraise ValueError('k = 7 is too many')\n"
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert result.returncode == 1 and "k = 7 is too many" in result.stderr  # still reported as before
+    text = log.read_text()
+    assert "the job failed" in text and "Traceback" in text and "ValueError: k = 7 is too many" in text

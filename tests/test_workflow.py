@@ -537,61 +537,6 @@ def test_vpce_encode_refuses_bad_images_by_name(smoke_run, tmp_path):
     assert np.isfinite(column_matrix(table, "activation")).all()
 
 
-def output_files(workdir) -> dict:
-    """Every result file but logs, benchmarks and the report, by path relative to results/."""
-    results = workdir / "results"
-    files = {p.relative_to(results).as_posix(): p for p in results.rglob("*") if p.is_file()}
-    return {
-        name: path
-        for name, path in files.items()
-        if not {"logs", "benchmarks"} & set(name.split("/")) and name != "report.html"
-    }
-
-
-def assert_same_outputs(first_dir, second_dir) -> None:
-    first, second = output_files(first_dir), output_files(second_dir)
-    assert set(first) == set(second)
-    different = [name for name in sorted(first) if first[name].read_bytes() != second[name].read_bytes()]
-    assert not different, different
-
-
-def test_killed_run_resumes_to_the_same_outputs(smoke_run, tmp_path):
-    """SIGKILL during a heavy rule, start again: the run finishes and equals an uninterrupted
-    one. Both start from an empty results/, so this is also the proof that the same config
-    and seed give byte-identical Parquet, CSV, JSON and PNG outputs (a separate clean rerun
-    would prove nothing more, for one more smoke DAG)."""
-    import os
-    import signal
-    import time
-
-    workdir, config = smoke_run
-    killed = make_workdir(tmp_path / "killed", config)
-    command = [
-        str(SNAKEMAKE),
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(killed),
-        "--configfile",
-        str(killed / "config.yaml"),
-        "--cores",
-        "2",
-    ]
-    process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    heavy_log = seed_dir(killed, config) / "logs/extract_features"
-    deadline = time.monotonic() + 240
-    while time.monotonic() < deadline and not any(heavy_log.glob("*.cnn.log")):
-        time.sleep(0.2)
-    time.sleep(1.0)  # inside the CNN forward passes
-    os.killpg(process.pid, signal.SIGKILL)
-    process.wait()
-    assert not (killed / "results/tables/claims.csv").exists(), "the run finished before it could be killed"
-    run_snakemake(killed, "--unlock")
-    run_snakemake(killed, "--rerun-incomplete")
-    assert_same_outputs(workdir, killed)
-    assert not list((killed / "results").rglob(".*.tmp-*"))
-
-
 def test_slurm_profile_plans_every_job(smoke_run):
     workdir, _ = smoke_run
     result = run_snakemake(workdir, "-n", "--forceall", "--profile", str(REPO / "profiles/slurm"), "--quiet", "rules")
@@ -600,8 +545,46 @@ def test_slurm_profile_plans_every_job(smoke_run):
         assert rule in text
 
 
-def test_across_seed_tables(smoke_run, tmp_path):
-    """A second seed added to a copy of the smoke run (the shared run stays as it was)."""
+def start_killed_run(workdir, wait_for):
+    """Start Snakemake in `workdir`, SIGKILL its process group a second after a file matching
+    `wait_for` (a glob under workdir) appears, i.e. inside that job; return the file."""
+    import os
+    import signal
+    import time
+
+    command = [
+        str(SNAKEMAKE),
+        "--snakefile",
+        str(REPO / "Snakefile"),
+        "--directory",
+        str(workdir),
+        "--configfile",
+        str(workdir / "config.yaml"),
+        "--cores",
+        "2",
+    ]
+    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    process = subprocess.Popen(
+        command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, env=env
+    )
+    deadline = time.monotonic() + 240
+    while time.monotonic() < deadline and not (found := list(workdir.glob(wait_for))):
+        time.sleep(0.2)
+    assert found, f"{wait_for} never appeared"
+    time.sleep(1.0)  # inside the job
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    return found[0]
+
+
+def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_tables(smoke_run, tmp_path):
+    """A second seed added to a copy of the smoke run (the shared run stays as it was) and
+    SIGKILLed inside its first CNN job, then started again: the run finishes, leaves no
+    temporary file, the killed job's outputs equal those of an uninterrupted run from an empty
+    results/ (its walk and both feature files), and every across-seed table holds both seeds.
+    With the recording round trip (every model table from the same images, byte for byte) and
+    the clusterings test (the paper's tables rebuilt, byte-identical), this is the proof that
+    the same config and seed give the same bytes, for one seed's DAG instead of two."""
     import shutil
 
     workdir = tmp_path / "two_seeds"
@@ -612,18 +595,36 @@ def test_across_seed_tables(smoke_run, tmp_path):
     per_seed = pd.read_csv(seed_dir(workdir, config) / "tables/clustering_quality.csv")
     assert np.allclose(single["silhouette"], per_seed["silhouette"])
     seeds = [config["seeds"][0], config["seeds"][0] + 1]
-    (workdir / "two_seeds.yaml").write_text(yaml.safe_dump(dict(config, seeds=seeds)))
-    run_snakemake(workdir, "--configfile", str(workdir / "two_seeds.yaml"))
+    two_seeds = dict(config, seeds=seeds)
+    (workdir / "config.yaml").write_text(yaml.safe_dump(two_seeds, sort_keys=False))
+    second = workdir / f"results/seed{seeds[1]}"
+
+    killed_log = start_killed_run(workdir, f"results/seed{seeds[1]}/logs/extract_features/*.cnn.log")
+    assert not (second / "tables/claims.csv").exists(), "the run finished before it could be killed"
+    run_snakemake(workdir, "--unlock")
+    run_snakemake(workdir, "--rerun-incomplete")
+    assert not list((workdir / "results").rglob(".*.tmp-*"))
+    finished = run_snakemake(workdir, "-n")
+    assert "Nothing to be done" in finished.stdout + finished.stderr
+
+    arena = killed_log.name.split(".")[0]
+    walk = [f"results/seed{seeds[1]}/{arena}/{name}" for name in ("observations.parquet", "features/cnn.parquet")]
+    walk.append(f"results/seed{seeds[1]}/{arena}/features/multimodal.parquet")
+    uninterrupted = make_workdir(tmp_path / "uninterrupted", two_seeds)
+    run_snakemake(uninterrupted, *walk)
+    for name in walk:
+        assert (workdir / name).read_bytes() == (uninterrupted / name).read_bytes(), name
+
     summary = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (summary["n_seeds"] == 2).all()
-    second = pd.read_csv(workdir / f"results/seed{seeds[1]}/tables/clustering_quality.csv")
-    both = np.vstack([per_seed["silhouette"], second["silhouette"]])
+    other = pd.read_csv(second / "tables/clustering_quality.csv")
+    both = np.vstack([per_seed["silhouette"], other["silhouette"]])
     np.testing.assert_allclose(summary["silhouette"], both.mean(axis=0), rtol=1e-5)
     assert (summary["silhouette_ci95_low"] <= summary["silhouette"]).all()
     assert (summary["silhouette"] <= summary["silhouette_ci95_high"]).all()
     claims = pd.read_csv(workdir / "results/tables/claims.csv")
     assert (claims["n_seeds"] == 2).all() and (claims["n_reproduced"] <= claims["n_testable"]).all()
-    assert not np.array_equal(per_seed["silhouette"], second["silhouette"]), "seeds must be independent replicates"
+    assert not np.array_equal(per_seed["silhouette"], other["silhouette"]), "seeds must be independent replicates"
 
 
 # Per-seed tables of the models, compared row for row between a simulated arena and its

@@ -10,6 +10,7 @@ import hashlib
 import json
 import logging
 import os
+import sys
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -182,6 +183,18 @@ def log_to_file(path: str | Path) -> None:
     root.handlers[:] = [handler]
     root.setLevel(logging.INFO)
     logging.captureWarnings(True)
+    sys.excepthook = _log_uncaught(sys.excepthook)
+
+
+def _log_uncaught(previous):
+    """An excepthook that writes the error that ends a job to its log, where Snakemake's
+    "check log file(s) for error details" sends the user, and then reports it as before."""
+
+    def hook(kind, value, traceback):
+        logging.getLogger("vpce").critical("the job failed", exc_info=(kind, value, traceback))
+        previous(kind, value, traceback)
+
+    return hook
 
 
 FLOAT32 = pa.float32()

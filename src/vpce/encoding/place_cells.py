@@ -207,6 +207,10 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         return self
 
     def _fit_gmm(self, X):
+        # In float64: scikit-learn's diagonal variances are E[x^2] - 2 E[x] mu + mu^2, which
+        # in float32 cancels to below zero on a feature that is nearly constant (the
+        # multimodal features have hundreds) and fails the fit.
+        X64 = X.astype(np.float64)
         mixture = GaussianMixture(
             n_components=self.n_cells,
             covariance_type="diag",
@@ -214,8 +218,8 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             max_iter=self.max_iter,
             tol=self.tol,
             random_state=self.random_state,
-        ).fit(X)
-        self.labels_ = mixture.predict(X).astype(np.int32)
+        ).fit(X64)
+        self.labels_ = mixture.predict(X64).astype(np.int32)
         self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
         self.cluster_centers_ = mixture.means_.astype(X.dtype)
         self.variances_ = np.asarray(mixture.covariances_, dtype=np.float64)

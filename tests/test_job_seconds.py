@@ -1,0 +1,42 @@
+"""benchmarks/job_seconds.py reads a Snakemake log right: job times, threads, free cores."""
+
+from __future__ import annotations
+
+import importlib.util
+
+from conftest import REPO
+
+SPEC = importlib.util.spec_from_file_location("job_seconds", REPO / "benchmarks/job_seconds.py")
+job_seconds = importlib.util.module_from_spec(SPEC)
+SPEC.loader.exec_module(job_seconds)
+
+LOG = """Provided cores: 2
+[Sun Dec 13 19:00:00 2026]
+rule simulate:
+    jobid: 1
+    threads: 1
+[Sun Dec 13 19:00:00 2026]
+rule extract_features:
+    jobid: 2
+    threads: 2
+[Sun Dec 13 19:00:04 2026]
+Finished jobid: 2 (Rule: extract_features)
+[Sun Dec 13 19:00:10 2026]
+Finished jobid: 1 (Rule: simulate)
+[Sun Dec 13 19:00:10 2026]
+rule all:
+    jobid: 0
+[Sun Dec 13 19:00:11 2026]
+Finished jobid: 0 (Rule: all)
+"""
+
+
+def test_jobs_threads_and_the_seconds_with_a_free_core(tmp_path):
+    log = tmp_path / "run.snakemake.log"
+    log.write_text(LOG)
+    jobs, wall, cores = job_seconds.job_times(log)
+    assert (wall, cores) == (11.0, 2)
+    assert jobs.set_index("rule")["seconds"].to_dict() == {"extract_features": 4.0, "simulate": 10.0, "all": 1.0}
+    assert jobs.set_index("rule")["threads"].to_dict() == {"extract_features": 2, "simulate": 1, "all": 1}
+    # 0-4 s: 3 threads busy; 4-10 s: 1 (a free core); 10-11 s: 1; second 11: none.
+    assert job_seconds.seconds_with_a_free_core(jobs, wall, cores) == 6 + 1 + 1
