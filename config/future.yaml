@@ -10,3 +10,24 @@ cells:
     agglomerative: [100]
     gmm: [100]
     motion: [100]
+# Robustness to real-world perturbations ("perceptual noise, changes in lighting and
+# occlusion, and imperfect actuation"): 200 seeded poses of each fitted arena's held-out
+# walk, perturbed at three strengths each, encoded by every model's unchanged cells
+# (results/seed<N>/tables/robustness.csv, robustness_claims.csv, figures/robustness.png).
+robustness:
+  n_poses: 200
+  n_shuffles: 99
+  figure_k: 100
+  perturbations:
+    brightness: [0.1, 0.2, 0.4]        # added, share of full scale
+    contrast: [0.25, 0.5, 0.75]        # share of the contrast removed
+    gaussian_noise: [0.02, 0.05, 0.1]  # sd, share of full scale
+    shot_noise: [0.02, 0.05, 0.1]      # relative photon noise at full scale
+    blur: [1.0, 2.0, 4.0]              # Gaussian sd, pixels (of the 224-pixel image)
+    occlusion: [0.1, 0.25, 0.5]        # share of the image hidden
+    light_direction: [45, 90, 180]     # degrees turned about the vertical
+    light_colour: [0.25, 0.5, 1.0]     # warm tint
+    landmark_recoloured: [1, 2, 4]     # landmarks painted the perimeter's grey
+    landmark_removed: [1, 2, 4]        # landmarks removed
+    position_jitter: [0.05, 0.1, 0.2]  # sd, metres
+    heading_jitter: [5, 10, 20]        # sd, degrees

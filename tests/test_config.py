@@ -439,6 +439,16 @@ def test_probes_are_not_rendered_in_a_dataset(recorded):
         check_config(recorded)
 
 
+def test_a_dataset_takes_image_perturbations_only(recorded):
+    recorded["robustness"] = {"n_poses": 20, "n_shuffles": 19, "figure_k": 100, "perturbations": {"blur": [1.0]}}
+    check_config(recorded)
+    recorded["robustness"]["perturbations"]["light_direction"] = [90.0]
+    with pytest.raises(
+        ConfigError, match=r"robustness.perturbations.light_direction: renders the world again, and \['rec'\] are"
+    ):
+        check_config(recorded)
+
+
 def test_source_settings_of_an_unknown_source(recorded):
     recorded["source_settings"] = {"atlantis": {"close_max_m": 0.4}}
     with pytest.raises(ConfigError, match=r"source_settings: \['atlantis'\] are not in arenas"):

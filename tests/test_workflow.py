@@ -862,3 +862,56 @@ def test_other_clusterings_join_the_tables_and_leave_the_k_means_results_as_they
         "clustering": "motion",
         "seed": config["seeds"][0],
     }
+
+
+def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_path):
+    """`robustness` added to a copy of the smoke run: an image perturbation and three that
+    render again (the world, the light, the pose). Only the new jobs run; every model has a
+    strength-0 row that is its unperturbed self (PV correlation 1, every best cell kept) and a
+    row per strength; each model and perturbation has its sentence; no other table changes."""
+    import shutil
+
+    workdir, config = smoke_run
+    copy = tmp_path / "robustness"
+    shutil.copytree(workdir, copy, symlinks=True)
+    perturbations = {"blur": [3.0], "landmark_removed": [4], "light_direction": [180], "position_jitter": [0.3]}
+    k = config["cells"]["k"][-1]
+    config = dict(config, robustness={"n_poses": 12, "n_shuffles": 19, "figure_k": k, "perturbations": perturbations})
+    (copy / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    result = run_snakemake(copy)
+    log = result.stdout + result.stderr
+    ran = {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+    assert ran == {
+        "perturb",
+        "extract_perturbed_features",
+        "model_robustness",
+        "robustness_tables",
+        "summarise_replicates",
+        "all",
+    }, ran
+
+    tables = seed_dir(copy, config) / "tables"
+    table = pd.read_csv(tables / "robustness.csv")
+    n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
+    assert len(table) == n_models * sum(1 + len(s) for s in perturbations.values())
+    unperturbed = table[table["strength"] == 0]
+    assert np.allclose(unperturbed["pv_correlation"], 1.0) and (unperturbed["same_best_cell"] == 1).all()
+    assert (table["n_poses"] == 12).all() and table["chance_p"].between(1 / 20, 1).all()
+    perturbed = table[table["strength"] > 0]
+    assert (perturbed["pv_correlation"] < 1).all(), "every perturbation changes some pattern"
+    claims = pd.read_csv(tables / "robustness_claims.csv")
+    assert len(claims) == n_models * len(perturbations) and claims["claim"].str.len().gt(0).all()
+    assert (seed_dir(copy, config) / "figures/robustness.png").stat().st_size > 0
+    rendered = pq.read_table(seed_dir(copy, config) / "open/robustness/position_jitter.parquet").to_pandas()
+    source = (
+        pq.read_table(seed_dir(copy, config) / "open/held_out/observations.parquet").to_pandas().set_index("obs_id")
+    )
+    moved = np.hypot(
+        rendered["x"] - source.loc[rendered["source_obs_id"], "x"].to_numpy(),
+        rendered["y"] - source.loc[rendered["source_obs_id"], "y"].to_numpy(),
+    )
+    assert set(rendered["split"]) == {"perturbed"} and (moved > 0).any()
+    for name in ("clustering_quality", "decoding", "claims", "paper_vs_run_table2"):
+        assert (tables / f"{name}.csv").read_bytes() == (seed_dir(workdir, config) / f"tables/{name}.csv").read_bytes()
+    across = pd.read_csv(copy / "results/tables/robustness.csv")
+    assert len(across) == len(table) and (across["n_seeds"] == 1).all()

@@ -30,6 +30,7 @@ from vpce.config import (
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
+from vpce.world.perturbations import RENDER, kind_of
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.recordings import (
     RecordingError,
@@ -156,6 +157,7 @@ def check_config(config: dict) -> None:
         except ProbeSetError as error:
             raise ConfigError(f"probes.{probe_name}: {error}{hint}") from error
     _check_models(config)
+    _check_robustness(config, arenas)
     for key in ("published", "ca1_literature"):
         if not Path(config["report"][key]).is_file():
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
@@ -312,6 +314,43 @@ def _check_model(config: dict, key: str, arena: str, method: str, k: int) -> Non
         raise ConfigError(f"{key}: method {method!r} is not in features.methods {config['features']['methods']}")
     if k not in config["cells"]["k"]:
         raise ConfigError(f"{key}: k = {k} is not in cells.k {config['cells']['k']}")
+
+
+# Perturbations whose strength is a share (of the contrast, of the image): at most 1.
+SHARE_PERTURBATIONS = ("contrast", "occlusion", "light_colour")
+
+
+def _check_robustness(config: dict, arenas: dict) -> None:
+    """The robustness section against the models and sources it perturbs: its figure's k
+    is fitted, strengths increase, shares stay within 1, render perturbations have a
+    simulator, and a landmark count is a whole number the arena has."""
+    section = config.get("robustness")
+    if not section:
+        return
+    if section["figure_k"] not in config["cells"]["k"]:
+        raise ConfigError(f"robustness.figure_k: k = {section['figure_k']} is not in cells.k {config['cells']['k']}")
+    for name, strengths in section["perturbations"].items():
+        key = f"robustness.perturbations.{name}"
+        if list(strengths) != sorted(strengths):
+            raise ConfigError(f"{key}: strengths {strengths} must increase")
+        if name in SHARE_PERTURBATIONS and max(strengths) > 1:
+            raise ConfigError(f"{key}: {max(strengths)} is a share, at most 1")
+        if kind_of(name) != RENDER:
+            continue
+        recorded = [arena for arena in config["cells"]["arenas"] if is_dataset(config, arena)]
+        if recorded:
+            raise ConfigError(
+                f"{key}: renders the world again, and {recorded} are recorded datasets (no simulator); "
+                "give them image perturbations only (brightness, contrast, gaussian_noise, shot_noise, blur, occlusion)"
+            )
+        if name.startswith("landmark_"):
+            for arena in config["cells"]["arenas"]:
+                count = len(arenas[arena].landmarks)
+                bad = [s for s in strengths if s != int(s) or s > count]
+                if bad:
+                    raise ConfigError(
+                        f"{key}: {bad} are not whole numbers of landmarks up to the {count} of arena {arena!r}"
+                    )
 
 
 def _check_models(config: dict) -> None:

@@ -127,6 +127,50 @@ def clusterings_figure(table):
     return fig
 
 
+ROBUSTNESS_MEASURES = {
+    "pv_correlation": "PV correlation with unperturbed",
+    "same_best_cell": "share keeping its most active cell",
+    "median_error_m": "median decoding error (m)",
+}
+
+
+def robustness_figure(table):
+    """Each measure (columns) against strength, a row of panels per perturbation, a line per
+    arena and method; on the error panels the chance level is dashed, and an open marker is a
+    strength at which the code no longer localises better than chance."""
+    perturbations = list(dict.fromkeys(table["perturbation"]))
+    sources = list(dict.fromkeys(zip(table["arena"], table["method"], strict=True)))
+    colours = dict(zip(sources, plt.rcParams["axes.prop_cycle"].by_key()["color"], strict=False))
+    fig, axes = plt.subplots(
+        len(perturbations), len(ROBUSTNESS_MEASURES), figsize=(10, 2.2 * len(perturbations)), squeeze=False
+    )
+    for row, perturbation in enumerate(perturbations):
+        for col, (measure, label) in enumerate(ROBUSTNESS_MEASURES.items()):
+            ax = axes[row, col]
+            for source in sources:
+                rows = table[
+                    (table["perturbation"] == perturbation)
+                    & (table["arena"] == source[0])
+                    & (table["method"] == source[1])
+                ].sort_values("strength")
+                colour = colours[source]
+                ax.plot(
+                    rows["strength"], rows[measure], marker="o", markersize=3, color=colour, label=", ".join(source)
+                )
+                if measure == "median_error_m":
+                    ax.plot(
+                        rows["strength"], rows["chance_median_error_m"], linestyle="--", color=colour, linewidth=0.8
+                    )
+                    lost = rows[~rows["better_than_chance"].astype(bool)]
+                    ax.scatter(lost["strength"], lost[measure], facecolors="white", edgecolors=colour, zorder=3, s=25)
+            ax.set_title(f"{perturbation}: {label}", fontsize=8)
+            ax.set_xlabel("strength", fontsize=7)
+            ax.tick_params(labelsize=7)
+    axes[0, 0].legend(fontsize=6)
+    fig.tight_layout()
+    return fig
+
+
 METRIC_LABELS = {"cosine": "cosine similarity", "pearson": "Pearson correlation", "euclidean": "Euclidean distance"}
 SIDE_COLOURS = ("tab:blue", "tab:orange")
 

@@ -52,6 +52,9 @@ DATASET_IMPORT_SETTINGS = {
 DRAWN_ARENAS = [a for a in ARENAS_IN_USE if source_arena_file(config, a)]
 METHODS = config["features"]["methods"]
 FIT_ARENAS = config["cells"]["arenas"]
+# Robustness to perturbations (opt-in: `robustness` with its perturbations and strengths).
+ROBUSTNESS = config.get("robustness") or {}
+ROBUSTNESS_PERTURBATIONS = ROBUSTNESS.get("perturbations", {})
 # Every fitted model's label, the `k` wildcard: "100" for k-means, "100-gmm" for another.
 MODEL_LABELS = model_labels(config)
 CLUSTERINGS_COMPARED = bool(extra_clusterings(config))
@@ -68,6 +71,7 @@ wildcard_constraints:
     probe_arena="|".join(ARENAS_IN_USE),
     probe_set="|".join(config["probes"]) or "^$",
     method="|".join(METHODS),
+    perturbation="|".join(ROBUSTNESS_PERTURBATIONS) or "^$",
     k=MODEL_LABEL_PATTERN,
 
 
@@ -124,6 +128,59 @@ def model_files(pattern):
     return expand(
         pattern, arena=FIT_ARENAS, method=METHODS, k=MODEL_LABELS, allow_missing=True
     )
+
+
+def robustness_design(arena):
+    """(query walk file under the seed, its split, the decoder's design): the held-out walk
+    against the whole fitted walk where the source has one, else the fitted walk's
+    evaluation split against its formation split."""
+    if has_held_out_walk(config, arena):
+        return "held_out/observations.parquet", "held_out", "held_out_walk"
+    return "observations.parquet", "evaluation", "evaluation"
+
+
+def robustness_walk(wildcards):
+    return f"{run_dir(wildcards)}/{wildcards.arena}/{robustness_design(wildcards.arena)[0]}"
+
+
+def perturb_settings(wildcards):
+    """What a perturb job reads of the config: its strengths, the query draw, and the
+    camera, LiDAR and robot a render perturbation renders with."""
+    return {
+        "seed": int(wildcards.seed),
+        "stream_name": stream_name(config, wildcards.arena),
+        "split": robustness_design(wildcards.arena)[1],
+        "n_poses": ROBUSTNESS["n_poses"],
+        "strengths": ROBUSTNESS_PERTURBATIONS[wildcards.perturbation],
+        **{key: config[key] for key in ("camera", "lidar", "robot")},
+    }
+
+
+def robustness_inputs(wildcards):
+    model = f"{run_dir(wildcards)}/{wildcards.arena}"
+    walk = robustness_design(wildcards.arena)[0]
+    inputs = {
+        "cells": f"{model}/cells/{wildcards.method}_k{wildcards.k}.parquet",
+        "database_observations": f"{model}/observations.parquet",
+        "database_features": f"{model}/features/{wildcards.method}.parquet",
+        "query_observations": f"{model}/{walk}",
+        "query_features": f"{model}/{walk.replace('observations.parquet', '')}features/{wildcards.method}.parquet",
+    }
+    for name in ROBUSTNESS_PERTURBATIONS:
+        inputs[f"{name}.observations"] = f"{model}/robustness/{name}.parquet"
+        inputs[f"{name}.features"] = (
+            f"{model}/robustness/{name}.{wildcards.method}.parquet"
+        )
+    return inputs
+
+
+def model_robustness_settings(wildcards):
+    return {
+        "design": robustness_design(wildcards.arena)[2],
+        "decoder": config["analysis"]["decoder"],
+        "n_shuffles": ROBUSTNESS["n_shuffles"],
+        "stream_name": stream_name(config, wildcards.arena),
+    }
 
 
 def clustering_comparison_inputs(wildcards):
@@ -307,6 +364,14 @@ def summary_keys():
             for name, columns in keys.items()
         }
         keys["clusterings"] = ["arena", "method", "k", "clustering"]
+    if ROBUSTNESS_PERTURBATIONS:
+        model = [
+            "arena",
+            "method",
+            "k",
+            *(["clustering"] if CLUSTERINGS_COMPARED else []),
+        ]
+        keys["robustness"] = [*model, "perturbation", "strength"]
     return keys
 
 
@@ -333,6 +398,11 @@ def seed_targets():
     ]
     if CLUSTERINGS_COMPARED:
         targets.append(f"{RUN}/figures/clusterings.png")
+    if ROBUSTNESS_PERTURBATIONS:
+        targets += [
+            f"{RUN}/tables/robustness_claims.csv",
+            f"{RUN}/figures/robustness.png",
+        ]
     if WALL_EXPERIMENTS:
         targets += [
             f"{RUN}/figures/walls/{name}.png"

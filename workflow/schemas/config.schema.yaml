@@ -16,6 +16,12 @@ $defs:
       arena: {$ref: "#/$defs/name"}
       method: {enum: [multimodal, cnn]}
       k: {type: integer, minimum: 1}
+  strengths:
+    type: array
+    items: {type: number, exclusiveMinimum: 0}
+    minItems: 1
+    uniqueItems: true
+    description: strengths above 0, increasing (strength 0, the unperturbed queries, is always measured)
   cluster_counts:
     type: array
     items: {type: integer, minimum: 2}
@@ -222,6 +228,34 @@ properties:
       max_iter: {type: integer, minimum: 1}
       tol: {type: number, minimum: 0}
       threads: {type: integer, minimum: 1}
+  robustness:
+    type: object
+    additionalProperties: false
+    required: [n_poses, n_shuffles, figure_k, perturbations]
+    description: >-
+      robustness to perturbations (opt-in; absent: none): the query poses rendered or perturbed
+      again and encoded by the unchanged cells (README: Robustness to perturbations)
+    properties:
+      n_poses: {type: integer, minimum: 2, description: seeded query poses (of the held-out walk, else the evaluation split)}
+      n_shuffles: {type: integer, minimum: 19, description: shuffles of the database's poses for the chance distribution (19, the fewest, gives a smallest p of 0.05)}
+      figure_k: {type: integer, minimum: 2, description: the k-means k the figure shows (one of cells.k)}
+      perturbations:
+        type: object
+        additionalProperties: false
+        minProperties: 1
+        properties:
+          brightness: {$ref: "#/$defs/strengths"}
+          contrast: {$ref: "#/$defs/strengths"}
+          gaussian_noise: {$ref: "#/$defs/strengths"}
+          shot_noise: {$ref: "#/$defs/strengths"}
+          blur: {$ref: "#/$defs/strengths"}
+          occlusion: {$ref: "#/$defs/strengths"}
+          light_direction: {$ref: "#/$defs/strengths"}
+          light_colour: {$ref: "#/$defs/strengths"}
+          landmark_recoloured: {$ref: "#/$defs/strengths"}
+          landmark_removed: {$ref: "#/$defs/strengths"}
+          position_jitter: {$ref: "#/$defs/strengths"}
+          heading_jitter: {$ref: "#/$defs/strengths"}
   spatial_encoding:
     type: object
     additionalProperties: false

@@ -58,11 +58,19 @@ class LidarSpec:
         return 2 * np.pi * np.arange(self.beams) / self.beams
 
 
+@dataclass(frozen=True)
+class Lighting:
+    """The TinyRenderer's light: its direction, and its colour (None: pybullet's white)."""
+
+    direction: tuple[float, float, float] = (0.3, -0.4, 1.0)
+    colour: tuple[float, float, float] | None = None
+
+
 class Simulator:
     """One arena loaded in its own pybullet DIRECT client; use as a context manager."""
 
-    def __init__(self, arena: Arena, camera: CameraSpec, lidar: LidarSpec):
-        self.arena, self.camera, self.lidar = arena, camera, lidar
+    def __init__(self, arena: Arena, camera: CameraSpec, lidar: LidarSpec, lighting: Lighting = Lighting()):
+        self.arena, self.camera, self.lidar, self.lighting = arena, camera, lidar, lighting
         self._client = pybullet.connect(pybullet.DIRECT)
         self._texture_dir = tempfile.TemporaryDirectory(prefix="vpce-texture-")
         self._projection = pybullet.computeProjectionMatrixFOV(
@@ -92,6 +100,8 @@ class Simulator:
         eye = [x, y, cam.mount_height]
         target = [x + math.cos(theta), y + math.sin(theta), cam.mount_height]
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1], physicsClientId=self._client)
+        # pybullet's own white light unless a colour is given (a perturbation's).
+        colour = {} if self.lighting.colour is None else {"lightColor": list(self.lighting.colour)}
         faulthandler.dump_traceback_later(RENDER_TIMEOUT_S, exit=True)
         try:
             _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
@@ -101,9 +111,10 @@ class Simulator:
                 projectionMatrix=self._projection,
                 renderer=pybullet.ER_TINY_RENDERER,
                 shadow=0,
-                lightDirection=[0.3, -0.4, 1.0],
+                lightDirection=list(self.lighting.direction),
                 flags=pybullet.ER_NO_SEGMENTATION_MASK,
                 physicsClientId=self._client,
+                **colour,
             )
         finally:
             faulthandler.cancel_dump_traceback_later()

@@ -1,0 +1,203 @@
+"""Steps of `rules/robustness.smk`: render or perturb the query poses under each perturbation,
+then measure every model's code on them (`vpce.analysis.robustness`), in tables and a figure.
+
+The query poses are a seeded subset of `robustness.n_poses` images of the held-out walk
+(an independent exploration) where the source has one, else of the fitted walk's
+evaluation split; the decoder's database is the rest of that design: the whole fitted walk
+(held-out walk) or its formation split.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from vpce.io import (
+    decode_rgb_png,
+    encode_rgb_png,
+    read_metadata,
+    with_metadata,
+    write_csv,
+    write_parquet_batches,
+)
+from vpce.seeds import stream
+from vpce.steps.files import model_columns, read_cells, read_poses
+from vpce.world.observations import observation_batch, observation_schema
+from vpce.world.perturbations import IMAGE, PERTURBATIONS, kind_of, perturb_image, render_setting
+
+log = logging.getLogger("vpce.steps.robustness")
+
+POSE_COLUMNS = ["obs_id", "stop", "x", "y", "theta", "heading", "split"]
+EXTRA_FIELDS = [pa.field("strength", pa.float64()), pa.field("source_obs_id", pa.int64())]
+
+
+def query_poses(walk_file: str, split: str, n_poses: int, rng) -> pd.DataFrame:
+    """A seeded subset of `n_poses` rows of the walk's `split` (all of them when fewer), in obs_id order."""
+    poses = read_poses(walk_file, POSE_COLUMNS)
+    poses = poses[poses["split"] == split].reset_index(drop=True)
+    if len(poses) == 0:
+        raise ValueError(f"{walk_file}: no {split!r} rows to perturb")
+    chosen = np.sort(np.random.default_rng(rng).permutation(len(poses))[: min(n_poses, len(poses))])
+    return poses.iloc[chosen].reset_index(drop=True)
+
+
+def perturbed_batches(walk_file: str, arena_file: str | None, perturbation: str, params: dict):
+    """The schema and record batches of the query poses under `perturbation` at each of its
+    strengths (rows: strength by strength, poses in obs_id order; `source_obs_id` names the
+    unperturbed image, `x`, `y`, `theta`, `heading` where the robot really was)."""
+    seed, name = params["seed"], params["stream_name"]
+    queries = query_poses(walk_file, params["split"], params["n_poses"], stream(seed, "robustness_poses", name))
+    metadata = {
+        "kind": "perturbed_observations",
+        "perturbation": perturbation,
+        "meaning": PERTURBATIONS[perturbation][1],
+        "strengths": params["strengths"],
+        "walk_file": str(walk_file),
+        "split": params["split"],
+        "camera": read_metadata(walk_file).get("camera", {}),
+    }
+    schema = with_metadata(observation_schema(EXTRA_FIELDS), metadata)
+    return schema, _batches(walk_file, arena_file, perturbation, params, queries, schema)
+
+
+def _batches(walk_file, arena_file, perturbation, params, queries, schema):
+    seed, name = params["seed"], params["stream_name"]
+    if kind_of(perturbation) == IMAGE:
+        table = pq.read_table(walk_file, columns=["obs_id", "rgb_png", "depth_png"])
+        by_id = {int(i): position for position, i in enumerate(table.column("obs_id").to_pylist())}
+        rows = [by_id[int(i)] for i in queries["obs_id"]]
+        images = [
+            decode_rgb_png(table.column("rgb_png")[r].as_py(), int(i), walk_file)
+            for r, i in zip(rows, queries["obs_id"], strict=True)
+        ]
+        depth = [table.column("depth_png")[r].as_py() for r in rows]
+    for index, strength in enumerate(params["strengths"]):
+        rng = stream(seed, "perturbation", name, perturbation, repr(float(strength)))
+        if kind_of(perturbation) == IMAGE:
+            poses = queries.copy()
+            rgb_png = [encode_rgb_png(perturb_image(perturbation, image, strength, rng)) for image in images]
+            depth_png = depth
+        else:
+            rgb_png, depth_png, poses = _rendered(arena_file, perturbation, strength, params, queries, rng)
+        poses = poses.assign(
+            source_obs_id=queries["obs_id"].to_numpy(),
+            obs_id=np.arange(len(queries)) + index * len(queries),
+            strength=float(strength),
+            split="perturbed",
+        )
+        log.info("%s at strength %g: %d images", perturbation, strength, len(poses))
+        yield observation_batch(poses, schema, rgb_png, depth_png)
+
+
+def _rendered(arena_file, perturbation, strength, params, queries, rng):
+    from vpce.io import encode_depth_png
+    from vpce.steps.simulation import camera_spec, lidar_spec
+    from vpce.world.arena import load_arena
+    from vpce.world.simulation import Simulator
+
+    setting = render_setting(
+        perturbation, strength, load_arena(arena_file), queries, params["robot"]["collision_radius"], rng
+    )
+    rgb_png, depth_png = [], []
+    with Simulator(setting.arena, camera_spec(params), lidar_spec(params), setting.lighting) as simulator:
+        for x, y, theta in zip(setting.poses["x"], setting.poses["y"], setting.poses["theta"], strict=True):
+            rgb, depth = simulator.render(x, y, theta)
+            rgb_png.append(encode_rgb_png(rgb))
+            depth_png.append(encode_depth_png(depth))
+    return rgb_png, depth_png, setting.poses
+
+
+def perturb(walk_file: str, arena_file: str | None, perturbation: str, params: dict, output: str) -> None:
+    write_parquet_batches(output, *perturbed_batches(walk_file, arena_file, perturbation, params))
+
+
+def _activations(cells, features_file: str, poses: pd.DataFrame, observations_file: str) -> np.ndarray:
+    from vpce.io import read_aligned_vectors
+
+    return cells.transform(read_aligned_vectors(features_file, "feature", poses, observations_file))
+
+
+def model_robustness(files: dict, perturbations: list[str], model: dict, settings: dict, output: str) -> None:
+    """One model's rows of the robustness table (`vpce.analysis.robustness`), a strength-0
+    row (the unperturbed queries) first in each perturbation's.
+
+    `files`: the model's `cells`; the decoder's `database_observations` and
+    `database_features`; the query walk's `query_observations` and `query_features`; and
+    per perturbation `<name>.observations` and `<name>.features`. `settings`: `design`
+    (`held_out_walk`: the whole fitted walk is the database; `evaluation`: its formation
+    split), `decoder`, `n_shuffles`, `stream_name`.
+    """
+    from vpce.analysis.robustness import ROBUSTNESS_COLUMNS, chance_errors, robustness_row
+    from vpce.steps.analysis import decoder_spec, model_rng
+
+    spec = decoder_spec(settings["decoder"])
+    cells = read_cells(files["cells"])
+    database = read_poses(files["database_observations"], POSE_COLUMNS)
+    database_activations = _activations(cells, files["database_features"], database, files["database_observations"])
+    if settings["design"] == "evaluation":
+        keep = (database["split"] == "formation").to_numpy()
+        database, database_activations = database[keep].reset_index(drop=True), database_activations[keep]
+    database_xy, database_heading = database[["x", "y"]].to_numpy(), database["heading"].to_numpy()
+
+    queries = read_poses(files["query_observations"], POSE_COLUMNS).set_index("obs_id", drop=False)
+    query_activations = pd.DataFrame(
+        _activations(cells, files["query_features"], queries.reset_index(drop=True), files["query_observations"]),
+        index=queries.index,
+    )
+    rows, chance = [], None
+    for name in perturbations:
+        perturbed_file = files[f"{name}.observations"]
+        perturbed = read_poses(perturbed_file, [*POSE_COLUMNS, "strength", "source_obs_id"])
+        activations = _activations(cells, files[f"{name}.features"], perturbed, perturbed_file)
+        first = perturbed[perturbed["strength"] == perturbed["strength"].iloc[0]]
+        reference_poses = queries.loc[first["source_obs_id"]].reset_index(drop=True)
+        reference = query_activations.loc[first["source_obs_id"]].to_numpy()
+        reference_xy, reference_heading = reference_poses[["x", "y"]].to_numpy(), reference_poses["heading"].to_numpy()
+        if chance is None:  # the same query poses for every perturbation (one seeded draw)
+            chance = chance_errors(
+                database_activations,
+                database_xy,
+                database_heading,
+                reference,
+                reference_xy,
+                reference_heading,
+                spec,
+                settings["n_shuffles"],
+                model_rng(model, "robustness_chance", settings["stream_name"]),
+            )
+        measured = [(0.0, reference, reference_xy, reference_heading)]
+        for strength, group in perturbed.groupby("strength", sort=False):
+            if not np.array_equal(group["source_obs_id"].to_numpy(), first["source_obs_id"].to_numpy()):
+                raise ValueError(f"{perturbed_file}: strength {strength} has other poses than the first strength")
+            mask = (perturbed["strength"] == strength).to_numpy()
+            measured.append(
+                (float(strength), activations[mask], group[["x", "y"]].to_numpy(), group["heading"].to_numpy())
+            )
+        for strength, patterns, xy, heading in measured:
+            row = robustness_row(
+                reference, patterns, database_activations, database_xy, database_heading, xy, heading, spec, chance
+            )
+            rows.append({"perturbation": name, "strength": strength, **row})
+    table = pd.DataFrame(rows, columns=ROBUSTNESS_COLUMNS)
+    for position, (column, value) in enumerate(model_columns(model).items()):
+        table.insert(position, column, value)
+    write_csv(output, table)
+
+
+def robustness_tables(model_files: list[str], figure_k: int, outputs: dict) -> None:
+    """Every model's rows in `robustness` (a clustering column when any model has one), the
+    strength at which each stops localising better than chance in `robustness_claims`, and
+    the figure of each measure against strength at k = `figure_k`."""
+    from vpce.analysis.robustness import breaking_strengths
+    from vpce.figures import robustness_figure, save_figure
+    from vpce.steps.files import kmeans_rows, model_key_columns, with_clustering_column
+
+    table = with_clustering_column(pd.concat([pd.read_csv(path) for path in model_files], ignore_index=True))
+    write_csv(outputs["table"], table)
+    write_csv(outputs["claims"], breaking_strengths(table, model_key_columns(table)))
+    kmeans = kmeans_rows(table)
+    save_figure(robustness_figure(kmeans[kmeans["k"] == figure_k]), outputs["figure"])

@@ -1,0 +1,234 @@
+"""Robustness to perturbations (issue 15, part 1): each perturbation's known answers, the
+measures of a code under them, and the config checks."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from conftest import REPO
+from vpce.analysis.decoding import DecoderSpec
+from vpce.analysis.robustness import ALPHA, breaking_strengths, chance_errors, pattern_change, robustness_row
+from vpce.config_checks import ConfigError, check_config
+from vpce.world.arena import load_arena
+from vpce.world.perturbations import IMAGE, PERTURBATIONS, RENDER, perturb_image, render_setting
+from vpce.world.simulation import Lighting
+
+IMAGE_PERTURBATIONS = [name for name, (kind, _) in PERTURBATIONS.items() if kind == IMAGE]
+RENDER_PERTURBATIONS = [name for name, (kind, _) in PERTURBATIONS.items() if kind == RENDER]
+
+
+def scene(seed=0) -> np.ndarray:
+    """A textured 48 x 64 image with every value away from the clip limits."""
+    rng = np.random.default_rng(seed)
+    return rng.integers(40, 215, size=(48, 64, 3)).astype(np.uint8)
+
+
+@pytest.mark.parametrize("name", IMAGE_PERTURBATIONS)
+def test_strength_zero_is_the_image_and_more_strength_changes_it_more(name):
+    image = scene()
+    assert np.array_equal(perturb_image(name, image, 0.0, np.random.default_rng(1)), image)
+    strengths = {"blur": [0.5, 1.5, 4.0]}.get(name, [0.05, 0.2, 0.6])
+    changes = [
+        np.abs(perturb_image(name, image, s, np.random.default_rng(1)).astype(float) - image).mean() for s in strengths
+    ]
+    assert 0 < changes[0] < changes[1] < changes[2], changes
+
+
+@pytest.mark.parametrize("name", IMAGE_PERTURBATIONS)
+def test_a_perturbed_image_is_reproducible_from_its_stream(name):
+    image = scene()
+    first = perturb_image(name, image, 0.3, np.random.default_rng(5))
+    assert np.array_equal(first, perturb_image(name, image, 0.3, np.random.default_rng(5)))
+    assert first.dtype == np.uint8 and first.shape == image.shape
+
+
+def test_brightness_adds_its_share_of_full_scale_and_clips():
+    image = np.full((4, 4, 3), 100, np.uint8)
+    assert (perturb_image("brightness", image, 0.2, None) == 151).all()
+    assert (perturb_image("brightness", image, 1.0, None) == 255).all()
+
+
+def test_contrast_one_leaves_the_mean_only():
+    image = scene()
+    flat = perturb_image("contrast", image, 1.0, None)
+    assert flat.min() == flat.max() == round(image.mean())
+
+
+def test_occlusion_hides_its_share_of_the_image_in_grey():
+    image = np.zeros((40, 40, 3), np.uint8)
+    hidden = perturb_image("occlusion", image, 0.25, np.random.default_rng(0))
+    grey = (hidden == 128).all(axis=2)
+    assert grey.sum() == 20 * 20
+    rows, cols = np.nonzero(grey)
+    assert rows.max() - rows.min() == cols.max() - cols.min() == 19  # one square
+
+
+def test_gaussian_noise_has_its_sd():
+    image = np.full((200, 200, 3), 128, np.uint8)
+    noisy = perturb_image("gaussian_noise", image, 0.1, np.random.default_rng(0)).astype(float)
+    assert noisy.std() == pytest.approx(25.5, rel=0.03)
+
+
+def test_shot_noise_grows_with_the_signal_as_photon_noise_does():
+    dark, bright = np.full((200, 200, 3), 40, np.uint8), np.full((200, 200, 3), 200, np.uint8)
+    strength = 0.05  # 400 photons at full scale
+    for image, level in ((dark, 40), (bright, 200)):
+        noisy = perturb_image("shot_noise", image, strength, np.random.default_rng(0)).astype(float)
+        expected_sd = math.sqrt(level / 255 * 400) * 255 / 400
+        assert noisy.std() == pytest.approx(expected_sd, rel=0.05)
+
+
+def test_an_image_perturbation_refuses_a_render_one_and_a_negative_strength():
+    with pytest.raises(ValueError, match="needs the simulator"):
+        perturb_image("position_jitter", scene(), 0.1, None)
+    with pytest.raises(ValueError, match="strength must be >= 0"):
+        perturb_image("blur", scene(), -1, None)
+    with pytest.raises(ValueError, match="unknown perturbation 'fog'"):
+        perturb_image("fog", scene(), 1, None)
+
+
+@pytest.fixture(scope="module")
+def arena():
+    return load_arena(REPO / "resources/arenas/walls.yaml")
+
+
+@pytest.fixture
+def poses():
+    return pd.DataFrame(
+        {
+            "x": [0.0, 0.5, -0.8, 1.2],
+            "y": [0.0, -0.6, 0.9, 0.3],
+            "theta": [0.0, math.pi / 2, math.pi, 7 * math.pi / 4],
+            "heading": [0, 2, 4, 7],
+        }
+    )
+
+
+@pytest.mark.parametrize("name", RENDER_PERTURBATIONS)
+def test_render_strength_zero_is_the_world_as_it_was(name, arena, poses):
+    setting = render_setting(name, 0, arena, poses, 0.25, np.random.default_rng(0))
+    assert setting.arena == arena and setting.lighting == Lighting()
+    pd.testing.assert_frame_equal(setting.poses, poses)
+
+
+def test_light_direction_turns_about_the_vertical(arena, poses):
+    turned = render_setting("light_direction", 90, arena, poses, 0.25, None).lighting.direction
+    np.testing.assert_allclose(turned, (0.4, 0.3, 1.0), atol=1e-12)
+    assert render_setting("light_colour", 1.0, arena, poses, 0.25, None).lighting.colour == (1.0, 0.5, 0.0)
+
+
+def test_landmarks_are_removed_or_recoloured_by_count(arena, poses):
+    removed = render_setting("landmark_removed", 2, arena, poses, 0.25, np.random.default_rng(0)).arena
+    assert len(removed.landmarks) == len(arena.landmarks) - 2
+    recoloured = render_setting("landmark_recoloured", 3, arena, poses, 0.25, np.random.default_rng(0)).arena
+    changed = [a for a, b in zip(arena.landmarks, recoloured.landmarks, strict=True) if a != b]
+    assert len(changed) == 3 and all(
+        b.rgba == arena.perimeter.rgba for b in recoloured.landmarks if b not in arena.landmarks
+    )
+    with pytest.raises(ValueError, match="whole number of landmarks"):
+        render_setting("landmark_removed", 1.5, arena, poses, 0.25, None)
+
+
+def test_position_jitter_keeps_the_robot_clear_of_everything(arena):
+    rng = np.random.default_rng(0)
+    many = pd.DataFrame({"x": rng.uniform(-1, 1, 300), "y": rng.uniform(-1, 1, 300), "theta": 0.0, "heading": 0})
+    many = many[arena.clearance_at(many[["x", "y"]].to_numpy()) >= 0.25].reset_index(drop=True)
+    jittered = render_setting("position_jitter", 0.5, arena, many, 0.25, np.random.default_rng(1)).poses
+    moved = np.hypot(jittered["x"] - many["x"], jittered["y"] - many["y"])
+    assert (arena.clearance_at(jittered[["x", "y"]].to_numpy()) >= 0.25).all()
+    assert moved.median() > 0.2  # most poses really moved
+
+
+def test_heading_jitter_moves_theta_and_names_its_nearest_heading(arena, poses):
+    jittered = render_setting("heading_jitter", 30, arena, poses, 0.25, np.random.default_rng(2)).poses
+    assert not np.allclose(jittered["theta"], poses["theta"])
+    nearest = np.rint(jittered["theta"] / (math.pi / 4)).astype(int) % 8
+    assert (jittered["heading"] == nearest).all()
+
+
+def test_an_unperturbed_code_keeps_every_pattern_and_best_cell():
+    patterns = np.random.default_rng(0).random((30, 6))
+    assert pattern_change(patterns, patterns) == {"pv_correlation": pytest.approx(1.0), "same_best_cell": 1.0}
+    shuffled = patterns[::-1]
+    assert pattern_change(patterns, shuffled)["pv_correlation"] < 0.5
+
+
+def place_code(xy, centres, width=0.5):
+    return np.exp(-((xy[:, None, :] - centres[None]) ** 2).sum(axis=2) / (2 * width**2))
+
+
+def test_a_place_code_localises_better_than_chance_and_noise_breaks_it():
+    rng = np.random.default_rng(0)
+    centres = rng.uniform(-2, 2, size=(40, 2))
+    database_xy, query_xy = rng.uniform(-2, 2, size=(400, 2)), rng.uniform(-2, 2, size=(60, 2))
+    database, queries = place_code(database_xy, centres), place_code(query_xy, centres)
+    heading, query_heading = np.zeros(400, int), np.zeros(60, int)
+    spec = DecoderSpec(n_neighbors=3)
+    chance = chance_errors(database, database_xy, heading, queries, query_xy, query_heading, spec, 19, 1)
+    clean = robustness_row(queries, queries, database, database_xy, heading, query_xy, query_heading, spec, chance)
+    assert clean["better_than_chance"] and clean["chance_p"] == pytest.approx(1 / 20)
+    assert clean["median_error_m"] < 0.2 * clean["chance_median_error_m"]
+    noise = rng.random(queries.shape)  # patterns of nothing
+    broken = robustness_row(queries, noise, database, database_xy, heading, query_xy, query_heading, spec, chance)
+    assert not broken["better_than_chance"] and broken["pv_correlation"] < 0.5
+    assert 1 / 20 <= broken["chance_p"] <= 1 and ALPHA == 0.05
+
+
+def test_the_breaking_strength_is_the_first_that_fails():
+    table = pd.DataFrame(
+        {
+            "arena": "open",
+            "method": "cnn",
+            "k": 5,
+            "perturbation": ["blur"] * 4 + ["brightness"] * 2 + ["contrast"] * 2,
+            "strength": [0, 1, 2, 3, 0, 0.5, 0, 0.5],
+            "better_than_chance": [True, True, False, True, True, True, False, False],
+        }
+    )
+    rows = breaking_strengths(table, ["arena", "method", "k"]).set_index("perturbation")
+    assert rows.loc["blur", "breaks_at"] == 2 and rows.loc["blur", "localises_up_to"] == 1
+    assert "up to strength 1, not at 2" in rows.loc["blur", "claim"]
+    assert np.isnan(rows.loc["brightness", "breaks_at"]) and rows.loc["brightness", "localises_up_to"] == 0.5
+    assert rows.loc["contrast", "claim"] == "contrast: no better than chance even unperturbed"
+
+
+@pytest.fixture
+def config(monkeypatch):
+    monkeypatch.chdir(REPO)
+    return copy.deepcopy(yaml.safe_load((REPO / "config/config.yaml").read_text()))
+
+
+def with_robustness(config, **perturbations):
+    config["robustness"] = {"n_poses": 50, "n_shuffles": 19, "figure_k": 100, "perturbations": perturbations}
+    return config
+
+
+def test_the_schema_names_every_perturbation():
+    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+    assert set(schema["properties"]["robustness"]["properties"]["perturbations"]["properties"]) == set(PERTURBATIONS)
+
+
+@pytest.mark.parametrize(
+    ("perturbations", "message"),
+    [
+        ({"blur": [2.0, 1.0]}, r"robustness.perturbations.blur: strengths \[2.0, 1.0\] must increase"),
+        ({"occlusion": [0.5, 1.5]}, r"robustness.perturbations.occlusion: 1.5 is a share, at most 1"),
+        ({"landmark_removed": [1, 9]}, r"landmark_removed: \[9\] are not whole numbers of landmarks up to the 8"),
+    ],
+)
+def test_bad_robustness_settings_are_refused_naming_the_key(config, perturbations, message):
+    with pytest.raises(ConfigError, match=message):
+        check_config(with_robustness(config, **perturbations))
+
+
+def test_the_robustness_figure_needs_a_fitted_k(config):
+    config = with_robustness(config, blur=[1.0])
+    config["robustness"]["figure_k"] = 7
+    with pytest.raises(ConfigError, match=r"robustness.figure_k: k = 7 is not in cells.k"):
+        check_config(config)
