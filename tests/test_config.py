@@ -132,6 +132,22 @@ def test_replicates_config_is_valid_on_top_of_the_default(config):
     assert len(merged["seeds"]) == 5
 
 
+def test_future_config_is_valid_on_top_of_the_default(config):
+    """Snakemake merges a --configfile key by key (`update_config`), as the README says."""
+    from snakemake.utils import update_config
+
+    future = yaml.safe_load((REPO / "config/future.yaml").read_text())
+    update_config(config, future)
+    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    check_config(config)
+    assert config["cells"]["k"] == [10, 20, 100, 500] and set(config["cells"]["clusterings"]) == {
+        "agglomerative",
+        "gmm",
+        "motion",
+    }
+    assert all(len(strengths) >= 3 for strengths in config["robustness"]["perturbations"].values())
+
+
 @pytest.mark.parametrize(
     "section, key, value, named",
     [
