@@ -75,7 +75,7 @@ def job_times(log: Path) -> tuple[pd.DataFrame, float, int]:
 
 def seconds_with_a_free_core(jobs: pd.DataFrame, wall: float, cores: int) -> int:
     """Whole seconds of the run in which its running jobs held fewer threads than `cores`."""
-    busy = np.zeros(int(wall) + 1)
+    busy = np.zeros(int(wall))
     for start, end, threads in jobs[["start", "end", "threads"]].itertuples(index=False):
         busy[int(start) : int(end)] += threads
     return int((busy < cores).sum())

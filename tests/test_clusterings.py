@@ -77,10 +77,14 @@ def test_an_unknown_clustering_or_a_bad_k_is_refused_by_the_schema(config):
         validate(config, str(SCHEMA))
 
 
-def test_a_clusterings_k_above_the_formation_images_is_refused_naming_its_key(config):
-    config["cells"]["clusterings"] = {"gmm": [100, 50000]}
+def test_a_clusterings_k_must_be_a_k_means_k_the_data_can_give(config):
+    config["cells"]["clusterings"] = {"gmm": [100, 50]}
     validate(config, str(SCHEMA))
-    with pytest.raises(ConfigError, match=r"^cells.clusterings.gmm: \[50000\] exceed the formation observations"):
+    with pytest.raises(ConfigError, match=r"^cells.clusterings.gmm: k = \[50\] not in cells.k \[10, 20, 100, 500\]"):
+        check_config(config)
+    config["cells"]["k"] = [100, 50000]
+    config["cells"]["clusterings"] = {"gmm": [100, 50000]}
+    with pytest.raises(ConfigError, match=r"^cells.k: \[50000\] exceed the formation observations"):
         check_config(config)
 
 
@@ -210,7 +214,7 @@ def test_the_comparison_has_a_row_per_model_at_each_compared_k_with_its_own_numb
     np.testing.assert_allclose(table["close_same_minus_distant_different"], [0.8 - 0.5, 0.7 - 0.6])
     assert table["median_error_m_per_image"].tolist() == [0.4, 0.6]
     assert table["random_centroids_median_error_m_per_image"].tolist() == [0.7, 0.7]
-    assert "place_fields" not in table.columns and "fraction_place_cells" not in table.columns
+    assert "median_spatial_information" not in table.columns and "fraction_place_cells" not in table.columns
 
 
 def test_a_comparison_without_another_clustering_is_refused():

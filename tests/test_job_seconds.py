@@ -38,5 +38,5 @@ def test_jobs_threads_and_the_seconds_with_a_free_core(tmp_path):
     assert (wall, cores) == (11.0, 2)
     assert jobs.set_index("rule")["seconds"].to_dict() == {"extract_features": 4.0, "simulate": 10.0, "all": 1.0}
     assert jobs.set_index("rule")["threads"].to_dict() == {"extract_features": 2, "simulate": 1, "all": 1}
-    # 0-4 s: 3 threads busy; 4-10 s: 1 (a free core); 10-11 s: 1; second 11: none.
-    assert job_seconds.seconds_with_a_free_core(jobs, wall, cores) == 6 + 1 + 1
+    # seconds 0-3: 3 threads busy; 4-9: 1 (a free core); 10: 1 (the target rule).
+    assert job_seconds.seconds_with_a_free_core(jobs, wall, cores) == 6 + 1

@@ -580,11 +580,12 @@ def start_killed_run(workdir, wait_for):
 def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_tables(smoke_run, tmp_path):
     """A second seed added to a copy of the smoke run (the shared run stays as it was) and
     SIGKILLed inside its first CNN job, then started again: the run finishes, leaves no
-    temporary file, the killed job's outputs equal those of an uninterrupted run from an empty
-    results/ (its walk and both feature files), and every across-seed table holds both seeds.
-    With the recording round trip (every model table from the same images, byte for byte) and
-    the clusterings test (the paper's tables rebuilt, byte-identical), this is the proof that
-    the same config and seed give the same bytes, for one seed's DAG instead of two."""
+    temporary file, and every across-seed table holds both seeds. The killed arena's branch
+    of that seed (its walk, both feature files, every model's cells, activations and Table 2
+    rows, its groups and its arena view) is byte-identical to an uninterrupted run of the
+    same files from an empty results/: the proof that a resumed run and a fresh one with
+    the same config and seed give the same Parquet, CSV and PNG bytes. (The old separate
+    kill-and-resume run of the whole DAG cost one more smoke DAG.)"""
     import shutil
 
     workdir = tmp_path / "two_seeds"
@@ -608,12 +609,21 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     assert "Nothing to be done" in finished.stdout + finished.stderr
 
     arena = killed_log.name.split(".")[0]
-    walk = [f"results/seed{seeds[1]}/{arena}/{name}" for name in ("observations.parquet", "features/cnn.parquet")]
-    walk.append(f"results/seed{seeds[1]}/{arena}/features/multimodal.parquet")
+    branch = f"results/seed{seeds[1]}/{arena}"
+    files = [f"{branch}/observations.parquet", f"{branch}/experiments/spatial_groups.parquet"]
+    files.append(f"results/seed{seeds[1]}/figures/arena_views/{arena}.png")
+    for method in config["features"]["methods"]:
+        files.append(f"{branch}/features/{method}.parquet")
+        for k in config["cells"]["k"]:
+            files += [
+                f"{branch}/cells/{method}_k{k}.parquet",
+                f"{branch}/activations/{method}_k{k}/evaluation.parquet",
+                f"{branch}/experiments/spatial_encoding/{method}_k{k}.csv",
+            ]
     uninterrupted = make_workdir(tmp_path / "uninterrupted", two_seeds)
-    run_snakemake(uninterrupted, *walk)
-    for name in walk:
-        assert (workdir / name).read_bytes() == (uninterrupted / name).read_bytes(), name
+    run_snakemake(uninterrupted, *files)
+    different = [name for name in files if (workdir / name).read_bytes() != (uninterrupted / name).read_bytes()]
+    assert not different, different
 
     summary = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (summary["n_seeds"] == 2).all()
@@ -874,7 +884,15 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
     workdir, config = smoke_run
     copy = tmp_path / "robustness"
     shutil.copytree(workdir, copy, symlinks=True)
-    perturbations = {"blur": [3.0], "landmark_removed": [4], "light_direction": [180], "position_jitter": [0.3]}
+    # brightness 0.001 (a quarter of a grey level) rounds back to the same pixels: its row
+    # must equal the unperturbed one, through perturb, extraction and alignment.
+    perturbations = {
+        "brightness": [0.001],
+        "blur": [3.0],
+        "landmark_removed": [4],
+        "light_direction": [180],
+        "position_jitter": [0.3],
+    }
     k = config["cells"]["k"][-1]
     config = dict(config, robustness={"n_poses": 12, "n_shuffles": 19, "figure_k": k, "perturbations": perturbations})
     (copy / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
@@ -892,12 +910,18 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
 
     tables = seed_dir(copy, config) / "tables"
     table = pd.read_csv(tables / "robustness.csv")
+    config_model_columns = ["arena", "method", "k"]
     n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
     assert len(table) == n_models * sum(1 + len(s) for s in perturbations.values())
     unperturbed = table[table["strength"] == 0]
     assert np.allclose(unperturbed["pv_correlation"], 1.0) and (unperturbed["same_best_cell"] == 1).all()
     assert (table["n_poses"] == 12).all() and table["chance_p"].between(1 / 20, 1).all()
-    perturbed = table[table["strength"] > 0]
+    measures = ["pv_correlation", "same_best_cell", "median_error_m", "heading_accuracy", "chance_p"]
+    no_op = table[table["perturbation"] == "brightness"].set_index([*config_model_columns, "strength"])
+    pd.testing.assert_frame_equal(
+        no_op.xs(0.001, level="strength")[measures], no_op.xs(0.0, level="strength")[measures], obj="no-op"
+    )
+    perturbed = table[(table["strength"] > 0) & (table["perturbation"] != "brightness")]
     assert (perturbed["pv_correlation"] < 1).all(), "every perturbation changes some pattern"
     claims = pd.read_csv(tables / "robustness_claims.csv")
     assert len(claims) == n_models * len(perturbations) and claims["claim"].str.len().gt(0).all()

@@ -30,7 +30,7 @@ from vpce.config import (
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
-from vpce.world.perturbations import RENDER, kind_of
+from vpce.world.perturbations import IMAGE, PERTURBATIONS, RENDER, kind_of
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.recordings import (
     RecordingError,
@@ -102,15 +102,19 @@ def check_config(config: dict) -> None:
         )
     recordings = {name: _check_dataset(config, name, entry) for name, entry in config.get("datasets", {}).items()}
     most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
-    k_lists = {"cells.k": config["cells"]["k"]}
-    k_lists.update({f"cells.clusterings.{name}": ks for name, ks in extra_clusterings(config).items()})
-    for arena in config["cells"]["arenas"]:
+    for name, ks in extra_clusterings(config).items():
+        unpaired = [k for k in ks if k not in config["cells"]["k"]]
+        if unpaired:
+            raise ConfigError(
+                f"cells.clusterings.{name}: k = {unpaired} not in cells.k {config['cells']['k']}: a clustering is "
+                "compared with the k-means cells of the same k"
+            )
+    for arena in config["cells"]["arenas"]:  # the other clusterings' k are k-means k (above)
         most = recordings[arena]["n_formation"] if arena in recordings else most_formation
-        for key, ks in k_lists.items():
-            too_many = [k for k in ks if k > most]
-            if too_many:
-                limit = f"dataset {arena!r} has" if arena in recordings else "exploration.iterations can give"
-                raise ConfigError(f"{key}: {too_many} exceed the formation observations {limit} ({most})")
+        too_many = [k for k in config["cells"]["k"] if k > most]
+        if too_many:
+            limit = f"dataset {arena!r} has" if arena in recordings else "exploration.iterations can give"
+            raise ConfigError(f"cells.k: {too_many} exceed the formation observations {limit} ({most})")
     for probe_name, render_in in config["probes"].items():
         recorded = [arena for arena in render_in if is_dataset(config, arena)]
         if recorded:
@@ -341,7 +345,7 @@ def _check_robustness(config: dict, arenas: dict) -> None:
         if recorded:
             raise ConfigError(
                 f"{key}: renders the world again, and {recorded} are recorded datasets (no simulator); "
-                "give them image perturbations only (brightness, contrast, gaussian_noise, shot_noise, blur, occlusion)"
+                f"give them image perturbations only ({', '.join(n for n in PERTURBATIONS if kind_of(n) == IMAGE)})"
             )
         if name.startswith("landmark_"):
             for arena in config["cells"]["arenas"]:

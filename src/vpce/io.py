@@ -183,7 +183,8 @@ def log_to_file(path: str | Path) -> None:
     root.handlers[:] = [handler]
     root.setLevel(logging.INFO)
     logging.captureWarnings(True)
-    sys.excepthook = _log_uncaught(sys.excepthook)
+    if not getattr(sys.excepthook, "logs_to_file", False):  # once per process
+        sys.excepthook = _log_uncaught(sys.excepthook)
 
 
 def _log_uncaught(previous):
@@ -194,6 +195,7 @@ def _log_uncaught(previous):
         logging.getLogger("vpce").critical("the job failed", exc_info=(kind, value, traceback))
         previous(kind, value, traceback)
 
+    hook.logs_to_file = True
     return hook
 
 

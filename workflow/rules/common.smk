@@ -131,16 +131,23 @@ def model_files(pattern):
 
 
 def robustness_design(arena):
-    """(query walk file under the seed, its split, the decoder's design): the held-out walk
+    """(the split the query poses come from, the decoder's design): the held-out walk
     against the whole fitted walk where the source has one, else the fitted walk's
     evaluation split against its formation split."""
     if has_held_out_walk(config, arena):
-        return "held_out/observations.parquet", "held_out", "held_out_walk"
-    return "observations.parquet", "evaluation", "evaluation"
+        return "held_out", "held_out_walk"
+    return "evaluation", "evaluation"
+
+
+def robustness_query_walk(wildcards):
+    """The folder of the walk the query poses come from (its observations and features/)."""
+    if has_held_out_walk(config, wildcards.arena):
+        return held_out_walk_dir(wildcards)
+    return f"{run_dir(wildcards)}/{wildcards.arena}"
 
 
 def robustness_walk(wildcards):
-    return f"{run_dir(wildcards)}/{wildcards.arena}/{robustness_design(wildcards.arena)[0]}"
+    return f"{robustness_query_walk(wildcards)}/observations.parquet"
 
 
 def perturb_settings(wildcards):
@@ -149,7 +156,7 @@ def perturb_settings(wildcards):
     return {
         "seed": int(wildcards.seed),
         "stream_name": stream_name(config, wildcards.arena),
-        "split": robustness_design(wildcards.arena)[1],
+        "split": robustness_design(wildcards.arena)[0],
         "n_poses": ROBUSTNESS["n_poses"],
         "strengths": ROBUSTNESS_PERTURBATIONS[wildcards.perturbation],
         **{key: config[key] for key in ("camera", "lidar", "robot")},
@@ -158,13 +165,13 @@ def perturb_settings(wildcards):
 
 def robustness_inputs(wildcards):
     model = f"{run_dir(wildcards)}/{wildcards.arena}"
-    walk = robustness_design(wildcards.arena)[0]
+    walk = robustness_query_walk(wildcards)
     inputs = {
         "cells": f"{model}/cells/{wildcards.method}_k{wildcards.k}.parquet",
         "database_observations": f"{model}/observations.parquet",
         "database_features": f"{model}/features/{wildcards.method}.parquet",
-        "query_observations": f"{model}/{walk}",
-        "query_features": f"{model}/{walk.replace('observations.parquet', '')}features/{wildcards.method}.parquet",
+        "query_observations": f"{walk}/observations.parquet",
+        "query_features": f"{walk}/features/{wildcards.method}.parquet",
     }
     for name in ROBUSTNESS_PERTURBATIONS:
         inputs[f"{name}.observations"] = f"{model}/robustness/{name}.parquet"
@@ -176,7 +183,7 @@ def robustness_inputs(wildcards):
 
 def model_robustness_settings(wildcards):
     return {
-        "design": robustness_design(wildcards.arena)[2],
+        "design": robustness_design(wildcards.arena)[1],
         "decoder": config["analysis"]["decoder"],
         "n_shuffles": ROBUSTNESS["n_shuffles"],
         "stream_name": stream_name(config, wildcards.arena),
@@ -260,11 +267,16 @@ def experiments_of_model(wildcards):
     }
 
 
+def held_out_walk_dir(wildcards):
+    """Where a source's held-out walk lives (its observations and features/)."""
+    return f"{run_dir(wildcards)}/{wildcards.arena}/held_out"
+
+
 def held_out_inputs(wildcards):
     """The held-out walk of this model's arena, when the config asks for it."""
     if not has_held_out_walk(config, wildcards.arena):
         return {}
-    walk = f"{run_dir(wildcards)}/{wildcards.arena}/held_out"
+    walk = held_out_walk_dir(wildcards)
     return {
         "held_out_observations": f"{walk}/observations.parquet",
         "held_out_features": f"{walk}/features/{wildcards.method}.parquet",
@@ -354,25 +366,23 @@ def summary_keys():
     keys = {**SUMMARY_KEYS}
     if config["analysis"]["enabled"]:
         keys.update(ANALYSIS_SUMMARY_KEYS)
+    model = ["arena", "method", "k"]
     if CLUSTERINGS_COMPARED:
         keys = {
-            name: (
-                [*columns[:3], "clustering", *columns[3:]]
-                if name in MODEL_TABLES
-                else columns
-            )
+            name: with_clustering_key(columns) if name in MODEL_TABLES else columns
             for name, columns in keys.items()
         }
-        keys["clusterings"] = ["arena", "method", "k", "clustering"]
+        model = with_clustering_key(model)
+        keys["clusterings"] = model
     if ROBUSTNESS_PERTURBATIONS:
-        model = [
-            "arena",
-            "method",
-            "k",
-            *(["clustering"] if CLUSTERINGS_COMPARED else []),
-        ]
         keys["robustness"] = [*model, "perturbation", "strength"]
     return keys
+
+
+def with_clustering_key(columns):
+    """A table's key columns with `clustering` after `k`."""
+    at = columns.index("k") + 1
+    return [*columns[:at], "clustering", *columns[at:]]
 
 
 def seed_targets():

@@ -67,7 +67,8 @@ def perturbed_batches(walk_file: str, arena_file: str | None, perturbation: str,
 def _batches(walk_file, arena_file, perturbation, params, queries, schema):
     seed, name = params["seed"], params["stream_name"]
     if kind_of(perturbation) == IMAGE:
-        table = pq.read_table(walk_file, columns=["obs_id", "rgb_png", "depth_png"])
+        wanted = [("obs_id", "in", [int(i) for i in queries["obs_id"]])]
+        table = pq.read_table(walk_file, columns=["obs_id", "rgb_png", "depth_png"], filters=wanted)
         by_id = {int(i): position for position, i in enumerate(table.column("obs_id").to_pylist())}
         rows = [by_id[int(i)] for i in queries["obs_id"]]
         images = [
@@ -76,7 +77,10 @@ def _batches(walk_file, arena_file, perturbation, params, queries, schema):
         ]
         depth = [table.column("depth_png")[r].as_py() for r in rows]
     for index, strength in enumerate(params["strengths"]):
-        rng = stream(seed, "perturbation", name, perturbation, repr(float(strength)))
+        # The same draws at every strength (common random numbers): the noise is scaled,
+        # the occluder and the jitter keep their place and direction, and the landmarks
+        # taken at a larger count include those of a smaller, so curves compare strengths.
+        rng = stream(seed, "perturbation", name, perturbation)
         if kind_of(perturbation) == IMAGE:
             poses = queries.copy()
             rgb_png = [encode_rgb_png(perturb_image(perturbation, image, strength, rng)) for image in images]
@@ -148,7 +152,25 @@ def model_robustness(files: dict, perturbations: list[str], model: dict, setting
         _activations(cells, files["query_features"], queries.reset_index(drop=True), files["query_observations"]),
         index=queries.index,
     )
-    rows, chance = [], None
+    rows, chances = [], {}
+
+    def chance_at(patterns_xy, patterns_heading, reference):
+        """The chance distribution at these query poses (one per pose set: jitter moves them)."""
+        key = (patterns_xy.tobytes(), patterns_heading.tobytes())
+        if key not in chances:
+            chances[key] = chance_errors(
+                database_activations,
+                database_xy,
+                database_heading,
+                reference,
+                patterns_xy,
+                patterns_heading,
+                spec,
+                settings["n_shuffles"],
+                model_rng(model, "robustness_chance", settings["stream_name"]),
+            )
+        return chances[key]
+
     for name in perturbations:
         perturbed_file = files[f"{name}.observations"]
         perturbed = read_poses(perturbed_file, [*POSE_COLUMNS, "strength", "source_obs_id"])
@@ -157,18 +179,6 @@ def model_robustness(files: dict, perturbations: list[str], model: dict, setting
         reference_poses = queries.loc[first["source_obs_id"]].reset_index(drop=True)
         reference = query_activations.loc[first["source_obs_id"]].to_numpy()
         reference_xy, reference_heading = reference_poses[["x", "y"]].to_numpy(), reference_poses["heading"].to_numpy()
-        if chance is None:  # the same query poses for every perturbation (one seeded draw)
-            chance = chance_errors(
-                database_activations,
-                database_xy,
-                database_heading,
-                reference,
-                reference_xy,
-                reference_heading,
-                spec,
-                settings["n_shuffles"],
-                model_rng(model, "robustness_chance", settings["stream_name"]),
-            )
         measured = [(0.0, reference, reference_xy, reference_heading)]
         for strength, group in perturbed.groupby("strength", sort=False):
             if not np.array_equal(group["source_obs_id"].to_numpy(), first["source_obs_id"].to_numpy()):
@@ -178,6 +188,7 @@ def model_robustness(files: dict, perturbations: list[str], model: dict, setting
                 (float(strength), activations[mask], group[["x", "y"]].to_numpy(), group["heading"].to_numpy())
             )
         for strength, patterns, xy, heading in measured:
+            chance = chance_at(xy, heading, reference)
             row = robustness_row(
                 reference, patterns, database_activations, database_xy, database_heading, xy, heading, spec, chance
             )
