@@ -4,7 +4,7 @@ Usage: .venv/bin/python benchmarks/bench_simulation.py [--arena walls] [--config
 
 Runs, in one process: (1) bare `getCameraImage` at the configured resolution on the
 arena's scene, (2) the full simulate step (exploration, rendering, PNG encoding, Parquet)
-at the configured (paper) scale. Prints both rates, their ratio (target >= 0.8) and the
+at the configured (paper) scale. Prints both rates, their ratio (issue 14's target >= 0.95) and the
 wall time of (2) (target: under 3 minutes per arena at paper scale).
 """
 
@@ -54,13 +54,15 @@ def main() -> None:
     parser.add_argument("--config", default="config/config.yaml")
     parser.add_argument("--arena", default="walls")
     parser.add_argument("--bare-images", type=int, default=500)
+    parser.add_argument("--seed", type=int, default=None, help="the walk's seed (default: the config's first)")
     args = parser.parse_args()
     config = yaml.safe_load(Path(args.config).read_text())
     arena_file = arena_path(config, args.arena)
     arena = load_arena(arena_file)
     camera, lidar = camera_spec(config), lidar_spec(config)
 
-    params = {key: config[key] for key in ("seed", "camera", "lidar", "robot", "exploration")}
+    params = {key: config[key] for key in ("camera", "lidar", "robot", "exploration")}
+    params["seed"] = config["seeds"][0] if args.seed is None else args.seed  # as the rule's seed wildcard
     params["batch_size"] = config["render"]["batch_size"]
     with tempfile.TemporaryDirectory() as tmp:
         output = Path(tmp) / "observations.parquet"
@@ -76,7 +78,7 @@ def main() -> None:
     print(f"arena {args.arena}, {camera.width}x{camera.height}, iterations {config['exploration']['iterations']}")
     print(f"bare getCameraImage      : {bare:8.1f} img/s ({len(poses)} of the same poses)")
     print(f"simulate rule code path  : {rule_rate:8.1f} img/s ({n_images} images in {elapsed:.1f} s, {size_mb:.1f} MB)")
-    print(f"ratio rule / bare        : {rule_rate / bare:8.2f} (target >= 0.8)")
+    print(f"ratio rule / bare        : {rule_rate / bare:8.2f} (issue 14's target >= 0.95)")
     print(f"paper-scale wall time    : {elapsed:8.1f} s (target <= 180 s per arena)")
 
 
