@@ -30,7 +30,7 @@ from vpce.config import (
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
-from vpce.world.perturbations import IMAGE, PERTURBATIONS, RENDER, kind_of
+from vpce.world.perturbations import IMAGE, PERTURBATIONS, RENDER, SHARES, kind_of
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.recordings import (
     RecordingError,
@@ -320,10 +320,6 @@ def _check_model(config: dict, key: str, arena: str, method: str, k: int) -> Non
         raise ConfigError(f"{key}: k = {k} is not in cells.k {config['cells']['k']}")
 
 
-# Perturbations whose strength is a share (of the contrast, of the image): at most 1.
-SHARE_PERTURBATIONS = ("contrast", "occlusion", "light_colour")
-
-
 def _check_robustness(config: dict, arenas: dict) -> None:
     """The robustness section against the models and sources it perturbs: its figure's k
     is fitted, strengths increase, shares stay within 1, render perturbations have a
@@ -337,7 +333,7 @@ def _check_robustness(config: dict, arenas: dict) -> None:
         key = f"robustness.perturbations.{name}"
         if list(strengths) != sorted(strengths):
             raise ConfigError(f"{key}: strengths {strengths} must increase")
-        if name in SHARE_PERTURBATIONS and max(strengths) > 1:
+        if name in SHARES and max(strengths) > 1:
             raise ConfigError(f"{key}: {max(strengths)} is a share, at most 1")
         if kind_of(name) != RENDER:
             continue

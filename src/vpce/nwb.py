@@ -63,12 +63,13 @@ def model_nwb_file(poses: pd.DataFrame, activations: np.ndarray, provenance: dic
     if len(obs_id) != len(activations) or not np.all(np.diff(obs_id) > 0):
         raise ValueError("poses must be in increasing obs_id order, one row per activation row")
     model = provenance["model"]
-    clustering = f"_{model['clustering']}" if "clustering" in model else ""  # none for k-means
-    name = f"vpce_{model['arena']}_{model['method']}_k{model['k']}{clustering}_seed{model['seed']}"
+    clustering = model.get("clustering")  # none for k-means: its names stay as they were
+    label = f"k{model['k']}_{clustering}" if clustering else f"k{model['k']}"
+    cells = f"k = {model['k']}, {clustering}" if clustering else f"k = {model['k']}"
+    name = f"vpce_{model['arena']}_{model['method']}_{label}_seed{model['seed']}"
     nwb = NWBFile(
         session_description=(
-            f"VPCE place cells ({model['method']} features, k = {model['k']}{clustering.replace('_', ', ')}) "
-            "of a simulated robot's exploration "
+            f"VPCE place cells ({model['method']} features, {cells}) of a simulated robot's exploration "
             f"of arena {arena['name']!r}, seed {model['seed']}; one time step is one camera image"
         ),
         identifier=f"{name}_{provenance['cells_sha256'][:16]}",

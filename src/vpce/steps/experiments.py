@@ -16,12 +16,12 @@ from vpce.io import frame_table, read_metadata, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
     evaluation_poses,
-    model_columns,
     probe_activations,
     read_activations,
     read_poses,
     read_yaml,
     with_clustering_column,
+    with_model_columns_first,
 )
 from vpce.world.arena import load_arena, optional_arena
 from vpce.world.headings import HEADING_STEP
@@ -54,10 +54,7 @@ def draw_spatial_groups(
 def spatial_encoding_rows(groups_file: str, activations_file: str, model: dict) -> pd.DataFrame:
     """Table 2 rows of one model (`model`: its arena, method and k, and its clustering if not k-means)."""
     groups = pq.read_table(groups_file).to_pandas()
-    table = spatial_encoding(groups, *read_activations(activations_file))
-    for position, (column, value) in enumerate(model_columns(model).items()):
-        table.insert(position, column, value)
-    return table
+    return with_model_columns_first(spatial_encoding(groups, *read_activations(activations_file)), model)
 
 
 def spatial_encoding_table(groups_file: str, activations_file: str, model: dict, output: str) -> None:

@@ -45,6 +45,13 @@ def model_columns(model: dict) -> dict:
     return {column: model[column] for column in columns}
 
 
+def with_model_columns_first(table: pd.DataFrame, model: dict) -> pd.DataFrame:
+    """`table` (changed in place and returned) with the columns naming `model` in front."""
+    for position, (column, value) in enumerate(model_columns(model).items()):
+        table.insert(position, column, value)
+    return table
+
+
 def model_key_columns(table: pd.DataFrame) -> list[str]:
     """The columns that name a model in `table`: with `clustering` where it has one."""
     return [*MODEL_COLUMNS, CLUSTERING] if CLUSTERING in table.columns else list(MODEL_COLUMNS)
@@ -136,9 +143,16 @@ def stop_positions(observations_file: str) -> np.ndarray:
     return poses.drop_duplicates("stop").sort_values("stop")[["x", "y"]].to_numpy()
 
 
-def images_of(observations_file: str, obs_ids) -> list[np.ndarray]:
+def encoded_images_of(observations_file: str, obs_ids, columns=("rgb_png",)) -> dict[str, list[bytes]]:
+    """The encoded images (`rgb_png`, `depth_png`) of `obs_ids`, in their order, reading only those rows."""
     table = pq.read_table(
-        observations_file, columns=["obs_id", "rgb_png"], filters=[("obs_id", "in", list(map(int, obs_ids)))]
+        observations_file, columns=["obs_id", *columns], filters=[("obs_id", "in", list(map(int, obs_ids)))]
     )
-    by_id = dict(zip(table.column("obs_id").to_pylist(), table.column("rgb_png").to_pylist(), strict=True))
-    return [decode_rgb_png(by_id[int(i)], int(i), observations_file) for i in obs_ids]
+    row_of = {obs_id: row for row, obs_id in enumerate(table.column("obs_id").to_pylist())}
+    rows = [row_of[int(i)] for i in obs_ids]
+    return {column: [table.column(column)[row].as_py() for row in rows] for column in columns}
+
+
+def images_of(observations_file: str, obs_ids) -> list[np.ndarray]:
+    encoded = encoded_images_of(observations_file, obs_ids)["rgb_png"]
+    return [decode_rgb_png(data, int(i), observations_file) for data, i in zip(encoded, obs_ids, strict=True)]

@@ -14,19 +14,19 @@ import logging
 import numpy as np
 import pandas as pd
 import pyarrow as pa
-import pyarrow.parquet as pq
 
 from vpce.io import (
     decode_rgb_png,
     encode_rgb_png,
+    read_aligned_vectors,
     read_metadata,
     with_metadata,
     write_csv,
     write_parquet_batches,
 )
 from vpce.seeds import stream
-from vpce.steps.files import model_columns, read_cells, read_poses
-from vpce.world.observations import observation_batch, observation_schema
+from vpce.steps.files import encoded_images_of, read_cells, read_poses, with_model_columns_first
+from vpce.world.observations import observation_batch, observation_schema, render_batches
 from vpce.world.perturbations import IMAGE, PERTURBATIONS, kind_of, perturb_image, render_setting
 
 log = logging.getLogger("vpce.steps.robustness")
@@ -67,38 +67,31 @@ def perturbed_batches(walk_file: str, arena_file: str | None, perturbation: str,
 def _batches(walk_file, arena_file, perturbation, params, queries, schema):
     seed, name = params["seed"], params["stream_name"]
     if kind_of(perturbation) == IMAGE:
-        wanted = [("obs_id", "in", [int(i) for i in queries["obs_id"]])]
-        table = pq.read_table(walk_file, columns=["obs_id", "rgb_png", "depth_png"], filters=wanted)
-        by_id = {int(i): position for position, i in enumerate(table.column("obs_id").to_pylist())}
-        rows = [by_id[int(i)] for i in queries["obs_id"]]
-        images = [
-            decode_rgb_png(table.column("rgb_png")[r].as_py(), int(i), walk_file)
-            for r, i in zip(rows, queries["obs_id"], strict=True)
-        ]
-        depth = [table.column("depth_png")[r].as_py() for r in rows]
+        encoded = encoded_images_of(walk_file, queries["obs_id"], ("rgb_png", "depth_png"))
+        pairs = zip(encoded["rgb_png"], queries["obs_id"], strict=True)
+        images = [decode_rgb_png(data, int(i), walk_file) for data, i in pairs]
     for index, strength in enumerate(params["strengths"]):
         # The same draws at every strength (common random numbers): the noise is scaled,
         # the occluder and the jitter keep their place and direction, and the landmarks
         # taken at a larger count include those of a smaller, so curves compare strengths.
         rng = stream(seed, "perturbation", name, perturbation)
+        labels = {
+            "source_obs_id": queries["obs_id"].to_numpy(),
+            "obs_id": np.arange(len(queries)) + index * len(queries),
+            "strength": float(strength),
+            "split": "perturbed",
+        }
+        log.info("%s at strength %g: %d images", perturbation, strength, len(queries))
         if kind_of(perturbation) == IMAGE:
-            poses = queries.copy()
             rgb_png = [encode_rgb_png(perturb_image(perturbation, image, strength, rng)) for image in images]
-            depth_png = depth
+            yield observation_batch(queries.assign(**labels), schema, rgb_png, encoded["depth_png"])
         else:
-            rgb_png, depth_png, poses = _rendered(arena_file, perturbation, strength, params, queries, rng)
-        poses = poses.assign(
-            source_obs_id=queries["obs_id"].to_numpy(),
-            obs_id=np.arange(len(queries)) + index * len(queries),
-            strength=float(strength),
-            split="perturbed",
-        )
-        log.info("%s at strength %g: %d images", perturbation, strength, len(poses))
-        yield observation_batch(poses, schema, rgb_png, depth_png)
+            yield from _rendered(arena_file, perturbation, strength, params, queries, labels, schema, rng)
 
 
-def _rendered(arena_file, perturbation, strength, params, queries, rng):
-    from vpce.io import encode_depth_png
+def _rendered(arena_file, perturbation, strength, params, queries, labels, schema, rng):
+    """The simulator's batches of the queries in the world, light and poses of a render
+    perturbation (the poses rendered are where the robot really was)."""
     from vpce.steps.simulation import camera_spec, lidar_spec
     from vpce.world.arena import load_arena
     from vpce.world.simulation import Simulator
@@ -106,13 +99,8 @@ def _rendered(arena_file, perturbation, strength, params, queries, rng):
     setting = render_setting(
         perturbation, strength, load_arena(arena_file), queries, params["robot"]["collision_radius"], rng
     )
-    rgb_png, depth_png = [], []
     with Simulator(setting.arena, camera_spec(params), lidar_spec(params), setting.lighting) as simulator:
-        for x, y, theta in zip(setting.poses["x"], setting.poses["y"], setting.poses["theta"], strict=True):
-            rgb, depth = simulator.render(x, y, theta)
-            rgb_png.append(encode_rgb_png(rgb))
-            depth_png.append(encode_depth_png(depth))
-    return rgb_png, depth_png, setting.poses
+        yield from render_batches(simulator, setting.poses.assign(**labels), schema, len(queries))
 
 
 def perturb(walk_file: str, arena_file: str | None, perturbation: str, params: dict, output: str) -> None:
@@ -120,8 +108,6 @@ def perturb(walk_file: str, arena_file: str | None, perturbation: str, params: d
 
 
 def _activations(cells, features_file: str, poses: pd.DataFrame, observations_file: str) -> np.ndarray:
-    from vpce.io import read_aligned_vectors
-
     return cells.transform(read_aligned_vectors(features_file, "feature", poses, observations_file))
 
 
@@ -183,9 +169,8 @@ def model_robustness(files: dict, perturbations: list[str], model: dict, setting
         for strength, group in perturbed.groupby("strength", sort=False):
             if not np.array_equal(group["source_obs_id"].to_numpy(), first["source_obs_id"].to_numpy()):
                 raise ValueError(f"{perturbed_file}: strength {strength} has other poses than the first strength")
-            mask = (perturbed["strength"] == strength).to_numpy()
             measured.append(
-                (float(strength), activations[mask], group[["x", "y"]].to_numpy(), group["heading"].to_numpy())
+                (float(strength), activations[group.index], group[["x", "y"]].to_numpy(), group["heading"].to_numpy())
             )
         for strength, patterns, xy, heading in measured:
             chance = chance_at(xy, heading, reference)
@@ -193,10 +178,7 @@ def model_robustness(files: dict, perturbations: list[str], model: dict, setting
                 reference, patterns, database_activations, database_xy, database_heading, xy, heading, spec, chance
             )
             rows.append({"perturbation": name, "strength": strength, **row})
-    table = pd.DataFrame(rows, columns=ROBUSTNESS_COLUMNS)
-    for position, (column, value) in enumerate(model_columns(model).items()):
-        table.insert(position, column, value)
-    write_csv(output, table)
+    write_csv(output, with_model_columns_first(pd.DataFrame(rows, columns=ROBUSTNESS_COLUMNS), model))
 
 
 def robustness_tables(model_files: list[str], figure_k: int, outputs: dict) -> None:

@@ -39,6 +39,8 @@ PERTURBATIONS = {
     "position_jitter": (RENDER, "sd of the position error, metres: the image is taken where the robot really is"),
     "heading_jitter": (RENDER, "sd of the heading error, degrees"),
 }
+# Perturbations whose strength is a share (of the contrast, of the image, of the blue): at most 1.
+SHARES = ("contrast", "occlusion", "light_colour")
 GREY = 127.5
 
 
@@ -54,9 +56,9 @@ def perturb_image(name: str, rgb: np.ndarray, strength: float, rng: np.random.Ge
         raise ValueError(f"{name!r} changes the world, not the image: it needs the simulator")
     if strength < 0:
         raise ValueError(f"{name}: strength must be >= 0, got {strength}")
-    image = rgb.astype(np.float64)
     if strength == 0:
         return rgb.copy()
+    image = rgb.astype(np.float64)
     if name == "brightness":
         image = image + 255.0 * strength
     elif name == "contrast":
