@@ -23,6 +23,23 @@ def seed_dir(workdir, config):
     return workdir / "results" / f"seed{config['seeds'][0]}"
 
 
+def rules_run(result) -> set[str]:
+    """The rules of the jobs a Snakemake run finished, read from its log."""
+    log = result.stdout + result.stderr
+    return {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+
+
+def copy_of_smoke_run(smoke_run, path, config=None):
+    """A copy of the shared smoke run (copy2 keeps mtimes: nothing reruns unless the config
+    changes), with `config` as its config.yaml when given; the shared run stays as it was."""
+    import shutil
+
+    shutil.copytree(smoke_run[0], path, symlinks=True)
+    if config is not None:
+        (path / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    return path
+
+
 OBSERVATION_COLUMNS = ["obs_id", "stop", "x", "y", "theta", "heading", "split", "rgb_png", "depth_png"]
 
 
@@ -342,17 +359,12 @@ def test_bf16_features_stay_within_the_stated_tolerance_of_the_fp32_reference(sm
 def test_nwb_export_runs_only_its_own_jobs_and_its_files_pass_the_inspector(smoke_run, tmp_path):
     """`export: {nwb: true}` on a finished run adds one NWB file per model and reruns
     nothing else; each file names its model and holds every observation of its arena."""
-    import shutil
-
     from nwbinspector import Importance, inspect_nwbfile
     from pynwb import NWBHDF5IO
 
     workdir, config = smoke_run
-    copy = tmp_path / "exported"
-    shutil.copytree(workdir, copy, symlinks=True)
-    result = run_snakemake(copy, "--config", "export={nwb: true}")
-    log = (result.stdout + result.stderr).splitlines()
-    ran = {line.split("(Rule: ")[1].rstrip(")") for line in log if "(Rule: " in line}
+    copy = copy_of_smoke_run(smoke_run, tmp_path / "exported")
+    ran = rules_run(run_snakemake(copy, "--config", "export={nwb: true}"))
     assert ran == {"export_nwb", "all"}, ran
     files = sorted((seed_dir(copy, config)).glob("*/nwb/*.nwb"))
     assert len(files) == len(config["cells"]["arenas"]) * len(config["features"]["methods"]) * len(config["cells"]["k"])
@@ -586,10 +598,7 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     same files from an empty results/: the proof that a resumed run and a fresh one with
     the same config and seed give the same Parquet, CSV and PNG bytes. (The old separate
     kill-and-resume run of the whole DAG cost one more smoke DAG.)"""
-    import shutil
-
-    workdir = tmp_path / "two_seeds"
-    shutil.copytree(smoke_run[0], workdir, symlinks=True)  # copy2 keeps mtimes: nothing reruns
+    workdir = copy_of_smoke_run(smoke_run, tmp_path / "two_seeds")
     config = smoke_run[1]
     single = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (single["n_seeds"] == 1).all() and single["silhouette_ci95_low"].isna().all()
@@ -645,13 +654,10 @@ ROUND_TRIP_TABLES = ["clustering_quality", "spatial_encoding", "place_fields", "
 def recorded_copy(smoke_run, tmp_path, name="open_recorded"):
     """A copy of the smoke run with the open arena's two walks exported by `vpce
     export-dataset` and added back as the dataset `name` (seeded streams keyed as open's)."""
-    import shutil
-
     from vpce.cli import main
 
     workdir, config = smoke_run
-    copy = tmp_path / "recorded"
-    shutil.copytree(workdir, copy, symlinks=True)
+    copy = copy_of_smoke_run(smoke_run, tmp_path / "recorded")
     run = seed_dir(copy, config) / "open"
     for walk, observations in (
         ("fitted", run / "observations.parquet"),
@@ -696,9 +702,7 @@ def test_a_recording_of_a_simulated_walk_reproduces_its_tables(smoke_run, tmp_pa
     columns are left out: a wall experiment forms its cells in the simulated arena, and
     reads no dataset."""
     copy, config = recorded_copy(smoke_run, tmp_path)
-    result = run_snakemake(copy)
-    log = result.stdout + result.stderr
-    ran = {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+    ran = rules_run(run_snakemake(copy))
     assert {"import_dataset", "import_held_out_dataset"} <= ran
     assert not ran & {"simulate", "simulate_held_out", "render_probes"}, ran
     tables = seed_dir(copy, config) / "tables"
@@ -763,9 +767,7 @@ def test_a_dataset_only_config_runs_the_dag_without_a_simulator(smoke_run, tmp_p
         spatial_encoding=dict(smoke["spatial_encoding"], figure={"arena": "rec", "method": "multimodal", "k": 3}),
     )
     make_workdir(data, config)
-    result = run_snakemake(data)
-    log = result.stdout + result.stderr
-    ran = {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+    ran = rules_run(run_snakemake(data))
     assert "import_dataset" in ran and not ran & {"simulate", "simulate_held_out", "render_probes", "wall_experiment"}
     tables = seed_dir(data, config) / "tables"
     observations = pq.read_table(seed_dir(data, config) / "rec/observations.parquet").to_pandas()
@@ -812,24 +814,20 @@ def test_other_clusterings_join_the_tables_and_leave_the_k_means_results_as_they
     tables run; every per-model table gains the clustering column, and its k-means rows equal
     the run without it; the paper's comparisons and claims stay byte-identical; the
     comparison table and figure hold every model at the compared k."""
-    import shutil
-
     from vpce.steps.files import kmeans_rows
 
     workdir, config = smoke_run
-    copy = tmp_path / "clusterings"
-    shutil.copytree(workdir, copy, symlinks=True)
     k = config["cells"]["k"][-1]
     others = ["agglomerative", "gmm", "motion"]
     config = dict(config, cells=dict(config["cells"], clusterings={name: [k] for name in others}))
-    (copy / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    copy = copy_of_smoke_run(smoke_run, tmp_path / "clusterings", config)
     result = run_snakemake(copy)
     log = result.stdout + result.stderr
     fitted = re.findall(
         r"cells/\w+_k([\w-]+)\.parquet", "\n".join(line for line in log.splitlines() if "output:" in line)
     )
     assert fitted and all("-" in label for label in fitted), fitted  # no k-means fit reran
-    assert not re.search(r"\(Rule: (simulate|extract_features|render_probes)\)", log)
+    assert not rules_run(result) & {"simulate", "extract_features", "render_probes"}
 
     before, after = seed_dir(workdir, config) / "tables", seed_dir(copy, config) / "tables"
     n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"])
@@ -879,11 +877,7 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
     render again (the world, the light, the pose). Only the new jobs run; every model has a
     strength-0 row that is its unperturbed self (PV correlation 1, every best cell kept) and a
     row per strength; each model and perturbation has its sentence; no other table changes."""
-    import shutil
-
     workdir, config = smoke_run
-    copy = tmp_path / "robustness"
-    shutil.copytree(workdir, copy, symlinks=True)
     # brightness 0.001 (a quarter of a grey level) rounds back to the same pixels: its row
     # must equal the unperturbed one, through perturb, extraction and alignment.
     perturbations = {
@@ -895,10 +889,8 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
     }
     k = config["cells"]["k"][-1]
     config = dict(config, robustness={"n_poses": 12, "n_shuffles": 19, "figure_k": k, "perturbations": perturbations})
-    (copy / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
-    result = run_snakemake(copy)
-    log = result.stdout + result.stderr
-    ran = {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+    copy = copy_of_smoke_run(smoke_run, tmp_path / "robustness", config)
+    ran = rules_run(run_snakemake(copy))
     assert ran == {
         "perturb",
         "extract_perturbed_features",
