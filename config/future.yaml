@@ -31,3 +31,16 @@ robustness:
     landmark_removed: [1, 2, 4]        # landmarks removed
     position_jitter: [0.05, 0.1, 0.2]  # sd, metres
     heading_jitter: [5, 10, 20]        # sd, degrees
+# How many place cells an arena needs ("the relationship between environment size and the
+# number of place cells required"): the open arena's plan at three sizes (each an arena
+# open_r<cm> generated under results/arenas/, iterations in proportion to its free area),
+# k-means cells on a grid of k, decoded on each size's held-out walk; the k at which the
+# median error falls to each fraction of the width, and its power law in the free area
+# (results/seed<N>/tables/scale*.csv, figures/scale.png; across seeds
+# results/tables/scale_relation.csv and figures/scale_relation.png).
+scale:
+  template: open
+  circumradii: [2.61, 4.0, 6.0]
+  methods: [multimodal, cnn]
+  k: [10, 20, 50, 100, 200, 500]
+  error_fractions: [0.1, 0.125, 0.15]

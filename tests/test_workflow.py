@@ -931,3 +931,71 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
         assert (tables / f"{name}.csv").read_bytes() == (seed_dir(workdir, config) / f"tables/{name}.csv").read_bytes()
     across = pd.read_csv(copy / "results/tables/robustness.csv")
     assert len(across) == len(table) and (across["n_seeds"] == 1).all()
+
+
+def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smoke_run, tmp_path):
+    """`scale` added to a copy of the smoke run: each size is a generated arena file, explored
+    with iterations in proportion to its free area, its cells fitted and decoded on its
+    held-out walk with a rate-map extent scaled with its plan; the tables hold every size, k
+    and fraction, and nothing the paper's tables read changes."""
+    from vpce.analysis.scale import CENSORING, k_needed
+    from vpce.world.arena import load_arena
+    from vpce.world.free_space import free_space
+    from vpce.world.scaling import scaled_arena
+
+    workdir, config = smoke_run
+    radii, ks, fractions = [2.61, 3.2], [3, 5], [0.3, 0.4]
+    scale = {"template": "open", "circumradii": radii, "methods": ["multimodal"], "k": ks, "error_fractions": fractions}
+    config = dict(config, scale=scale)
+    copy = copy_of_smoke_run(smoke_run, tmp_path / "scale", config)
+    ran = rules_run(run_snakemake(copy))
+    assert ran == {
+        "scale_arena",
+        "draw_arena",
+        "simulate",
+        "simulate_held_out",
+        "extract_features",
+        "extract_held_out_features",
+        "fit_cells",
+        "draw_groups",
+        "analyse_model",
+        "scale_study",
+        "scale_relation",
+        "summarise_replicates",
+        "all",
+    }, ran
+
+    template = yaml.safe_load((REPO / "resources/arenas/open.yaml").read_text())
+    radius = config["robot"]["collision_radius"]
+    run = seed_dir(copy, config)
+    table = pd.read_csv(run / "tables/scale.csv")
+    assert len(table) == len(radii) * len(ks) and set(table["split"]) == {"held_out_walk"}
+    for circumradius in radii:
+        name = f"open_r{round(circumradius * 100)}"
+        arena = load_arena(copy / f"results/arenas/{name}.yaml")
+        assert arena.landmarks == scaled_arena(template, circumradius, name, 2 * radius).landmarks
+        area_ratio = (
+            free_space(arena, radius).area_m2
+            / free_space(load_arena(REPO / "resources/arenas/open.yaml"), radius).area_m2
+        )
+        iterations = round(config["exploration"]["iterations"] * area_ratio)
+        observed = read_metadata(run / f"{name}/observations.parquet")
+        assert observed["exploration"]["iterations"] == iterations
+        assert (table.loc[table["arena"] == name, "iterations"] == iterations).all()
+        fields = read_metadata(run / f"{name}/analysis/multimodal_k{ks[0]}.place_fields.parquet")
+        assert fields["rate_maps"]["extent_m"] == pytest.approx(
+            config["analysis"]["rate_maps"]["extent_m"] * circumradius / 2.61
+        )
+    needed = pd.read_csv(run / "tables/scale_k_needed.csv")
+    assert len(needed) == len(radii) * 2 * len(fractions) and set(needed["censoring"]) <= set(CENSORING)
+    for row in needed.itertuples():
+        rows = table[table["arena"] == row.arena].sort_values("k")
+        value, censoring = k_needed(rows["k"], rows[f"{row.decoder}_error_share"], row.error_fraction)
+        assert censoring == row.censoring and (value == pytest.approx(row.k_needed) or np.isnan(value))
+    relation = pd.read_csv(copy / "results/tables/scale_relation.csv")
+    assert len(relation) == 2 * len(fractions) and relation["statement"].str.len().gt(0).all()
+    assert (copy / "results/figures/scale_relation.png").stat().st_size > 0 and (run / "figures/scale.png").exists()
+    for name in ("clustering_quality", "decoding", "claims", "paper_vs_run_table2", "coverage"):
+        assert (run / f"tables/{name}.csv").read_bytes() == (
+            seed_dir(workdir, config) / f"tables/{name}.csv"
+        ).read_bytes()

@@ -40,7 +40,25 @@ def source_arena_file(config: dict, name: str) -> str | None:
     """The arena file of a source: a simulated arena's own, a dataset's optional outline."""
     if is_dataset(config, name):
         return config["datasets"][name].get("arena")
+    if name in scaled_arenas(config):
+        return f"{GENERATED_ARENA_DIR}/{name}.yaml"
     return str(arena_path(config, name))
+
+
+# The arena-scale study (`scale`, opt-in): the template's plan at each circumradius is an
+# arena of its own, named by its size, its file written by rule `scale_arena`.
+GENERATED_ARENA_DIR = "results/arenas"
+
+
+def scaled_arena_name(template: str, circumradius: float) -> str:
+    """`<template>_r<circumradius in cm>`: open at 4 m is `open_r400`."""
+    return f"{template}_r{round(circumradius * 100)}"
+
+
+def scaled_arenas(config: dict) -> dict[str, float]:
+    """The scale study's arenas, name -> circumradius (none without `scale`)."""
+    section = config.get("scale") or {}
+    return {scaled_arena_name(section["template"], r): r for r in section.get("circumradii", [])}
 
 
 def stream_name(config: dict, name: str) -> str:

@@ -23,6 +23,8 @@ from vpce.config import (
     has_held_out_walk,
     is_dataset,
     probe_path,
+    scaled_arena_name,
+    scaled_arenas,
     simulated_arenas,
     source_analysis_settings,
     source_spatial_encoding,
@@ -41,6 +43,7 @@ from vpce.world.recordings import (
     recording_spec,
     rows_named,
 )
+from vpce.world.scaling import scale_design
 
 
 class ConfigError(ValueError):
@@ -133,20 +136,11 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"{key}: arena {name!r}: file {path} does not exist (arena_dir: {config['arena_dir']})")
         try:
             arenas[name] = load_arena(path)
-            space = check_connected(arenas[name], config["robot"]["collision_radius"], source=str(path))
-            check_start(arenas[name], space.radius)
-        except (ArenaError, DisconnectedArenaError) as error:
+        except ArenaError as error:
             raise ConfigError(f"{key}: arena {name!r}: {error}") from error
-        if name in config["cells"]["arenas"]:
-            _check_table2_groups(config, name, space, source_spatial_encoding(config, name))
         if arenas[name].name != name:
             raise ConfigError(f"{key}: arena file {path} declares name {arenas[name].name!r}, expected {name!r}")
-        lowest = lowest_obstacle(arenas[name])
-        if lidar["mount_height"] >= lowest[1]:
-            raise ConfigError(
-                f"lidar.mount_height ({lidar['mount_height']} m) must be below the lowest obstacle of arena {name!r} "
-                f"({lowest[0]}, {lowest[1]} m high): the LiDAR would scan over it and the robot drive through it"
-            )
+        _check_arena(config, key, arenas[name], str(path), table2=name in config["cells"]["arenas"])
     for probe_name, render_in in config["probes"].items():
         path = probe_path(config, probe_name)
         hint = _drop_hint("probes", probe_name)
@@ -162,9 +156,100 @@ def check_config(config: dict) -> None:
             raise ConfigError(f"probes.{probe_name}: {error}{hint}") from error
     _check_models(config)
     _check_robustness(config, arenas)
+    _check_scale(config)
     for key in ("published", "ca1_literature"):
         if not Path(config["report"][key]).is_file():
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
+
+
+def _check_arena(config: dict, key: str, arena, source: str, table2: bool) -> None:
+    """What an explored arena must allow: one connected free space with room to start, a
+    LiDAR below every obstacle, and (for the arenas Table 2 draws groups in) groups a walk
+    can fill."""
+    try:
+        space = check_connected(arena, config["robot"]["collision_radius"], source=source)
+        check_start(arena, space.radius)
+    except (ArenaError, DisconnectedArenaError) as error:
+        raise ConfigError(f"{key}: arena {arena.name!r}: {error}") from error
+    if table2:
+        _check_table2_groups(config, arena.name, space, source_spatial_encoding(config, arena.name))
+    lidar = config["lidar"]
+    lowest = lowest_obstacle(arena)
+    if lidar["mount_height"] >= lowest[1]:
+        raise ConfigError(
+            f"lidar.mount_height ({lidar['mount_height']} m) must be below the lowest obstacle of arena "
+            f"{arena.name!r} ({lowest[0]}, {lowest[1]} m high): the LiDAR would scan over it and the robot drive "
+            "through it"
+        )
+
+
+def scale_sizes(config: dict) -> dict:
+    """The scale study's sizes (`vpce.world.scaling.ScaledSize` by arena name), built from
+    the template's file; none without `scale`."""
+    section = config.get("scale")
+    if not section:
+        return {}
+    return scale_design(
+        str(arena_path(config, section["template"])),
+        tuple(scaled_arenas(config).items()),
+        config["exploration"]["iterations"],
+        config["robot"]["collision_radius"],
+    )
+
+
+def _check_scale(config: dict) -> None:
+    """The scale study: a simulated template, sizes that increase and name distinct new
+    arenas, each a valid arena the camera sees across, methods that are extracted, a k grid
+    every size's walk can fit, and the analysis that decodes them."""
+    section = config.get("scale")
+    if not section:
+        return
+    template, radii = section["template"], section["circumradii"]
+    if not config["analysis"]["enabled"]:
+        raise ConfigError("scale: needs analysis.enabled (the study decodes every size's cells)")
+    if is_dataset(config, template):
+        raise ConfigError(f"scale.template: {template!r} is a recorded dataset; the study scales a simulated arena")
+    path = arena_path(config, template)
+    if not path.is_file():
+        raise ConfigError(f"scale.template: arena file {path} does not exist (arena_dir: {config['arena_dir']})")
+    if list(radii) != sorted(set(radii)):
+        raise ConfigError(f"scale.circumradii: {radii} must increase")
+    names = [scaled_arena_name(template, r) for r in radii]
+    if len(set(names)) < len(names):
+        raise ConfigError(
+            f"scale.circumradii: {radii} name the same arena twice ({names}); keep them a centimetre apart"
+        )
+    taken = set(config["arenas"]) | {a for arenas in config["probes"].values() for a in arenas}
+    clashes = [n for n in names if n in taken or arena_path(config, n).is_file()]
+    if clashes:
+        raise ConfigError(
+            f"scale.circumradii: the scaled arenas {clashes} have the names of arenas or files already used"
+        )
+    missing = [m for m in section["methods"] if m not in config["features"]["methods"]]
+    if missing:
+        raise ConfigError(f"scale.methods: {missing} are not in features.methods {config['features']['methods']}")
+    if list(section["k"]) != sorted(set(section["k"])):
+        raise ConfigError(f"scale.k: {section['k']} must increase")
+    if len(set(section["error_fractions"])) < len(section["error_fractions"]):
+        raise ConfigError(f"scale.error_fractions: {section['error_fractions']} repeat a fraction")
+    try:
+        sizes = scale_sizes(config)
+    except ArenaError as error:
+        raise ConfigError(f"scale.circumradii: {error}") from error
+    for size in sizes.values():
+        _check_arena(config, f"scale.circumradii ({size.circumradius:g} m)", size.arena, size.name, table2=True)
+        diameter = 2 * size.circumradius
+        if config["camera"]["far"] <= diameter:
+            raise ConfigError(
+                f"camera.far ({config['camera']['far']} m) must exceed the diameter of scale arena {size.name!r} "
+                f"({diameter:g} m): the far side of the arena would be clipped from the images"
+            )
+        most = int(N_HEADINGS * size.iterations * config["exploration"]["formation_fraction"])
+        if max(section["k"]) > most:
+            raise ConfigError(
+                f"scale.k: {max(section['k'])} exceeds the formation observations a walk of {size.iterations} "
+                f"iterations can give in {size.name!r} ({most})"
+            )
 
 
 def _check_dataset(config: dict, name: str, entry: dict) -> dict:

@@ -171,6 +171,70 @@ def robustness_figure(table):
     return fig
 
 
+def scale_figure(sizes, needed, relations):
+    """Per method (rows): the place cells' median decoding error as a share of the arena's
+    width against k, a line per size, the error fractions dotted; and the k needed against
+    the free area (log-log), a colour per fraction, filled for the place cells and open for
+    random centroids, with each seed's fitted power law (`relations` may hold several seeds)."""
+    methods = list(dict.fromkeys(sizes["method"]))
+    fractions = list(dict.fromkeys(needed["error_fraction"]))
+    colours = dict(zip(fractions, plt.rcParams["axes.prop_cycle"].by_key()["color"], strict=False))
+    fig, axes = plt.subplots(len(methods), 2, figsize=(10, 3.6 * len(methods)), squeeze=False)
+    for row, method in enumerate(methods):
+        left, right = axes[row]
+        of_method = sizes[sizes["method"] == method]
+        for arena, rows in of_method.groupby("arena", sort=False):
+            rows = rows.sort_values("k")
+            label = f"{arena} ({rows['free_area_m2'].iloc[0]:.0f} m2)"
+            left.plot(rows["k"], rows["place_cells_error_share"], marker="o", markersize=3, label=label)
+        for fraction in fractions:
+            left.axhline(fraction, linestyle=":", color=colours[fraction], linewidth=1)
+        left.set_xscale("log")
+        left.set_xlabel("k (cells)")
+        left.set_ylabel("median error / arena width")
+        left.set_title(f"{method}: decoding error against k", fontsize=9)
+        left.legend(fontsize=7)
+        plotted = 0
+        for fraction in fractions:
+            for decoder, face in (("place_cells", colours[fraction]), ("random_centroids", "white")):
+                points = needed[
+                    (needed["method"] == method)
+                    & (needed["error_fraction"] == fraction)
+                    & (needed["decoder"] == decoder)
+                    & (needed["censoring"] == "none")
+                ]
+                right.scatter(
+                    points["free_area_m2"], points["k_needed"], facecolors=face, edgecolors=colours[fraction], s=25
+                )
+                plotted += len(points)
+            fits = relations[
+                (relations["method"] == method)
+                & (relations["error_fraction"] == fraction)
+                & (relations["decoder"] == "place_cells")
+            ].dropna(subset=["exponent"])
+            area = np.geomspace(needed["free_area_m2"].min(), needed["free_area_m2"].max(), 20)
+            for index, fit in enumerate(fits.itertuples()):
+                right.plot(
+                    area,
+                    fit.coefficient * area**fit.exponent,
+                    color=colours[fraction],
+                    linewidth=1,
+                    label=f"error <= {fraction:g} width" if index == 0 else None,
+                )
+        if plotted:
+            right.set_xscale("log")
+            right.set_yscale("log")
+        else:
+            right.text(0.5, 0.5, "no size's k needed lies within the k grid", ha="center", transform=right.transAxes)
+        right.set_xlabel("free area (m2)")
+        right.set_ylabel("k needed")
+        right.set_title(f"{method}: k needed (filled: place cells, open: random centroids)", fontsize=9)
+        if right.get_legend_handles_labels()[0]:
+            right.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
 METRIC_LABELS = {"cosine": "cosine similarity", "pearson": "Pearson correlation", "euclidean": "Euclidean distance"}
 SIDE_COLOURS = ("tab:blue", "tab:orange")
 

@@ -11,6 +11,7 @@ from vpce.config import (
     primary_condition,
     probe_path,
     probe_renders,
+    scaled_arenas,
     simulated_arenas,
     source_analysis_settings,
     source_arena_file,
@@ -19,6 +20,7 @@ from vpce.config import (
     wall_conditions,
 )
 from vpce.analysis.sparsity import dense_variant_name
+from vpce.config_checks import scale_sizes
 from vpce.seeds import integer_seed
 from vpce.world.recordings import recording_spec
 
@@ -33,8 +35,14 @@ RUN_LOGS = f"{RUN}/logs"
 RUN_BENCHMARKS = f"{RUN}/benchmarks"
 SEEDS = config["seeds"]
 MODEL_CONFIG_SHA256 = model_config_sha256(config)
+# The arena-scale study (opt-in `scale`): each size an arena of its own, generated from
+# the template, explored with its own iterations (vpce.world.scaling).
+SCALE = config.get("scale") or {}
+SCALE_SIZES = scale_sizes(config)
 ARENAS_IN_USE = list(
-    dict.fromkeys([*config["arenas"], *(a for a, _ in probe_renders(config))])
+    dict.fromkeys(
+        [*config["arenas"], *(a for a, _ in probe_renders(config)), *SCALE_SIZES]
+    )
 )
 # Sources: simulated arenas (explored by `simulate`) and recorded datasets (`import_dataset`).
 SIMULATED = simulated_arenas(config, ARENAS_IN_USE)
@@ -103,10 +111,24 @@ def figure_arena_file(wildcards):
 
 
 def analysis_settings(wildcards):
-    """`analysis` for one source (its own rate-map extent), without the place-cell
-    thresholds, which analysis_tables applies, so that changing one reruns no shuffle.
+    """`analysis` for one source (its own rate-map extent, a scaled arena's scaled with its
+    plan), without the place-cell thresholds, which analysis_tables applies, so that
+    changing one reruns no shuffle.
     """
-    return source_analysis_settings(config, wildcards.arena)
+    settings = source_analysis_settings(config, wildcards.arena)
+    size = SCALE_SIZES.get(wildcards.arena)
+    if size is not None:
+        extent = settings["rate_maps"]["extent_m"] * size.factor
+        settings["rate_maps"] = settings["rate_maps"] | {"extent_m": round(extent, 6)}
+    return settings
+
+
+def exploration_settings(wildcards):
+    """`exploration`, with a scaled arena's own iterations (the template's stops per m2)."""
+    size = SCALE_SIZES.get(wildcards.arena)
+    if size is None:
+        return config["exploration"]
+    return config["exploration"] | {"iterations": size.iterations}
 
 
 def one_of(names):
@@ -128,6 +150,21 @@ def model_files(pattern):
     return expand(
         pattern, arena=FIT_ARENAS, method=METHODS, k=MODEL_LABELS, allow_missing=True
     )
+
+
+def scale_model_files(pattern):
+    """`pattern` for every k-means model of the scale study (the seed stays a wildcard)."""
+    return expand(
+        pattern,
+        arena=SCALE_SIZES,
+        method=SCALE.get("methods", []),
+        k=SCALE.get("k", []),
+        allow_missing=True,
+    )
+
+
+# The decoding split the scale study reads: the held-out walk where decoding has one.
+SCALE_SPLIT = "held_out_walk" if config["analysis"]["held_out_walk"] else "per_image"
 
 
 def robustness_design(arena):
@@ -376,6 +413,9 @@ def summary_keys():
         keys["clusterings"] = model
     if ROBUSTNESS_PERTURBATIONS:
         keys["robustness"] = [*model, "perturbation", "strength"]
+    if SCALE:
+        keys["scale"] = ["arena", "method", "k"]
+        keys["scale_k_needed"] = ["method", "decoder", "error_fraction", "arena"]
     return keys
 
 
@@ -413,6 +453,8 @@ def seed_targets():
             f"{RUN}/tables/robustness_claims.csv",
             f"{RUN}/figures/robustness.png",
         ]
+    if SCALE:
+        targets += [f"{RUN}/tables/scale_fit.csv", f"{RUN}/figures/scale.png"]
     if WALL_EXPERIMENTS:
         targets += [
             f"{RUN}/figures/walls/{name}.png"
@@ -446,4 +488,9 @@ def all_targets():
     targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=DRAWN_ARENAS)
     targets += [f"{RESULTS}/tables/{name}.csv" for name in summary_keys()]
     targets += [f"{RESULTS}/tables/claims.csv", f"{RESULTS}/tables/run_info.csv"]
+    if SCALE:
+        targets += [
+            f"{RESULTS}/tables/scale_relation.csv",
+            f"{RESULTS}/figures/scale_relation.png",
+        ]
     return targets

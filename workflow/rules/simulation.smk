@@ -19,7 +19,7 @@ rule simulate:
         camera=config["camera"],
         lidar=config["lidar"],
         robot=config["robot"],
-        exploration=config["exploration"],
+        exploration=exploration_settings,
         batch_size=config["render"]["batch_size"],
     script:
         "../scripts/simulate.py"
@@ -46,7 +46,7 @@ rule simulate_held_out:
         camera=config["camera"],
         lidar=config["lidar"],
         robot=config["robot"],
-        exploration=config["exploration"],
+        exploration=exploration_settings,
         batch_size=config["render"]["batch_size"],
         walk="held_out",
     script:

@@ -256,6 +256,38 @@ properties:
           landmark_removed: {$ref: "#/$defs/strengths"}
           position_jitter: {$ref: "#/$defs/strengths"}
           heading_jitter: {$ref: "#/$defs/strengths"}
+  scale:
+    type: object
+    additionalProperties: false
+    required: [template, circumradii, methods, k, error_fractions]
+    description: >-
+      how many place cells an arena needs (opt-in; absent: none): the template arena's
+      plan scaled to each circumradius, explored with iterations in proportion to its
+      free area, its k-means cells fitted at every k and decoded (README: Arena scale)
+    properties:
+      template: {$ref: "#/$defs/name", description: the simulated arena file whose design is scaled (arena_dir)}
+      circumradii:
+        type: array
+        minItems: 2
+        items: {type: number, exclusiveMinimum: 0}
+        description: perimeter circumradii in metres, increasing; each is an arena <template>_r<cm>
+      methods:
+        type: array
+        minItems: 1
+        items: {enum: [multimodal, cnn]}
+        description: feature methods of the study (each one of features.methods)
+      k:
+        type: array
+        minItems: 2
+        items: {type: integer, minimum: 2}
+        description: k-means k of the grid, increasing
+      error_fractions:
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+        description: >-
+          a size needs the k at which the median decoding error falls below this share of
+          the arena's width (edge to edge)
   spatial_encoding:
     type: object
     additionalProperties: false
