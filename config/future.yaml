@@ -44,3 +44,20 @@ scale:
   methods: [multimodal, cnn]
   k: [10, 20, 50, 100, 200, 500]
   error_fractions: [0.1, 0.125, 0.15]
+# How much the verdicts depend on what the paper leaves open: each setting reruns the
+# pipeline up to the claims with one parameter changed (results/sensitivity/<setting>/),
+# and results/tables/sensitivity_claims.csv says in how many settings each claim holds.
+# Defaults: hfov 45 deg, 224 x 224 images, bias weights [3, 2, 1, 0, 0] (softmax logits of
+# turning 0, 45, 90, 135, 180 deg from the previous move: half and double them is a softer
+# and a sharper preference for going on), Table 2 close at most 0.5 m and distant at
+# least 2.0 m.
+sensitivity:
+  settings:
+    hfov_30: {camera.hfov_deg: 30.0}
+    hfov_60: {camera.hfov_deg: 60.0}
+    image_128: {camera.width: 128, camera.height: 128}
+    image_320: {camera.width: 320, camera.height: 320}
+    bias_half: {exploration.bias_weights: [1.5, 1.0, 0.5, 0.0, 0.0]}
+    bias_double: {exploration.bias_weights: [6.0, 4.0, 2.0, 0.0, 0.0]}
+    thresholds_near: {spatial_encoding.close_max_m: 0.3, spatial_encoding.distant_min_m: 1.5}
+    thresholds_far: {spatial_encoding.close_max_m: 0.75, spatial_encoding.distant_min_m: 2.5}

@@ -999,3 +999,34 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
         assert (run / f"tables/{name}.csv").read_bytes() == (
             seed_dir(workdir, config) / f"tables/{name}.csv"
         ).read_bytes()
+
+
+def test_a_sensitivity_setting_is_the_workflow_again_and_an_unchanged_one_reproduces_the_claims(smoke_run, tmp_path):
+    """`sensitivity` with one setting that sets the field of view to its default: the
+    setting's module reruns the pipeline under results/sensitivity/<setting>/, without the
+    held-out walk (no claim reads it), and its claims are the default run's byte for byte;
+    the sensitivity tables say so for every claim."""
+    workdir, config = smoke_run
+    setting = {"same_fov": {"camera.hfov_deg": config["camera"]["hfov_deg"]}}
+    config = dict(config, sensitivity={"settings": setting})
+    copy = copy_of_smoke_run(smoke_run, tmp_path / "sensitivity", config)
+    ran = rules_run(run_snakemake(copy))
+    assert {"sensitivity_tables", "all"} <= ran and "sensitivity_same_fov_paper_comparison" in ran, ran
+    assert not {rule for rule in ran if rule.endswith("held_out") or rule.endswith("held_out_features")}, ran
+    assert not ran & {"simulate", "fit_cells", "paper_comparison"}, "the default run is left as it was"
+    seed = config["seeds"][0]
+    module_run = copy / f"results/sensitivity/same_fov/results/seed{seed}"
+    assert (module_run / "tables/claims.csv").read_bytes() == (
+        seed_dir(workdir, config) / "tables/claims.csv"
+    ).read_bytes()
+    assert not (module_run / "open/held_out").exists()
+    verdicts = pd.read_csv(copy / "results/tables/sensitivity.csv")
+    by_setting = verdicts.pivot_table(index=["claim", "scope"], columns="setting", values="verdict", aggfunc="first")
+    assert (by_setting["default"] == by_setting["same_fov"]).all()
+    assert set(verdicts.loc[verdicts["setting"] == "same_fov", "changes"]) == {
+        f"camera.hfov_deg={config['camera']['hfov_deg']}"
+    }
+    summary = pd.read_csv(copy / "results/tables/sensitivity_claims.csv")
+    holding = summary["default"] == "holds"
+    assert (summary.loc[holding, "n_holds"] == 1).all() and summary.loc[~holding, "n_holds"].eq(0).all()
+    assert (copy / "results/figures/sensitivity.png").stat().st_size > 0

@@ -8,6 +8,7 @@ libraries) live in `vpce.config_checks`.
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import re
@@ -124,6 +125,67 @@ def source_analysis_settings(config: dict, name: str) -> dict:
     if "rate_map_extent_m" in own:
         settings["rate_maps"] = settings["rate_maps"] | {"extent_m": own["rate_map_extent_m"]}
     return settings
+
+
+# The sensitivity study (`sensitivity`, opt-in): each setting is the paper's pipeline rerun
+# with a few config values changed, a Snakemake module whose files live under
+# `SENSITIVITY_DIR/<setting>/` in a run's own layout. The default run is the setting
+# `DEFAULT_SETTING`.
+SENSITIVITY_DIR = "results/sensitivity"
+DEFAULT_SETTING = "default"
+# The key a setting's module config carries its name under (the workflow adds it after the
+# checks; the schema refuses it in a user's config).
+SETTING_KEY = "sensitivity_setting"
+# What a setting's run leaves out: the opt-in studies, and what no claim reads (the held-out
+# walk decodes only; the NWB export).
+SETTING_DROPPED = ("sensitivity", "scale", "robustness")
+# Keys a setting may not change: the replicates, and the studies it leaves out.
+SETTING_FIXED = ("seeds", *SETTING_DROPPED)
+# Config values that are paths, made absolute in a setting's config so that the module's
+# prefix (which moves every relative input and output) leaves them where they are.
+CONFIG_PATHS = (("arena_dir",), ("probe_dir",), ("report", "published"), ("report", "ca1_literature"))
+
+
+def sensitivity_settings(config: dict) -> dict[str, dict]:
+    """`sensitivity.settings`: setting name -> {dotted config key: value} (none by default)."""
+    return (config.get("sensitivity") or {}).get("settings", {})
+
+
+def with_overrides(config: dict, overrides: dict) -> dict:
+    """A deep copy of `config` with each dotted key (`camera.hfov_deg`) set to its value;
+    KeyError naming a key the config does not have."""
+    changed = copy.deepcopy(config)
+    for dotted, value in overrides.items():
+        *parents, last = dotted.split(".")
+        node = changed
+        for depth, key in enumerate([*parents, last]):
+            if not isinstance(node, dict) or key not in node:
+                raise KeyError(f"{'.'.join([*parents, last][: depth + 1])} is not a key of the config")
+            if depth < len(parents):
+                node = node[key]
+        node[last] = copy.deepcopy(value)
+    return changed
+
+
+def setting_config(config: dict, overrides: dict, root: Path) -> dict:
+    """The config of one sensitivity setting: `config` with `overrides`, without
+    `SETTING_DROPPED`, the other clusterings, the held-out walk and the NWB export, and with
+    its paths absolute (against `root`, the working directory)."""
+    changed = with_overrides({k: v for k, v in config.items() if k not in SETTING_DROPPED}, overrides)
+    changed["cells"].pop("clusterings", None)
+    changed["analysis"]["held_out_walk"] = False
+    changed["export"]["nwb"] = False
+    for path in CONFIG_PATHS:
+        node = changed
+        for key in path[:-1]:
+            node = node[key]
+        node[path[-1]] = str((root / node[path[-1]]).resolve())
+    return changed
+
+
+def setting_claims(setting: str) -> str:
+    """A setting's claims table, with the seed as a Snakemake wildcard."""
+    return f"{SENSITIVITY_DIR}/{setting}/results/seed{{seed}}/tables/claims.csv"
 
 
 # Probe role (`vpce.analysis.wall_statistics.PROBE_ROLES`) -> the prefix of its file keys

@@ -17,7 +17,9 @@ from scipy.spatial.distance import cdist
 from vpce.analysis.experiments import heading_difference_deg
 from vpce.analysis.sparsity import DENSE
 from vpce.config import (
+    DEFAULT_SETTING,
     PROBE_FILES,
+    SETTING_FIXED,
     arena_path,
     extra_clusterings,
     has_held_out_walk,
@@ -25,10 +27,13 @@ from vpce.config import (
     probe_path,
     scaled_arena_name,
     scaled_arenas,
+    sensitivity_settings,
+    setting_config,
     simulated_arenas,
     source_analysis_settings,
     source_spatial_encoding,
 )
+from vpce.validation import validate_document
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
@@ -75,8 +80,9 @@ def lowest_obstacle(arena) -> tuple[str, float]:
     return min(heights, key=lambda item: item[1])
 
 
-def check_config(config: dict) -> None:
-    """Raise ConfigError naming the key of the first value that cannot work."""
+def check_config(config: dict, schema: dict | None = None) -> None:
+    """Raise ConfigError naming the key of the first value that cannot work; with the
+    config's `schema`, each sensitivity setting's config is validated against it too."""
     check_finite(config)
     camera, lidar = config["camera"], config["lidar"]
     if camera["near"] >= camera["far"]:
@@ -157,6 +163,7 @@ def check_config(config: dict) -> None:
     _check_models(config)
     _check_robustness(config, arenas)
     _check_scale(config)
+    _check_sensitivity(config, schema)
     for key in ("published", "ca1_literature"):
         if not Path(config["report"][key]).is_file():
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
@@ -250,6 +257,35 @@ def _check_scale(config: dict) -> None:
                 f"scale.k: {max(section['k'])} exceeds the formation observations a walk of {size.iterations} "
                 f"iterations can give in {size.name!r} ({most})"
             )
+
+
+def _check_sensitivity(config: dict, schema: dict | None) -> None:
+    """Every sensitivity setting: simulated sources only (a setting reruns the simulation),
+    a name that is not the default's, keys the config has and may change, and a config that
+    passes the schema and these checks itself."""
+    settings = sensitivity_settings(config)
+    if not settings:
+        return
+    recorded = [name for name in config["arenas"] if is_dataset(config, name)]
+    if recorded:
+        raise ConfigError(f"sensitivity: {recorded} are recorded datasets; the study reruns simulated arenas only")
+    for name, overrides in settings.items():
+        key = f"sensitivity.settings.{name}"
+        if name == DEFAULT_SETTING:
+            raise ConfigError(f"{key}: {DEFAULT_SETTING!r} names the run without changes; call the setting otherwise")
+        fixed = [dotted for dotted in overrides if dotted.split(".")[0] in SETTING_FIXED]
+        if fixed:
+            raise ConfigError(f"{key}: {fixed} cannot change in a setting (fixed: {', '.join(SETTING_FIXED)})")
+        try:
+            changed = setting_config(config, overrides, Path.cwd())
+        except KeyError as error:
+            raise ConfigError(f"{key}: {error.args[0]}") from None
+        if schema is not None:
+            validate_document(changed, schema, key, ConfigError)
+        try:
+            check_config(changed)
+        except ConfigError as error:
+            raise ConfigError(f"{key}: {error}") from None
 
 
 def _check_dataset(config: dict, name: str, entry: dict) -> dict:

@@ -178,7 +178,7 @@ def scale_figure(sizes, needed, relations):
     random centroids, with each seed's fitted power law (`relations` may hold several seeds)."""
     methods = list(dict.fromkeys(sizes["method"]))
     fractions = list(dict.fromkeys(needed["error_fraction"]))
-    colours = dict(zip(fractions, plt.rcParams["axes.prop_cycle"].by_key()["color"], strict=False))
+    colours = dict(zip(fractions, plt.cm.viridis(np.linspace(0.15, 0.85, len(fractions))), strict=True))
     fig, axes = plt.subplots(len(methods), 2, figsize=(10, 3.6 * len(methods)), squeeze=False)
     for row, method in enumerate(methods):
         left, right = axes[row]
@@ -188,8 +188,13 @@ def scale_figure(sizes, needed, relations):
             label = f"{arena} ({rows['free_area_m2'].iloc[0]:.0f} m2)"
             left.plot(rows["k"], rows["place_cells_error_share"], marker="o", markersize=3, label=label)
         for fraction in fractions:
-            left.axhline(fraction, linestyle=":", color=colours[fraction], linewidth=1)
+            left.axhline(fraction, linestyle=":", color=colours[fraction], linewidth=1.2)
+            left.annotate(f"{fraction:g}", (1, fraction), xycoords=("axes fraction", "data"), fontsize=7)
         left.set_xscale("log")
+        grid = sorted(set(of_method["k"]))
+        if len(grid) <= 8:  # the grid itself, where its labels fit
+            left.set_xticks(grid, [f"{k:g}" for k in grid])
+            left.minorticks_off()
         left.set_xlabel("k (cells)")
         left.set_ylabel("median error / arena width")
         left.set_title(f"{method}: decoding error against k", fontsize=9)
@@ -231,6 +236,36 @@ def scale_figure(sizes, needed, relations):
         right.set_title(f"{method}: k needed (filled: place cells, open: random centroids)", fontsize=9)
         if right.get_legend_handles_labels()[0]:
             right.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+VERDICT_COLOURS = {"holds": "#4daf4a", "mixed": "#ffbf00", "fails": "#e41a1c", "untestable": "#d9d9d9"}
+
+
+def sensitivity_figure(verdicts, settings: list[str]):
+    """Each claim and scope (rows) in each setting (columns, the default first): green where
+    it holds, amber where it holds in some seeds, red where it fails, grey where untestable."""
+    from matplotlib.colors import ListedColormap
+    from matplotlib.patches import Patch
+
+    names = list(VERDICT_COLOURS)
+    rows = list(dict.fromkeys(zip(verdicts["claim"], verdicts["scope"], strict=True)))
+    index = {row: i for i, row in enumerate(rows)}
+    grid = np.full((len(rows), len(settings)), names.index("untestable"))
+    for record in verdicts.itertuples():
+        grid[index[(record.claim, record.scope)], settings.index(record.setting)] = names.index(record.verdict)
+    fig, ax = plt.subplots(figsize=(5.5 + 0.45 * len(settings), 1.5 + 0.22 * len(rows)))
+    ax.imshow(grid, cmap=ListedColormap(list(VERDICT_COLOURS.values())), vmin=0, vmax=len(names) - 1, aspect="auto")
+    ax.set_xticks(range(len(settings)), settings, rotation=45, ha="right", fontsize=7)
+    ax.set_yticks(range(len(rows)), [f"{claim} ({scope})" for claim, scope in rows], fontsize=6)
+    ax.legend(
+        handles=[Patch(color=colour, label=name) for name, colour in VERDICT_COLOURS.items()],
+        fontsize=7,
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1),
+    )
+    ax.set_title("Claims in each setting", fontsize=9)
     fig.tight_layout()
     return fig
 

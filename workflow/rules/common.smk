@@ -8,10 +8,16 @@ from vpce.config import (
     model_config_sha256,
     model_labels,
     parse_model_label,
+    DEFAULT_SETTING,
+    SENSITIVITY_DIR,
+    SETTING_KEY,
     primary_condition,
     probe_path,
     probe_renders,
     scaled_arenas,
+    sensitivity_settings,
+    setting_claims,
+    setting_config,
     simulated_arenas,
     source_analysis_settings,
     source_arena_file,
@@ -63,6 +69,21 @@ FIT_ARENAS = config["cells"]["arenas"]
 # Robustness to perturbations (opt-in: `robustness` with its perturbations and strengths).
 ROBUSTNESS = config.get("robustness") or {}
 ROBUSTNESS_PERTURBATIONS = ROBUSTNESS.get("perturbations", {})
+# The sensitivity study (opt-in `sensitivity`): each setting's config, paths made absolute
+# against the working directory (rules/sensitivity.smk makes each a module).
+SENSITIVITY_SETTINGS = sensitivity_settings(config)
+SENSITIVITY_CONFIGS = {
+    name: setting_config(config, overrides, Path.cwd()) | {SETTING_KEY: name}
+    for name, overrides in SENSITIVITY_SETTINGS.items()
+}
+if SETTING_KEY in config:
+    # This run is a sensitivity setting's module: its files stay out of the report, which
+    # is the default run's (the settings' verdicts are in its Sensitivity section).
+
+    def report(path, **_):
+        return path
+
+
 # Every fitted model's label, the `k` wildcard: "100" for k-means, "100-gmm" for another.
 MODEL_LABELS = model_labels(config)
 CLUSTERINGS_COMPARED = bool(extra_clusterings(config))
@@ -150,6 +171,14 @@ def model_files(pattern):
     return expand(
         pattern, arena=FIT_ARENAS, method=METHODS, k=MODEL_LABELS, allow_missing=True
     )
+
+
+def sensitivity_claim_files():
+    """Setting -> its claims table (the seed a wildcard), the default run's first."""
+    return {
+        DEFAULT_SETTING: f"{RUN}/tables/claims.csv",
+        **{name: setting_claims(name) for name in SENSITIVITY_SETTINGS},
+    }
 
 
 def scale_model_files(pattern):
@@ -488,6 +517,11 @@ def all_targets():
     targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=DRAWN_ARENAS)
     targets += [f"{RESULTS}/tables/{name}.csv" for name in summary_keys()]
     targets += [f"{RESULTS}/tables/claims.csv", f"{RESULTS}/tables/run_info.csv"]
+    if SENSITIVITY_SETTINGS:
+        targets += [
+            f"{RESULTS}/tables/sensitivity_claims.csv",
+            f"{RESULTS}/figures/sensitivity.png",
+        ]
     if SCALE:
         targets += [
             f"{RESULTS}/tables/scale_relation.csv",

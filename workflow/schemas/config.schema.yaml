@@ -288,6 +288,24 @@ properties:
         description: >-
           a size needs the k at which the median decoding error falls below this share of
           the arena's width (edge to edge)
+  sensitivity:
+    type: object
+    additionalProperties: false
+    required: [settings]
+    description: >-
+      how much the claims depend on what the paper leaves open (opt-in; absent: none):
+      each setting reruns the paper's pipeline with its config values changed, as a
+      Snakemake module under results/sensitivity/<setting>/ (README: Sensitivity)
+    properties:
+      settings:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+        additionalProperties:
+          type: object
+          minProperties: 1
+          propertyNames: {pattern: "^[a-z_0-9]+(\\.[a-z_0-9]+)*$"}
+          description: dotted config key (camera.hfov_deg) -> its value in this setting
   spatial_encoding:
     type: object
     additionalProperties: false

@@ -1,0 +1,105 @@
+"""The sensitivity study: a setting's config is the default's with its values changed and
+the opt-in studies left out, verdicts over seeds and settings have known answers, and bad
+settings are refused naming the setting and key."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from conftest import REPO
+from vpce.analysis.sensitivity import claim_sensitivity, setting_verdicts, verdict_of
+from vpce.config import setting_config, with_overrides
+from vpce.config_checks import ConfigError, check_config
+from vpce.figures import sensitivity_figure
+
+SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+
+
+@pytest.fixture
+def config(monkeypatch):
+    monkeypatch.chdir(REPO)
+    return copy.deepcopy(yaml.safe_load((REPO / "config/config.yaml").read_text()))
+
+
+def test_overrides_set_dotted_keys_on_a_copy_and_name_a_key_the_config_lacks(config):
+    changed = with_overrides(config, {"camera.hfov_deg": 60.0, "exploration.bias_weights": [1, 1, 1, 0, 0]})
+    assert changed["camera"]["hfov_deg"] == 60.0 and config["camera"]["hfov_deg"] == 45.0
+    assert changed["exploration"]["bias_weights"] == [1, 1, 1, 0, 0] and changed["camera"]["width"] == 224
+    with pytest.raises(KeyError, match="camera.fov is not a key of the config"):
+        with_overrides(config, {"camera.fov": 60})
+    with pytest.raises(KeyError, match="camera.hfov_deg.x is not a key of the config"):
+        with_overrides(config, {"camera.hfov_deg.x": 1})
+
+
+def test_a_setting_leaves_out_the_opt_in_studies_and_what_no_claim_reads(config):
+    config.update(yaml.safe_load((REPO / "config/future.yaml").read_text()))
+    config["sensitivity"] = {"settings": {"wide": {"camera.hfov_deg": 60.0}}}
+    changed = setting_config(config, {"camera.hfov_deg": 60.0}, REPO)
+    assert not {"sensitivity", "scale", "robustness"} & set(changed) and "clusterings" not in changed["cells"]
+    assert changed["analysis"]["held_out_walk"] is False and changed["export"]["nwb"] is False
+    assert Path(changed["arena_dir"]) == REPO / "resources/arenas" and Path(changed["report"]["published"]).is_file()
+    assert "scale" in config and config["analysis"]["held_out_walk"] is True  # the original is untouched
+
+
+def claims_of(setting: str, seed: int, reproduced: dict) -> pd.DataFrame:
+    return pd.DataFrame(
+        [{"claim": c, "text": c, "scope": "open", "reproduced": r} for c, r in reproduced.items()]
+    ).assign(setting=setting, seed=seed)
+
+
+def test_verdicts_over_seeds_and_counts_over_settings_have_known_answers():
+    claims = pd.concat(
+        [
+            claims_of("default", 1, {"a": True, "b": False, "c": None}),
+            claims_of("default", 2, {"a": True, "b": True, "c": None}),
+            claims_of("wide", 1, {"a": False, "b": True, "c": None}),
+            claims_of("wide", 2, {"a": False, "b": True, "c": True}),
+            claims_of("small", 1, {"a": "True", "b": "False", "c": None}),
+            claims_of("small", 2, {"a": None, "b": "False", "c": None}),
+        ]
+    )
+    verdicts = setting_verdicts(claims).set_index(["setting", "claim"])["verdict"]
+    assert verdicts[("default", "a")] == "holds" and verdicts[("default", "b")] == "mixed"
+    assert verdicts[("default", "c")] == "untestable" and verdicts[("wide", "a")] == "fails"
+    assert verdicts[("wide", "c")] == "holds" and verdicts[("small", "a")] == "holds"
+    summary = claim_sensitivity(setting_verdicts(claims), "default").set_index("claim")
+    assert summary.loc["a", ["default", "n_settings", "n_holds", "n_fails"]].tolist() == ["holds", 2, 1, 1]
+    assert summary.loc["a", "not_holding_in"] == "wide"
+    assert summary.loc["a", "statement"] == "holds by default; holds in 1 of 2 testable settings (not in wide)"
+    assert summary.loc["b", "statement"] == (
+        "holds in some seeds by default; holds in 1 of 2 testable settings (not in small)"
+    )
+    assert summary.loc["c", "statement"] == "is untestable by default; holds in 1 of 1 testable settings"
+    assert (verdict_of(0, 0), verdict_of(3, 3), verdict_of(3, 1), verdict_of(3, 0)) == (
+        "untestable",
+        "holds",
+        "mixed",
+        "fails",
+    )
+    assert sensitivity_figure(setting_verdicts(claims), ["default", "wide", "small"]) is not None
+
+
+@pytest.mark.parametrize(
+    ("settings", "message"),
+    [
+        ({"default": {"camera.hfov_deg": 60.0}}, r"sensitivity.settings.default: 'default' names the run"),
+        ({"wide": {"camera.fov": 60.0}}, r"sensitivity.settings.wide: camera.fov is not a key of the config"),
+        ({"again": {"seeds": [2]}}, r"sensitivity.settings.again: \['seeds'\] cannot change in a setting"),
+        ({"wide": {"camera.hfov_deg": "wide"}}, r"sensitivity.settings.wide: camera.hfov_deg: 'wide' is not of type"),
+        ({"near": {"camera.near": 20.0}}, r"sensitivity.settings.near: camera.near \(20.0\) must be smaller"),
+    ],
+)
+def test_bad_settings_are_refused_naming_the_setting_and_key(config, settings, message):
+    config["sensitivity"] = {"settings": settings}
+    with pytest.raises(ConfigError, match=message):
+        check_config(config, SCHEMA)
+
+
+def test_a_valid_setting_passes(config):
+    config["sensitivity"] = {"settings": {"wide": {"camera.hfov_deg": 60.0}}}
+    check_config(config, SCHEMA)
