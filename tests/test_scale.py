@@ -110,7 +110,10 @@ def test_k_needed_interpolates_in_log_k_and_says_when_the_grid_does_not_bracket_
     assert math.isnan(value) and censoring == "above_grid"
     # The first crossing counts, even where the error rises again later.
     assert k_needed(ks, [0.3, 0.1, 0.2], 0.15)[0] == pytest.approx(10**1.75)
-    assert k_needed(ks, [0.3, np.nan, 0.1], 0.2)[0] == pytest.approx(10**2)
+    # A missing error is no data, not a grid point to interpolate across.
+    for shares in ([0.3, np.nan, 0.1], [np.nan] * 3):
+        value, censoring = k_needed(ks, shares, 0.2)
+        assert math.isnan(value) and censoring == "no_data"
 
 
 PLANTED_KS = tuple(np.geomspace(5, 1e5, 14).round())
@@ -163,22 +166,31 @@ def test_censored_sizes_are_left_out_of_the_fit_and_counted():
 
 def test_across_seeds_the_interval_covers_the_planted_exponent_and_the_claim_says_so():
     rng = np.random.default_rng(0)
-    relations = pd.concat(
-        [
-            relation_table(k_needed_table(planted_sizes(1.0, noise=rng.normal(0, 0.01, 3)), [0.2])).assign(seed=seed)
-            for seed in range(5)
-        ]
-    )
-    row = relation_across_seeds(relations).set_index("decoder").loc["place_cells"]
+    relations = [
+        relation_table(k_needed_table(planted_sizes(1.0, noise=rng.normal(0, 0.01, 3)), [0.2])) for _ in range(5)
+    ]
+    row = relation_across_seeds(relations, list(range(5))).set_index("decoder").loc["place_cells"]
+    exponents = [table.set_index("decoder").loc["place_cells", "exponent"] for table in relations]
+    assert row["exponent"] == pytest.approx(np.mean(exponents)) and len(set(exponents)) == 5
     assert row["n_seeds_fitted"] == 5 and row["exponent_ci95_low"] < 1 < row["exponent_ci95_high"]
     assert "in proportion to the area" in row["statement"]
-    one = relation_across_seeds(relations[relations["seed"] == 0]).iloc[0]
+    one = relation_across_seeds(relations[:1], [0]).iloc[0]
     assert math.isnan(one["exponent_ci95_low"]) and "no interval" in one["statement"]
+    unfitted = [table.assign(exponent=np.nan) for table in relations[:2]]
+    none = relation_across_seeds(unfitted, [0, 1]).iloc[0]
+    assert none["n_seeds_fitted"] == 0 and "no relation is fitted" in none["statement"]
 
 
 @pytest.mark.parametrize(
     ("low", "high", "words"),
-    [(1.2, 1.5, "faster than"), (0.3, 0.6, "slower than"), (-0.2, 0.4, "does not grow"), (-0.9, -0.2, "falls")],
+    [
+        (1.2, 1.5, "faster than"),
+        (0.3, 0.6, "slower than"),
+        (0.5, 1.4, "in proportion"),
+        (-0.2, 0.4, "does not grow"),
+        (-0.9, -0.2, "falls"),
+        (-18.0, 20.0, "holds both 0 and 1"),
+    ],
 )
 def test_the_claim_names_the_verdict_of_the_interval(low, high, words):
     row = {
@@ -243,7 +255,7 @@ def test_a_valid_study_passes_and_its_sizes_scale_the_iterations(config):
         ({"circumradii": [4.0, 2.61]}, r"scale.circumradii: \[4.0, 2.61\] must increase"),
         ({"circumradii": [4.0, 4.001]}, r"name the same arena twice"),
         ({"circumradii": [2.61, 8.0]}, r"camera.far \(15.0 m\) must exceed the diameter of scale arena 'open_r800'"),
-        ({"circumradii": [0.9, 2.61]}, r"scale.circumradii"),
+        ({"circumradii": [0.9, 2.61]}, r"scale.circumradii: arena 'open_r90': .*no free space for a robot"),
         ({"k": [100, 10]}, r"scale.k: \[100, 10\] must increase"),
         ({"k": [10, 7000]}, r"scale.k: 7000 exceeds the formation observations"),
         ({"error_fractions": [0.1, 0.1]}, r"scale.error_fractions: \[0.1, 0.1\] repeat a fraction"),
@@ -266,4 +278,13 @@ def test_the_study_needs_its_methods_extracted(config):
 def test_the_study_needs_the_analysis(config):
     config["analysis"]["enabled"] = False
     with pytest.raises(ConfigError, match="scale: needs analysis.enabled"):
+        check_config(config)
+
+
+def test_each_size_is_checked_with_its_own_iterations(config):
+    # The template's 60 iterations fill Table 2's groups; a 1.8 m size explored with 21 cannot.
+    config["exploration"]["iterations"] = 60
+    config["cells"]["k"] = [10, 20, 100]
+    config["scale"]["circumradii"] = [1.8, 2.61]
+    with pytest.raises(ConfigError, match=r"a walk of exploration.iterations \(21\) moves .* in arena 'open_r180'"):
         check_config(config)

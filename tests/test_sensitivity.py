@@ -12,7 +12,7 @@ import pytest
 import yaml
 
 from conftest import REPO
-from vpce.analysis.sensitivity import claim_sensitivity, setting_verdicts, verdict_of
+from vpce.analysis.sensitivity import VERDICTS, claim_sensitivity, setting_verdicts, verdict_of
 from vpce.config import setting_config, with_overrides
 from vpce.config_checks import ConfigError, check_config
 from vpce.figures import sensitivity_figure
@@ -46,42 +46,54 @@ def test_a_setting_leaves_out_the_opt_in_studies_and_what_no_claim_reads(config)
     assert "scale" in config and config["analysis"]["held_out_walk"] is True  # the original is untouched
 
 
-def claims_of(setting: str, seed: int, reproduced: dict) -> pd.DataFrame:
-    return pd.DataFrame(
-        [{"claim": c, "text": c, "scope": "open", "reproduced": r} for c, r in reproduced.items()]
-    ).assign(setting=setting, seed=seed)
+def claims_of(reproduced: dict) -> pd.DataFrame:
+    return pd.DataFrame([{"claim": c, "text": c, "scope": "open", "reproduced": r} for c, r in reproduced.items()])
 
 
 def test_verdicts_over_seeds_and_counts_over_settings_have_known_answers():
-    claims = pd.concat(
-        [
-            claims_of("default", 1, {"a": True, "b": False, "c": None}),
-            claims_of("default", 2, {"a": True, "b": True, "c": None}),
-            claims_of("wide", 1, {"a": False, "b": True, "c": None}),
-            claims_of("wide", 2, {"a": False, "b": True, "c": True}),
-            claims_of("small", 1, {"a": "True", "b": "False", "c": None}),
-            claims_of("small", 2, {"a": None, "b": "False", "c": None}),
-        ]
-    )
-    verdicts = setting_verdicts(claims).set_index(["setting", "claim"])["verdict"]
-    assert verdicts[("default", "a")] == "holds" and verdicts[("default", "b")] == "mixed"
-    assert verdicts[("default", "c")] == "untestable" and verdicts[("wide", "a")] == "fails"
-    assert verdicts[("wide", "c")] == "holds" and verdicts[("small", "a")] == "holds"
-    summary = claim_sensitivity(setting_verdicts(claims), "default").set_index("claim")
+    claims = {
+        "default": [claims_of({"a": True, "b": False, "c": None}), claims_of({"a": True, "b": True, "c": None})],
+        "wide": [claims_of({"a": False, "b": True, "c": None}), claims_of({"a": False, "b": True, "c": True})],
+        "small": [claims_of({"a": "True", "b": "False"}), claims_of({"a": None, "b": "False"})],
+    }
+    verdicts = setting_verdicts(claims, [1, 2])
+    by_key = verdicts.set_index(["setting", "claim"])["verdict"]
+    assert by_key[("default", "a")] == "holds" and by_key[("default", "b")] == "mixed"
+    assert by_key[("default", "c")] == "untestable" and by_key[("wide", "a")] == "fails"
+    assert by_key[("wide", "c")] == "holds" and by_key[("small", "a")] == "holds"
+    assert by_key[("small", "c")] == "missing", "a claim the setting's run does not make"
+    assert len(verdicts) == 9
+    summary = claim_sensitivity(verdicts, "default").set_index("claim")
     assert summary.loc["a", ["default", "n_settings", "n_holds", "n_fails"]].tolist() == ["holds", 2, 1, 1]
     assert summary.loc["a", "not_holding_in"] == "wide"
     assert summary.loc["a", "statement"] == "holds by default; holds in 1 of 2 testable settings (not in wide)"
     assert summary.loc["b", "statement"] == (
         "holds in some seeds by default; holds in 1 of 2 testable settings (not in small)"
     )
-    assert summary.loc["c", "statement"] == "is untestable by default; holds in 1 of 1 testable settings"
+    assert summary.loc["c", "n_settings"] == 2 and summary.loc["c", "n_missing"] == 1
+    assert summary.loc["c", "statement"] == (
+        "is untestable by default; holds in 1 of 1 testable settings; not made in 1"
+    )
     assert (verdict_of(0, 0), verdict_of(3, 3), verdict_of(3, 1), verdict_of(3, 0)) == (
         "untestable",
         "holds",
         "mixed",
         "fails",
     )
-    assert sensitivity_figure(setting_verdicts(claims), ["default", "wide", "small"]) is not None
+    figure = sensitivity_figure(verdicts, ["default", "wide", "small"])
+    grid = figure.axes[0].images[0].get_array()
+    assert [[VERDICTS[int(value)] for value in row] for row in grid] == [
+        ["holds", "fails", "holds"],
+        ["mixed", "holds", "fails"],
+        ["untestable", "holds", "missing"],
+    ]
+
+
+def test_a_claim_without_a_scope_keeps_its_rows():
+    claims = {"default": [claims_of({"a": True}).assign(scope=None)], "wide": [claims_of({"a": False})]}
+    verdicts = setting_verdicts(claims, [1])
+    assert len(verdicts) == 4 and verdicts["verdict"].tolist().count("missing") == 2
+    assert len(claim_sensitivity(verdicts, "default")) == 2
 
 
 @pytest.mark.parametrize(
@@ -90,6 +102,8 @@ def test_verdicts_over_seeds_and_counts_over_settings_have_known_answers():
         ({"default": {"camera.hfov_deg": 60.0}}, r"sensitivity.settings.default: 'default' names the run"),
         ({"wide": {"camera.fov": 60.0}}, r"sensitivity.settings.wide: camera.fov is not a key of the config"),
         ({"again": {"seeds": [2]}}, r"sensitivity.settings.again: \['seeds'\] cannot change in a setting"),
+        ({"walk": {"analysis.held_out_walk": True}}, r"sensitivity.settings.walk: \['analysis.held_out_walk'\] cannot"),
+        ({"gmm": {"cells.clusterings.gmm": [100]}}, r"\['cells.clusterings.gmm'\] cannot change in a setting"),
         ({"wide": {"camera.hfov_deg": "wide"}}, r"sensitivity.settings.wide: camera.hfov_deg: 'wide' is not of type"),
         ({"near": {"camera.near": 20.0}}, r"sensitivity.settings.near: camera.near \(20.0\) must be smaller"),
     ],

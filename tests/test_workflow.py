@@ -40,6 +40,14 @@ def copy_of_smoke_run(smoke_run, path, config=None):
     return path
 
 
+def rerun_with(smoke_run, path, **sections):
+    """A copy of the shared smoke run with `sections` added to its config, run again:
+    (the copy, its config, the rules whose jobs ran)."""
+    config = dict(smoke_run[1], **sections)
+    copy = copy_of_smoke_run(smoke_run, path, config)
+    return copy, config, rules_run(run_snakemake(copy))
+
+
 OBSERVATION_COLUMNS = ["obs_id", "stop", "x", "y", "theta", "heading", "split", "rgb_png", "depth_png"]
 
 
@@ -888,9 +896,8 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
         "position_jitter": [0.3],
     }
     k = config["cells"]["k"][-1]
-    config = dict(config, robustness={"n_poses": 12, "n_shuffles": 19, "figure_k": k, "perturbations": perturbations})
-    copy = copy_of_smoke_run(smoke_run, tmp_path / "robustness", config)
-    ran = rules_run(run_snakemake(copy))
+    robustness = {"n_poses": 12, "n_shuffles": 19, "figure_k": k, "perturbations": perturbations}
+    copy, config, ran = rerun_with(smoke_run, tmp_path / "robustness", robustness=robustness)
     assert ran == {
         "perturb",
         "extract_perturbed_features",
@@ -946,9 +953,7 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
     workdir, config = smoke_run
     radii, ks, fractions = [2.61, 3.2], [3, 5], [0.3, 0.4]
     scale = {"template": "open", "circumradii": radii, "methods": ["multimodal"], "k": ks, "error_fractions": fractions}
-    config = dict(config, scale=scale)
-    copy = copy_of_smoke_run(smoke_run, tmp_path / "scale", config)
-    ran = rules_run(run_snakemake(copy))
+    copy, config, ran = rerun_with(smoke_run, tmp_path / "scale", scale=scale)
     assert ran == {
         "scale_arena",
         "draw_arena",
@@ -991,7 +996,8 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
     for row in needed.itertuples():
         rows = table[table["arena"] == row.arena].sort_values("k")
         value, censoring = k_needed(rows["k"], rows[f"{row.decoder}_error_share"], row.error_fraction)
-        assert censoring == row.censoring and (value == pytest.approx(row.k_needed) or np.isnan(value))
+        assert censoring == row.censoring
+        assert value == pytest.approx(row.k_needed) if censoring != "above_grid" else np.isnan(row.k_needed)
     relation = pd.read_csv(copy / "results/tables/scale_relation.csv")
     assert len(relation) == 2 * len(fractions) and relation["statement"].str.len().gt(0).all()
     assert (copy / "results/figures/scale_relation.png").stat().st_size > 0 and (run / "figures/scale.png").exists()
@@ -1008,9 +1014,7 @@ def test_a_sensitivity_setting_is_the_workflow_again_and_an_unchanged_one_reprod
     the sensitivity tables say so for every claim."""
     workdir, config = smoke_run
     setting = {"same_fov": {"camera.hfov_deg": config["camera"]["hfov_deg"]}}
-    config = dict(config, sensitivity={"settings": setting})
-    copy = copy_of_smoke_run(smoke_run, tmp_path / "sensitivity", config)
-    ran = rules_run(run_snakemake(copy))
+    copy, config, ran = rerun_with(smoke_run, tmp_path / "sensitivity", sensitivity={"settings": setting})
     assert {"sensitivity_tables", "all"} <= ran and "sensitivity_same_fov_paper_comparison" in ran, ran
     assert not {rule for rule in ran if rule.endswith("held_out") or rule.endswith("held_out_features")}, ran
     assert not ran & {"simulate", "fit_cells", "paper_comparison"}, "the default run is left as it was"

@@ -109,19 +109,27 @@ def model_labels(config: dict) -> list[str]:
 SOURCE_SPATIAL_KEYS = ("close_max_m", "distant_min_m", "same_max_deg", "different_min_deg")
 
 
+def source_settings_of(config: dict, name: str) -> dict:
+    """A source's `source_settings` entry; a scaled arena has its template's."""
+    if name in scaled_arenas(config):
+        name = config["scale"]["template"]
+    return config.get("source_settings", {}).get(name, {})
+
+
 def source_spatial_encoding(config: dict, name: str) -> dict:
     """The Table 2 grouping settings of a source: `spatial_encoding` (without its figure),
     with the source's `source_settings` distances and angles in place of the global ones."""
     spec = {key: value for key, value in config["spatial_encoding"].items() if key != "figure"}
-    own = config.get("source_settings", {}).get(name, {})
+    own = source_settings_of(config, name)
     return spec | {key: own[key] for key in SOURCE_SPATIAL_KEYS if key in own}
 
 
 def source_analysis_settings(config: dict, name: str) -> dict:
-    """`analysis` of a source, with its own rate-map extent when `source_settings` gives one;
-    without the place-cell thresholds, which only `analysis_tables` applies."""
+    """`analysis` of a source, with its own rate-map extent when `source_settings` gives one
+    (a scaled arena: its template's, which the workflow scales with the plan); without the
+    place-cell thresholds, which only `analysis_tables` applies."""
     settings = {key: value for key, value in config["analysis"].items() if key != "place_cell_criteria"}
-    own = config.get("source_settings", {}).get(name, {})
+    own = source_settings_of(config, name)
     if "rate_map_extent_m" in own:
         settings["rate_maps"] = settings["rate_maps"] | {"extent_m": own["rate_map_extent_m"]}
     return settings
@@ -139,8 +147,10 @@ SETTING_KEY = "sensitivity_setting"
 # What a setting's run leaves out: the opt-in studies, and what no claim reads (the held-out
 # walk decodes only; the NWB export).
 SETTING_DROPPED = ("sensitivity", "scale", "robustness")
-# Keys a setting may not change: the replicates, and the studies it leaves out.
-SETTING_FIXED = ("seeds", *SETTING_DROPPED)
+# Values every setting's run sets itself (no claim reads them), so a setting may not.
+SETTING_FORCED = {"cells.clusterings": None, "analysis.held_out_walk": False, "export.nwb": False}
+# Keys a setting may not change: the replicates, the studies it leaves out, what it forces.
+SETTING_FIXED = ("seeds", *SETTING_DROPPED, *SETTING_FORCED)
 # Config values that are paths, made absolute in a setting's config so that the module's
 # prefix (which moves every relative input and output) leaves them where they are.
 CONFIG_PATHS = (("arena_dir",), ("probe_dir",), ("report", "published"), ("report", "ca1_literature"))
@@ -173,19 +183,13 @@ def setting_config(config: dict, overrides: dict, root: Path) -> dict:
     its paths absolute (against `root`, the working directory)."""
     changed = with_overrides({k: v for k, v in config.items() if k not in SETTING_DROPPED}, overrides)
     changed["cells"].pop("clusterings", None)
-    changed["analysis"]["held_out_walk"] = False
-    changed["export"]["nwb"] = False
+    changed = with_overrides(changed, {key: value for key, value in SETTING_FORCED.items() if value is not None})
     for path in CONFIG_PATHS:
         node = changed
         for key in path[:-1]:
             node = node[key]
         node[path[-1]] = str((root / node[path[-1]]).resolve())
     return changed
-
-
-def setting_claims(setting: str) -> str:
-    """A setting's claims table, with the seed as a Snakemake wildcard."""
-    return f"{SENSITIVITY_DIR}/{setting}/results/seed{{seed}}/tables/claims.csv"
 
 
 # Probe role (`vpce.analysis.wall_statistics.PROBE_ROLES`) -> the prefix of its file keys

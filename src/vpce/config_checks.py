@@ -110,7 +110,7 @@ def check_config(config: dict, schema: dict | None = None) -> None:
             f"{_drop_hint('source_settings', unknown[0])}"
         )
     recordings = {name: _check_dataset(config, name, entry) for name, entry in config.get("datasets", {}).items()}
-    most_formation = int(N_HEADINGS * config["exploration"]["iterations"] * config["exploration"]["formation_fraction"])
+    most_formation = formation_bound(config, config["exploration"]["iterations"])
     for name, ks in extra_clusterings(config).items():
         unpaired = [k for k in ks if k not in config["cells"]["k"]]
         if unpaired:
@@ -244,14 +244,16 @@ def _check_scale(config: dict) -> None:
     except ArenaError as error:
         raise ConfigError(f"scale.circumradii: {error}") from error
     for size in sizes.values():
-        _check_arena(config, f"scale.circumradii ({size.circumradius:g} m)", size.arena, size.name, table2=True)
+        # Checked as explored: with its own iterations (Table 2's groups need enough stops).
+        own = config | {"exploration": config["exploration"] | {"iterations": size.iterations}}
+        _check_arena(own, "scale.circumradii", size.arena, size.name, table2=True)
         diameter = 2 * size.circumradius
         if config["camera"]["far"] <= diameter:
             raise ConfigError(
                 f"camera.far ({config['camera']['far']} m) must exceed the diameter of scale arena {size.name!r} "
                 f"({diameter:g} m): the far side of the arena would be clipped from the images"
             )
-        most = int(N_HEADINGS * size.iterations * config["exploration"]["formation_fraction"])
+        most = formation_bound(config, size.iterations)
         if max(section["k"]) > most:
             raise ConfigError(
                 f"scale.k: {max(section['k'])} exceeds the formation observations a walk of {size.iterations} "
@@ -273,7 +275,7 @@ def _check_sensitivity(config: dict, schema: dict | None) -> None:
         key = f"sensitivity.settings.{name}"
         if name == DEFAULT_SETTING:
             raise ConfigError(f"{key}: {DEFAULT_SETTING!r} names the run without changes; call the setting otherwise")
-        fixed = [dotted for dotted in overrides if dotted.split(".")[0] in SETTING_FIXED]
+        fixed = [d for d in overrides if any(d == f or d.startswith(f"{f}.") for f in SETTING_FIXED)]
         if fixed:
             raise ConfigError(f"{key}: {fixed} cannot change in a setting (fixed: {', '.join(SETTING_FIXED)})")
         try:
@@ -286,6 +288,12 @@ def _check_sensitivity(config: dict, schema: dict | None) -> None:
             check_config(changed)
         except ConfigError as error:
             raise ConfigError(f"{key}: {error}") from None
+
+
+def formation_bound(config: dict, iterations: int) -> int:
+    """The most formation observations a walk of `iterations` can give (a stop an iteration,
+    an image a heading, `formation_fraction` of them): the largest k it can fit."""
+    return int(N_HEADINGS * iterations * config["exploration"]["formation_fraction"])
 
 
 def _check_dataset(config: dict, name: str, entry: dict) -> dict:

@@ -240,19 +240,27 @@ def scale_figure(sizes, needed, relations):
     return fig
 
 
-VERDICT_COLOURS = {"holds": "#4daf4a", "mixed": "#ffbf00", "fails": "#e41a1c", "untestable": "#d9d9d9"}
+VERDICT_COLOURS = {
+    "holds": "#4daf4a",
+    "mixed": "#ffbf00",
+    "fails": "#e41a1c",
+    "untestable": "#d9d9d9",
+    "missing": "#ffffff",
+}
 
 
 def sensitivity_figure(verdicts, settings: list[str]):
     """Each claim and scope (rows) in each setting (columns, the default first): green where
-    it holds, amber where it holds in some seeds, red where it fails, grey where untestable."""
+    it holds, amber where it holds in some seeds, red where it fails, grey where untestable,
+    white where the setting's run does not make it."""
     from matplotlib.colors import ListedColormap
     from matplotlib.patches import Patch
 
     names = list(VERDICT_COLOURS)
+    verdicts = verdicts.assign(scope=verdicts["scope"].fillna(""))
     rows = list(dict.fromkeys(zip(verdicts["claim"], verdicts["scope"], strict=True)))
     index = {row: i for i, row in enumerate(rows)}
-    grid = np.full((len(rows), len(settings)), names.index("untestable"))
+    grid = np.full((len(rows), len(settings)), names.index("missing"))
     for record in verdicts.itertuples():
         grid[index[(record.claim, record.scope)], settings.index(record.setting)] = names.index(record.verdict)
     fig, ax = plt.subplots(figsize=(5.5 + 0.45 * len(settings), 1.5 + 0.22 * len(rows)))

@@ -9,6 +9,7 @@ from vpce.config import (
     model_labels,
     parse_model_label,
     DEFAULT_SETTING,
+    GENERATED_ARENA_DIR,
     SENSITIVITY_DIR,
     SETTING_KEY,
     primary_condition,
@@ -16,7 +17,6 @@ from vpce.config import (
     probe_renders,
     scaled_arenas,
     sensitivity_settings,
-    setting_claims,
     setting_config,
     simulated_arenas,
     source_analysis_settings,
@@ -173,12 +173,14 @@ def model_files(pattern):
     )
 
 
-def sensitivity_claim_files():
-    """Setting -> its claims table (the seed a wildcard), the default run's first."""
-    return {
-        DEFAULT_SETTING: f"{RUN}/tables/claims.csv",
-        **{name: setting_claims(name) for name in SENSITIVITY_SETTINGS},
-    }
+# Every setting's claims tables, the default run's first, each setting's seeds in order.
+SENSITIVITY_RUNS = [DEFAULT_SETTING, *SENSITIVITY_SETTINGS]
+SENSITIVITY_CLAIMS = [
+    (f"{SENSITIVITY_DIR}/{name}/" if name != DEFAULT_SETTING else "")
+    + f"{RUN.format(seed=seed)}/tables/claims.csv"
+    for name in SENSITIVITY_RUNS
+    for seed in SEEDS
+]
 
 
 def scale_model_files(pattern):
@@ -444,7 +446,6 @@ def summary_keys():
         keys["robustness"] = [*model, "perturbation", "strength"]
     if SCALE:
         keys["scale"] = ["arena", "method", "k"]
-        keys["scale_k_needed"] = ["method", "decoder", "error_fraction", "arena"]
     return keys
 
 

@@ -3,7 +3,7 @@ rule scale_arena:
     input:
         template=lambda wildcards: str(arena_path(config, SCALE["template"])),
     output:
-        f"{RESULTS}/arenas/{{arena}}.yaml",
+        f"{GENERATED_ARENA_DIR}/{{arena}}.yaml",
     log:
         f"{LOGS}/scale_arena/{{arena}}.log",
     wildcard_constraints:
@@ -34,7 +34,7 @@ rule scale_study:
             arena=SCALE_SIZES,
             allow_missing=True,
         ),
-        arenas=[f"{RESULTS}/arenas/{name}.yaml" for name in SCALE_SIZES],
+        arenas=[source_arena_file(config, name) for name in SCALE_SIZES],
     output:
         table=report(
             f"{RUN}/tables/scale.csv",

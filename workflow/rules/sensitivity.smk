@@ -21,10 +21,7 @@ for SETTING, SETTING_CONFIG in SENSITIVITY_CONFIGS.items():
 rule sensitivity_tables:
     """Each claim's verdict in every setting, and in how many settings it holds."""
     input:
-        **{
-            name: expand(claims, seed=SEEDS)
-            for name, claims in sensitivity_claim_files().items()
-        },
+        SENSITIVITY_CLAIMS,
     output:
         table=report(
             f"{RESULTS}/tables/sensitivity.csv",
@@ -48,6 +45,7 @@ rule sensitivity_tables:
         mem_mb=500,
         runtime=5,
     params:
+        settings=SENSITIVITY_RUNS,
         seeds=SEEDS,
         changes=SENSITIVITY_SETTINGS,
     script:

@@ -274,6 +274,7 @@ properties:
       methods:
         type: array
         minItems: 1
+        uniqueItems: true
         items: {enum: [multimodal, cnn]}
         description: feature methods of the study (each one of features.methods)
       k:

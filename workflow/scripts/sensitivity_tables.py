@@ -5,7 +5,8 @@ from vpce.steps.sensitivity import sensitivity_tables
 
 log_to_file(snakemake.log[0])
 sensitivity_tables(
-    {name: list(files) for name, files in snakemake.input.items()},
+    list(snakemake.input),
+    list(snakemake.params.settings),
     list(snakemake.params.seeds),
     dict(snakemake.params.changes),
     dict(snakemake.output.items()),

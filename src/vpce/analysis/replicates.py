@@ -41,7 +41,7 @@ def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFra
     stacked = stack_seeds(frames, seeds)
     verdict = stacked["reproduced"].map({True: True, False: False, "True": True, "False": False})
     stacked = stacked.assign(testable=verdict.notna(), held=verdict.fillna(False).astype(bool))
-    summary = stacked.groupby(["claim", "text", "scope"], sort=False).agg(
+    summary = stacked.groupby(["claim", "text", "scope"], sort=False, dropna=False).agg(
         n_seeds=("seed", "count"), n_testable=("testable", "sum"), n_reproduced=("held", "sum")
     )
     return summary.reset_index()

@@ -21,9 +21,11 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from vpce.analysis.replicates import stack_seeds, summarise
+
 SIZE_KEY = ["arena", "method", "k"]
 DECODERS = ("place_cells", "random_centroids")
-CENSORING = ("none", "below_grid", "above_grid")
+CENSORING = ("none", "below_grid", "above_grid", "no_data")
 FIT_KEY = ["method", "decoder", "error_fraction"]
 
 
@@ -48,10 +50,10 @@ def size_table(decoding: pd.DataFrame, place_fields: pd.DataFrame, sizes: pd.Dat
 
 def k_needed(ks, error_shares, fraction: float) -> tuple[float, str]:
     """(k at which the error share falls to `fraction`, its censoring): see the module
-    docstring. `ks` increase; NaN errors are skipped."""
+    docstring. `ks` increase."""
     ks, shares = np.asarray(ks, dtype=float), np.asarray(error_shares, dtype=float)
-    keep = np.isfinite(shares)
-    ks, shares = ks[keep], shares[keep]
+    if not np.isfinite(shares).all():
+        return math.nan, "no_data"
     reached = np.flatnonzero(shares <= fraction)
     if not len(reached):
         return math.nan, "above_grid"
@@ -124,28 +126,22 @@ def relation_table(needed: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def relation_across_seeds(relations: pd.DataFrame) -> pd.DataFrame:
-    """Per method, decoder and fraction (`relations`: every seed's relation table with a
-    `seed` column): the mean exponent, its 95 % t-interval over the seeds that could fit
-    one (NaN below two), and a sentence stating the relation."""
-    rows = []
-    for key, group in relations.groupby(FIT_KEY, sort=False):
-        exponents = group["exponent"].dropna().to_numpy()
-        n = len(exponents)
-        mean = float(exponents.mean()) if n else math.nan
-        half = float(stats.t.ppf(0.975, n - 1) * exponents.std(ddof=1) / math.sqrt(n)) if n >= 2 else math.nan
-        row = {
-            **dict(zip(FIT_KEY, key, strict=True)),
-            "n_seeds": len(group),
-            "n_seeds_fitted": n,
-            "exponent": mean,
-            "exponent_ci95_low": mean - half,
-            "exponent_ci95_high": mean + half,
-            "coefficient_median": float(group["coefficient"].median()),
-        }
-        row["statement"] = relation_statement(row)
-        rows.append(row)
-    return pd.DataFrame(rows)
+def relation_across_seeds(relations: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
+    """Per method, decoder and fraction (`relations`: each seed's relation table, in `seeds`
+    order): the mean exponent and its 95 % t-interval over the seeds that fitted one
+    (`vpce.analysis.replicates.summarise`; NaN below two), the median coefficient, and a
+    sentence stating the relation."""
+    summary = summarise(relations, seeds, FIT_KEY)
+    stacked = stack_seeds(relations, seeds).groupby(FIT_KEY, sort=False)
+    table = summary[[*FIT_KEY, "n_seeds"]].assign(
+        n_seeds_fitted=stacked["exponent"].count().to_numpy(),
+        exponent=summary["exponent"],
+        exponent_ci95_low=summary["exponent_ci95_low"],
+        exponent_ci95_high=summary["exponent_ci95_high"],
+        coefficient_median=stacked["coefficient"].median().to_numpy(),
+    )
+    table["statement"] = [relation_statement(row) for row in table.to_dict("records")]
+    return table
 
 
 def relation_statement(row: dict) -> str:
@@ -165,8 +161,10 @@ def relation_statement(row: dict) -> str:
         verdict = "grows, but slower than the area"
     elif low > 0:
         verdict = "grows in proportion to the area (the interval holds 1)"
-    else:
+    elif high < 1:
         verdict = "does not grow detectably with the area (the interval holds 0)"
+    else:
+        verdict = "is not pinned down: the interval holds both 0 and 1"
     return (
         f"{subject} needs k ~ area^{row['exponent']:.2f} (95 % CI {row['exponent_ci95_low']:.2f} to "
         f"{row['exponent_ci95_high']:.2f}, {row['n_seeds_fitted']} seeds): the number of cells {verdict}"

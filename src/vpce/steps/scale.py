@@ -6,6 +6,7 @@ from __future__ import annotations
 import pandas as pd
 import yaml
 
+from vpce.analysis.replicates import stack_seeds
 from vpce.analysis.scale import k_needed_table, relation_across_seeds, relation_table, size_table
 from vpce.io import atomic_output, read_metadata, write_csv
 from vpce.steps.analysis import place_field_summaries
@@ -68,12 +69,9 @@ def scale_relation(files: dict, seeds: list[int], outputs: dict) -> None:
     k needed and fit over the sizes' errors averaged across seeds."""
     from vpce.figures import save_figure, scale_figure
 
-    def stacked(name):
-        frames = [pd.read_csv(path).assign(seed=seed) for path, seed in zip(files[name], seeds, strict=True)]
-        return pd.concat(frames, ignore_index=True)
-
-    relations = stacked("relation")
-    write_csv(outputs["table"], relation_across_seeds(relations))
-    sizes = stacked("table")
+    tables = {name: [pd.read_csv(path) for path in paths] for name, paths in files.items()}
+    write_csv(outputs["table"], relation_across_seeds(tables["relation"], seeds))
+    sizes = stack_seeds(tables["table"], seeds)
     mean_sizes = sizes.groupby(["arena", "method", "k"], sort=False).mean(numeric_only=True).reset_index()
-    save_figure(scale_figure(mean_sizes, stacked("k_needed"), relations), outputs["figure"])
+    figure = scale_figure(mean_sizes, stack_seeds(tables["k_needed"], seeds), stack_seeds(tables["relation"], seeds))
+    save_figure(figure, outputs["figure"])

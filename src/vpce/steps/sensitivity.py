@@ -10,26 +10,25 @@ from vpce.config import DEFAULT_SETTING
 from vpce.io import write_csv
 
 
-def sensitivity_tables(claim_files: dict[str, list[str]], seeds: list[int], changes: dict, outputs: dict) -> None:
-    """`claim_files`: setting -> its claims tables in `seeds` order (the default run's under
-    `DEFAULT_SETTING`); `changes`: setting -> its config values; writes the verdict of every
-    claim in every setting, the per-claim summary and the figure."""
+def sensitivity_tables(
+    claim_files: list[str], settings: list[str], seeds: list[int], changes: dict, outputs: dict
+) -> None:
+    """`claim_files`: every setting's claims tables, setting by setting (in `settings`
+    order, the default run's named `DEFAULT_SETTING`), seed by seed within one;
+    `changes`: setting -> its config values. Writes the verdict of every claim in every
+    setting, the per-claim summary and the figure."""
     from vpce.figures import save_figure, sensitivity_figure
 
-    claims = pd.concat(
-        [
-            pd.read_csv(path).assign(setting=setting, seed=seed)
-            for setting, files in claim_files.items()
-            for path, seed in zip(files, seeds, strict=True)
-        ],
-        ignore_index=True,
-    )
-    verdicts = setting_verdicts(claims)
+    if len(claim_files) != len(settings) * len(seeds):
+        raise ValueError(f"{len(claim_files)} claims tables for {len(settings)} settings x {len(seeds)} seeds")
+    tables = [pd.read_csv(path) for path in claim_files]
+    claims = {name: tables[i * len(seeds) : (i + 1) * len(seeds)] for i, name in enumerate(settings)}
+    verdicts = setting_verdicts(claims, seeds)
     described = {DEFAULT_SETTING: "none", **{name: describe(values) for name, values in changes.items()}}
     verdicts.insert(1, "changes", verdicts["setting"].map(described))
     write_csv(outputs["table"], verdicts)
     write_csv(outputs["summary"], claim_sensitivity(verdicts, DEFAULT_SETTING))
-    save_figure(sensitivity_figure(verdicts, list(claim_files)), outputs["figure"])
+    save_figure(sensitivity_figure(verdicts, settings), outputs["figure"])
 
 
 def describe(values: dict) -> str:

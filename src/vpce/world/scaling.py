@@ -61,16 +61,14 @@ def scaled_arena_document(template: dict, circumradius: float, name: str, passag
 
 @dataclass(frozen=True)
 class ScaledSize:
-    """One size of the study: its arena (and the document its file holds), the factor on
-    the template's plan, and the exploration iterations that keep the template's stops per
-    square metre."""
+    """One size of the study: its arena, the factor on the template's plan, and the
+    exploration iterations that keep the template's stops per square metre."""
 
     name: str
     circumradius: float
     factor: float
     iterations: int
     arena: Arena
-    document: dict
 
 
 @functools.lru_cache(maxsize=8)
@@ -90,7 +88,6 @@ def scale_design(
             factor=circumradius / template_arena.perimeter.circumradius,
             iterations=scaled_iterations(template_arena, arena, iterations, radius),
             arena=arena,
-            document=scaled_arena_document(template, circumradius, name, passage_m=2 * radius),
         )
     return design
 
