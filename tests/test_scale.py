@@ -221,7 +221,7 @@ def test_the_size_table_joins_decoding_fields_and_sizes():
     sizes = pd.DataFrame([{"arena": "a", "circumradius_m": 3.0, "width_m": 4.0, "free_area_m2": 20.0}])
     row = size_table(decoding, fields, sizes, "held_out_walk").iloc[0]
     assert row["place_cells_median_error_m"] == 1.0 and row["random_centroids_error_share"] == 0.5
-    assert row["median_field_share_of_area"] == 0.1 and row["split"] == "held_out_walk"
+    assert row["median_field_area_m2"] == 2.0 and row["split"] == "held_out_walk"
     with pytest.raises(ValueError, match="no place-cell decoding rows on split 'stop_blocks'"):
         size_table(decoding, fields, sizes, "stop_blocks")
 

@@ -43,7 +43,6 @@ def size_table(decoding: pd.DataFrame, place_fields: pd.DataFrame, sizes: pd.Dat
         table[f"{decoder}_error_share"] = table[f"{decoder}_median_error_m"] / table["width_m"]
     fields = place_fields.drop(columns=[c for c in ("clustering",) if c in place_fields.columns])
     table = table.merge(fields, on=SIZE_KEY, how="left", validate="one_to_one")
-    table["median_field_share_of_area"] = table["median_field_area_m2"] / table["free_area_m2"]
     table.insert(table.columns.get_loc("k") + 1, "split", split)
     return table.sort_values(["method", "circumradius_m", "k"], kind="stable").reset_index(drop=True)
 
