@@ -95,10 +95,11 @@ def test_a_landmark_away_from_the_perimeter_moves_with_the_plan():
 def test_iterations_keep_the_stops_per_free_square_metre():
     original = load_arena(REPO / "resources/arenas/open.yaml")
     big = scaled_arena(template(), 4.0, "big", 2 * RADIUS)
-    ratio = free_space(big, RADIUS).area_m2 / free_space(original, RADIUS).area_m2
+    template_area, big_area = free_space(original, RADIUS).area_m2, free_space(big, RADIUS).area_m2
+    ratio = big_area / template_area
     assert ratio > (4.0 / 2.61) ** 2  # the robot's fixed size takes a smaller share of a larger arena
-    assert scaled_iterations(original, big, 1000, RADIUS) == round(1000 * ratio)
-    assert scaled_iterations(original, original, 1000, RADIUS) == 1000
+    assert scaled_iterations(1000, template_area, big_area) == round(1000 * ratio)
+    assert scaled_iterations(1000, template_area, template_area) == 1000
 
 
 def test_k_needed_interpolates_in_log_k_and_says_when_the_grid_does_not_bracket_it():

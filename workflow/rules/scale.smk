@@ -72,9 +72,9 @@ rule scale_study:
 rule scale_relation:
     """Across seeds: the exponent of k needed against free area, with its 95 % CI."""
     input:
-        table=expand(f"{RESULTS}/seed{{seed}}/tables/scale.csv", seed=SEEDS),
-        k_needed=expand(f"{RESULTS}/seed{{seed}}/tables/scale_k_needed.csv", seed=SEEDS),
-        relation=expand(f"{RESULTS}/seed{{seed}}/tables/scale_fit.csv", seed=SEEDS),
+        table=expand(f"{RUN}/tables/scale.csv", seed=SEEDS),
+        k_needed=expand(f"{RUN}/tables/scale_k_needed.csv", seed=SEEDS),
+        relation=expand(f"{RUN}/tables/scale_fit.csv", seed=SEEDS),
     output:
         table=report(
             f"{RESULTS}/tables/scale_relation.csv",

@@ -79,6 +79,7 @@ def scale_design(
     the config check and the workflow's parameters read the same arenas."""
     template = yaml.safe_load(Path(template_file).read_text())
     template_arena = load_arena(template_file)
+    template_area = free_space(template_arena, radius).area_m2
     design = {}
     for name, circumradius in sizes:
         arena = scaled_arena(template, circumradius, name, passage_m=2 * radius)
@@ -86,17 +87,16 @@ def scale_design(
             name=name,
             circumradius=circumradius,
             factor=circumradius / template_arena.perimeter.circumradius,
-            iterations=scaled_iterations(template_arena, arena, iterations, radius),
+            iterations=scaled_iterations(iterations, template_area, free_space(arena, radius).area_m2),
             arena=arena,
         )
     return design
 
 
-def scaled_iterations(template: Arena, scaled: Arena, iterations: int, radius: float) -> int:
-    """The template's exploration iterations times the ratio of the free areas a robot of
-    `radius` can stand in: the same stops per square metre in both arenas."""
-    ratio = free_space(scaled, radius).area_m2 / free_space(template, radius).area_m2
-    return max(1, round(iterations * ratio))
+def scaled_iterations(iterations: int, template_area_m2: float, scaled_area_m2: float) -> int:
+    """The template's exploration iterations times the ratio of the free areas (a robot can
+    stand in): the same stops per square metre in both arenas."""
+    return max(1, round(iterations * scaled_area_m2 / template_area_m2))
 
 
 def scaled_arena(template: dict, circumradius: float, name: str, passage_m: float) -> Arena:
