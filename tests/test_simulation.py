@@ -88,14 +88,16 @@ def test_horizontal_field_of_view():
 
 
 def test_a_render_that_never_returns_ends_the_process_with_a_traceback(repo, tmp_path):
-    """pybullet's TinyRenderer loops for ever on this pose (a diagonal's end exactly on the
-    optical axis); the watchdog must turn that into a failed job, not a hung one."""
+    """pybullet's TinyRenderer loops for ever on this pose (the eye in the plane of a
+    diagonal wall's end), unless the eye is moved off it; the watchdog must turn such a
+    render into a failed job, not a hung one."""
     script = tmp_path / "hang.py"
     script.write_text(
         "import math\n"
         "import vpce.world.simulation as simulation\n"
         "from vpce.world.arena import load_arena\n"
         "simulation.RENDER_TIMEOUT_S = 2.0\n"
+        "simulation.FACE_PLANE_TOLERANCE_M = -1.0  # no eye is moved off a face's plane\n"
         f"arena = load_arena({str(repo / 'resources/arenas/walls.yaml')!r})\n"
         "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"
         "    sim.render(0.0, -1.0, 3 * math.pi / 4)\n"
@@ -104,3 +106,60 @@ def test_a_render_that_never_returns_ends_the_process_with_a_traceback(repo, tmp
     result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
     assert "rendered" not in result.stdout, "pybullet no longer hangs here: keep the watchdog, drop this pose"
     assert result.returncode != 0 and "Timeout" in result.stderr and "in render" in result.stderr
+
+
+def test_a_camera_in_the_plane_of_a_wall_face_renders_from_just_off_it(repo, tmp_path):
+    """The poses that hang the renderer (the eye in the plane of the walled arena's diagonal
+    end, y - x = -1) render once the eye is moved a micrometre: the probe grid's (0.2, -0.8)
+    at 320 px and at a 30 degree field of view, and (0, -1) at 224 px. At 224 px the moved
+    eye's image of (0.2, -0.8), which renders either way, is the unmoved one's pixel for pixel.
+    In a subprocess, because a hang ends the process."""
+    script = tmp_path / "in_plane.py"
+    script.write_text(
+        "import math\n"
+        "import numpy as np\n"
+        "import vpce.world.simulation as simulation\n"
+        "from vpce.world.arena import load_arena\n"
+        "simulation.RENDER_TIMEOUT_S = 20.0\n"
+        f"arena = load_arena({str(repo / 'resources/arenas/walls.yaml')!r})\n"
+        "along = 3 * math.pi / 4\n"
+        "for camera, x, y in [(simulation.CameraSpec(width=320, height=320), 0.2, -0.8),\n"
+        "                     (simulation.CameraSpec(hfov_deg=30.0), 0.2, -0.8),\n"
+        "                     (simulation.CameraSpec(), 0.0, -1.0)]:\n"
+        "    with simulation.Simulator(arena, camera, simulation.LidarSpec()) as sim:\n"
+        "        assert sim._on_face_plane(x, y) and not sim._on_face_plane(*sim._off_face_planes(x, y))\n"
+        "        sim.render(x, y, along)\n"
+        "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"
+        "    moved = sim.render(0.2, -0.8, along)\n"
+        "    simulation.FACE_PLANE_TOLERANCE_M = -1.0\n"
+        "    unmoved = sim.render(0.2, -0.8, along)\n"
+        "assert np.array_equal(moved[0], unmoved[0]), 'the micrometre changed the image'\n"
+        "print('rendered')\n"
+    )
+    result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "rendered" in result.stdout, result.stderr[-2000:]
+
+
+def test_every_upright_face_of_a_wall_has_its_plane(walls):
+    from vpce.world.simulation import wall_face_planes
+
+    every = walls.all_walls()
+    normals, offsets = wall_face_planes(every)
+    assert normals.shape == (4 * len(every), 2) and np.allclose(np.linalg.norm(normals, axis=1), 1)
+    first = 4 * [wall.name for wall in every].index("wall1")  # (0.75, -1.35) to (-0.75, -1.35), 0.05 thick
+    normals, offsets = normals[first : first + 4], offsets[first : first + 4]
+    on = np.abs(normals @ np.array([0.75, -1.35 + 0.025]) - offsets) < 1e-12
+    assert on.tolist() == [True, False, False, True]  # the plane of its start's end and of its north face
+    assert not (np.abs(normals @ np.array([0.0, -1.35]) - offsets) < 1e-12).any()  # its middle: in none
+
+
+def test_a_run_of_renders_disarms_its_watchdog_when_it_ends(walls):
+    """Between runs the caller's own work is not timed: a run leaves no watchdog armed."""
+    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        with sim.rendering():
+            first = sim.render(0.3, 0.9, 1.0)
+            assert sim._watchdog_armed_at is not None
+        assert sim._watchdog_armed_at is None
+        alone = sim.render(0.3, 0.9, 1.0)
+        assert sim._watchdog_armed_at is None
+    assert np.array_equal(first[0], alone[0]) and np.array_equal(first[1], alone[1])

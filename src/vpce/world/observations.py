@@ -46,10 +46,11 @@ def render_batches(
         chunk = poses.iloc[first : first + batch_size]
         log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
         rgb_png, depth_png = [], []
-        for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"], strict=True):
-            rgb, depth = simulator.render(x, y, theta)
-            rgb_png.append(encode_rgb_png(rgb))
-            depth_png.append(encode_depth_png(depth))
+        with simulator.rendering():
+            for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"], strict=True):
+                rgb, depth = simulator.render(x, y, theta)
+                rgb_png.append(encode_rgb_png(rgb))
+                depth_png.append(encode_depth_png(depth))
         done = first + len(chunk)
         elapsed = time.perf_counter() - started
         log.info("rendered %d/%d images (%.1f img/s)", done, total, done / elapsed if elapsed else 0.0)

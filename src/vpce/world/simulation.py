@@ -11,6 +11,9 @@ from __future__ import annotations
 import faulthandler
 import math
 import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +31,18 @@ TEXTURE_PIXELS = 1024
 # takes this long (about 10 ms is normal) ends the process with a traceback instead of a
 # job that never finishes.
 RENDER_TIMEOUT_S = 60.0
+# Arming the watchdog around a render costs about 1 ms against the render's 10 ms, so
+# within a run of renders (`Simulator.rendering`) it is re-armed at most this often: a
+# render that hangs still ends the process, RENDER_TIMEOUT_S less at most this after it began.
+WATCHDOG_REARM_S = 1.0
+# The loop above happens when the eye lies exactly in the plane of a box's face, as on a
+# probe grid that lines up with a wall's end (the walled arenas from (0.2, -0.8) looking
+# along the diagonal wall, at 288 px and up, or at a 30 degree field of view). There the
+# eye is moved this far, in a fixed direction that no face in practice lies along: at
+# 224 px the image is pixel-identical, and the render returns.
+EYE_NUDGE_M = 1e-6
+EYE_NUDGE_DIRECTION = (math.cos(1.0), math.sin(1.0))
+FACE_PLANE_TOLERANCE_M = 1e-9
 
 
 @dataclass(frozen=True)
@@ -72,6 +87,8 @@ class Simulator:
     def __init__(self, arena: Arena, camera: CameraSpec, lidar: LidarSpec, lighting: Lighting = Lighting()):
         self.arena, self.camera, self.lidar, self.lighting = arena, camera, lidar, lighting
         self._client = pybullet.connect(pybullet.DIRECT)
+        self._watchdog_armed_at: float | None = None  # set inside `rendering()`
+        self._face_normals, self._face_offsets = wall_face_planes(arena.all_walls())
         self._texture_dir = tempfile.TemporaryDirectory(prefix="vpce-texture-")
         self._projection = pybullet.computeProjectionMatrixFOV(
             fov=camera.vfov_deg,
@@ -96,32 +113,63 @@ class Simulator:
 
     def render(self, x: float, y: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
         """RGB (H, W, 3) uint8 and depth (H, W) float32 metres along the optical axis."""
+        if self._watchdog_armed_at is None:  # a render on its own is a run of one
+            with self.rendering():
+                return self.render(x, y, theta)
+        if time.monotonic() - self._watchdog_armed_at >= WATCHDOG_REARM_S:
+            self._arm_watchdog()
         cam = self.camera
-        eye = [x, y, cam.mount_height]
-        target = [x + math.cos(theta), y + math.sin(theta), cam.mount_height]
+        eye_x, eye_y = self._off_face_planes(x, y)
+        eye = [eye_x, eye_y, cam.mount_height]
+        target = [eye_x + math.cos(theta), eye_y + math.sin(theta), cam.mount_height]
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1], physicsClientId=self._client)
         # pybullet's own white light unless a colour is given (a perturbation's).
         colour = {} if self.lighting.colour is None else {"lightColor": list(self.lighting.colour)}
-        faulthandler.dump_traceback_later(RENDER_TIMEOUT_S, exit=True)
-        try:
-            _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
-                cam.width,
-                cam.height,
-                viewMatrix=view,
-                projectionMatrix=self._projection,
-                renderer=pybullet.ER_TINY_RENDERER,
-                shadow=0,
-                lightDirection=list(self.lighting.direction),
-                flags=pybullet.ER_NO_SEGMENTATION_MASK,
-                physicsClientId=self._client,
-                **colour,
-            )
-        finally:
-            faulthandler.cancel_dump_traceback_later()
-        rgb = np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4)[:, :, :3]
+        _, _, rgba, depth_buffer, _ = pybullet.getCameraImage(
+            cam.width,
+            cam.height,
+            viewMatrix=view,
+            projectionMatrix=self._projection,
+            renderer=pybullet.ER_TINY_RENDERER,
+            shadow=0,
+            lightDirection=list(self.lighting.direction),
+            flags=pybullet.ER_NO_SEGMENTATION_MASK,
+            physicsClientId=self._client,
+            **colour,
+        )
+        # OpenCV drops the alpha channel several times faster than a numpy copy of the slice.
+        rgb = cv2.cvtColor(np.asarray(rgba, dtype=np.uint8).reshape(cam.height, cam.width, 4), cv2.COLOR_RGBA2RGB)
         depth_buffer = np.asarray(depth_buffer, dtype=np.float64).reshape(cam.height, cam.width)
         depth = cam.far * cam.near / (cam.far - (cam.far - cam.near) * depth_buffer)
-        return np.ascontiguousarray(rgb), depth.astype(np.float32)
+        return rgb, depth.astype(np.float32)
+
+    @contextmanager
+    def rendering(self) -> Iterator[None]:
+        """A run of renders under one watchdog, disarmed when the run ends, so that the
+        caller's work between runs is not timed."""
+        self._arm_watchdog()
+        try:
+            yield
+        finally:
+            faulthandler.cancel_dump_traceback_later()
+            self._watchdog_armed_at = None
+
+    def _on_face_plane(self, x: float, y: float) -> bool:
+        distance = self._face_normals @ np.array([x, y]) - self._face_offsets
+        return bool((np.abs(distance) < FACE_PLANE_TOLERANCE_M).any())
+
+    def _off_face_planes(self, x: float, y: float) -> tuple[float, float]:
+        """The eye's position, moved by EYE_NUDGE_M where it lies in a face's plane."""
+        if not self._on_face_plane(x, y):
+            return x, y
+        nudged = x + EYE_NUDGE_M * EYE_NUDGE_DIRECTION[0], y + EYE_NUDGE_M * EYE_NUDGE_DIRECTION[1]
+        if self._on_face_plane(*nudged):
+            raise ValueError(f"the camera at ({x}, {y}) stays in a wall face's plane when moved off it")
+        return nudged
+
+    def _arm_watchdog(self) -> None:
+        faulthandler.dump_traceback_later(RENDER_TIMEOUT_S, exit=True)
+        self._watchdog_armed_at = time.monotonic()
 
     def scan(self, x: float, y: float) -> np.ndarray:
         """LiDAR ranges (metres) of every beam; max_range where a beam hits nothing."""
@@ -190,6 +238,20 @@ class Simulator:
             cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
             texture = pybullet.loadTexture(str(path), physicsClientId=self._client)
             pybullet.changeVisualShape(body, -1, textureUniqueId=texture, physicsClientId=self._client)
+
+
+def wall_face_planes(walls) -> tuple[np.ndarray, np.ndarray]:
+    """The planes of every wall box's four upright faces, as unit normals (F, 2) and
+    offsets (F,) in the top view: a point p lies in face f where normals[f] . p = offsets[f]."""
+    normals, offsets = [], []
+    for wall in walls:
+        start, end = np.asarray(wall.start, float), np.asarray(wall.end, float)
+        along = (end - start) / np.linalg.norm(end - start)
+        across = np.array([-along[1], along[0]])
+        side = across @ (start + end) / 2
+        normals += [along, along, across, across]
+        offsets += [along @ start, along @ end, side + wall.thickness / 2, side - wall.thickness / 2]
+    return np.array(normals).reshape(-1, 2), np.array(offsets)
 
 
 def floor_texture(rgba, texture, size_m: float) -> np.ndarray:
