@@ -110,56 +110,93 @@ def test_a_render_that_never_returns_ends_the_process_with_a_traceback(repo, tmp
 
 def test_a_camera_in_the_plane_of_a_wall_face_renders_from_just_off_it(repo, tmp_path):
     """The poses that hang the renderer (the eye in the plane of the walled arena's diagonal
-    end, y - x = -1) render once the eye is moved a micrometre: the probe grid's (0.2, -0.8)
-    at 320 px and at a 30 degree field of view, and (0, -1) at 224 px. At 224 px the moved
-    eye's image of (0.2, -0.8), which renders either way, is the unmoved one's pixel for pixel.
-    In a subprocess, because a hang ends the process."""
+    end, y - x = -1) render once the eye is moved off it: the probe grid's (0.2, -0.8) at
+    320 px and at a 30 degree field of view, and (0, -1) at 224 px, also from 20 nm off the
+    plane, where pybullet hangs too. In a subprocess, because a hang ends the process."""
     script = tmp_path / "in_plane.py"
     script.write_text(
         "import math\n"
-        "import numpy as np\n"
         "import vpce.world.simulation as simulation\n"
         "from vpce.world.arena import load_arena\n"
         "simulation.RENDER_TIMEOUT_S = 20.0\n"
         f"arena = load_arena({str(repo / 'resources/arenas/walls.yaml')!r})\n"
-        "along = 3 * math.pi / 4\n"
+        "off = 2e-8 / math.sqrt(2)\n"
         "for camera, x, y in [(simulation.CameraSpec(width=320, height=320), 0.2, -0.8),\n"
+        "                     (simulation.CameraSpec(width=320, height=320), 0.2 - off, -0.8 + off),\n"
         "                     (simulation.CameraSpec(hfov_deg=30.0), 0.2, -0.8),\n"
         "                     (simulation.CameraSpec(), 0.0, -1.0)]:\n"
         "    with simulation.Simulator(arena, camera, simulation.LidarSpec()) as sim:\n"
-        "        assert sim._on_face_plane(x, y) and not sim._on_face_plane(*sim._off_face_planes(x, y))\n"
-        "        sim.render(x, y, along)\n"
-        "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"
-        "    moved = sim.render(0.2, -0.8, along)\n"
-        "    simulation.FACE_PLANE_TOLERANCE_M = -1.0\n"
-        "    unmoved = sim.render(0.2, -0.8, along)\n"
-        "assert np.array_equal(moved[0], unmoved[0]), 'the micrometre changed the image'\n"
+        "        assert len(sim._face_planes_holding(x, y)) >= 1, (x, y)\n"
+        "        sim.render(x, y, 3 * math.pi / 4)\n"
         "print('rendered')\n"
     )
     result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and "rendered" in result.stdout, result.stderr[-2000:]
 
 
+def test_from_just_off_a_wall_face_plane_the_image_changes_only_along_the_edge_it_held(walls, monkeypatch):
+    """At 224 px (-0.2, -0.8) looking along 3 pi / 4 (in the plane of a diagonal wall's end)
+    renders without hanging; the near wall's edge lies on the optical axis, in the middle
+    column, and the moved eye's image differs from it in that column and a few pixels more."""
+    import vpce.world.simulation as simulation
+
+    with Simulator(walls, CameraSpec(), LidarSpec()) as sim:
+        moved, _ = sim.render(-0.2, -0.8, 3 * math.pi / 4)
+        monkeypatch.setattr(simulation, "FACE_PLANE_TOLERANCE_M", -1.0)
+        unmoved, _ = sim.render(-0.2, -0.8, 3 * math.pi / 4)
+    changed = (moved != unmoved).any(axis=2)
+    assert changed[:, 112].sum() > 200 and 0 < changed.sum() - changed[:, 112].sum() < 30
+
+
 def test_every_upright_face_of_a_wall_has_its_plane(walls):
+    """Each wall box as pybullet holds it (its pose and half extents): its 4 upright edges
+    lie in 2 of its face planes each, its centre in none."""
+    import pybullet
+
     from vpce.world.simulation import wall_face_planes
 
     every = walls.all_walls()
     normals, offsets = wall_face_planes(every)
     assert normals.shape == (4 * len(every), 2) and np.allclose(np.linalg.norm(normals, axis=1), 1)
-    first = 4 * [wall.name for wall in every].index("wall1")  # (0.75, -1.35) to (-0.75, -1.35), 0.05 thick
-    normals, offsets = normals[first : first + 4], offsets[first : first + 4]
-    on = np.abs(normals @ np.array([0.75, -1.35 + 0.025]) - offsets) < 1e-12
-    assert on.tolist() == [True, False, False, True]  # the plane of its start's end and of its north face
-    assert not (np.abs(normals @ np.array([0.0, -1.35]) - offsets) < 1e-12).any()  # its middle: in none
+    with Simulator(walls, CameraSpec(width=8, height=8), LidarSpec()) as sim:
+        for body, wall in enumerate(every):  # the walls are the first bodies, in this order
+            centre, orientation = pybullet.getBasePositionAndOrientation(body, physicsClientId=sim._client)
+            half = np.asarray(pybullet.getVisualShapeData(body, physicsClientId=sim._client)[0][3]) / 2
+            rotation = np.asarray(pybullet.getMatrixFromQuaternion(orientation)).reshape(3, 3)[:2, :2]
+            own = slice(4 * body, 4 * body + 4)
+            for sx, sy in [(1, 1), (1, -1), (-1, 1), (-1, -1)]:
+                corner = np.asarray(centre[:2]) + rotation @ (half[:2] * [sx, sy])
+                on = np.abs(normals[own] @ corner - offsets[own]) < 1e-9
+                assert on.sum() == 2, (wall.name, corner)
+            assert not (np.abs(normals[own] @ np.asarray(centre[:2]) - offsets[own]) < 1e-9).any(), wall.name
 
 
-def test_a_run_of_renders_disarms_its_watchdog_when_it_ends(walls):
-    """Between runs the caller's own work is not timed: a run leaves no watchdog armed."""
-    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
-        with sim.rendering():
-            first = sim.render(0.3, 0.9, 1.0)
-            assert sim._watchdog_armed_at is not None
-        assert sim._watchdog_armed_at is None
-        alone = sim.render(0.3, 0.9, 1.0)
-        assert sim._watchdog_armed_at is None
-    assert np.array_equal(first[0], alone[0]) and np.array_equal(first[1], alone[1])
+def test_renders_on_their_own_and_in_runs_are_watched_and_nothing_else_is(repo, tmp_path):
+    """With a 1.5 s timeout: a run of renders longer than the timeout lives (re-armed), as
+    do renders on their own and the caller's 2 s between runs (disarmed); a render that
+    hangs inside a run ends the process. In a subprocess, because the watchdog ends it."""
+    script = tmp_path / "watched.py"
+    script.write_text(
+        "import math, time\n"
+        "import vpce.world.simulation as simulation\n"
+        "from vpce.world.arena import load_arena\n"
+        "simulation.RENDER_TIMEOUT_S = 1.5\n"
+        "simulation.FACE_PLANE_TOLERANCE_M = -1.0\n"
+        f"arena = load_arena({str(repo / 'resources/arenas/walls.yaml')!r})\n"
+        "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"
+        "    started = time.monotonic()\n"
+        "    with sim.rendering():\n"
+        "        while time.monotonic() - started < 4.0:\n"
+        "            sim.render(0.3, 0.9, 1.0)\n"
+        "    time.sleep(2.0)\n"
+        "    sim.render(0.3, 0.9, 1.0)\n"
+        "    time.sleep(2.0)\n"
+        "    print('lived', flush=True)\n"
+        "    with sim.rendering():\n"
+        "        sim.render(0.3, 0.9, 1.0)\n"
+        "        sim.render(0.0, -1.0, 3 * math.pi / 4)\n"
+        "print('rendered')\n"
+    )
+    result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert "lived" in result.stdout and "rendered" not in result.stdout, (result.stdout, result.stderr[-2000:])
+    assert result.returncode != 0 and "Timeout" in result.stderr and "in render" in result.stderr

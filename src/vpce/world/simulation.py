@@ -12,8 +12,8 @@ import faulthandler
 import math
 import tempfile
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
+from collections.abc import Iterable, Iterator
+from contextlib import AbstractContextManager, contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,24 +25,55 @@ from vpce.world.arena import Arena, Wall
 
 FLOOR_THICKNESS = 0.02
 TEXTURE_PIXELS = 1024
-# pybullet's TinyRenderer (3.2.x) can loop for ever on some exact alignments of a box
-# corner with the optical axis (for example the walled arena from (0, -1.0) at 3 pi / 4 at
-# 224 px). It holds the GIL, so only faulthandler's C watchdog can stop it: a render that
-# takes this long (about 10 ms is normal) ends the process with a traceback instead of a
-# job that never finishes.
+# pybullet's TinyRenderer (3.2.x) loops for ever when the eye lies in the plane of a box's
+# face at some image sizes and fields of view (the walled arena from (0, -1.0) or the probe
+# grid's (0.2, -0.8), both in the plane of a diagonal wall's end, looking along 3 pi / 4, at
+# 288 px and up, or at 30 deg). It holds the GIL, so only faulthandler's C watchdog can stop
+# it: a render that takes this long (about 10 ms is normal) ends the process with a
+# traceback instead of a job that never finishes.
 RENDER_TIMEOUT_S = 60.0
 # Arming the watchdog around a render costs about 1 ms against the render's 10 ms, so
 # within a run of renders (`Simulator.rendering`) it is re-armed at most this often: a
 # render that hangs still ends the process, RENDER_TIMEOUT_S less at most this after it began.
 WATCHDOG_REARM_S = 1.0
-# The loop above happens when the eye lies exactly in the plane of a box's face, as on a
-# probe grid that lines up with a wall's end (the walled arenas from (0.2, -0.8) looking
-# along the diagonal wall, at 288 px and up, or at a 30 degree field of view). There the
-# eye is moved this far, in a fixed direction that no face in practice lies along: at
-# 224 px the image is pixel-identical, and the render returns.
-EYE_NUDGE_M = 1e-6
-EYE_NUDGE_DIRECTION = (math.cos(1.0), math.sin(1.0))
-FACE_PLANE_TOLERANCE_M = 1e-9
+# An eye this close to a face's plane (a few float32 steps of the renderer at arena size;
+# 3 to 50 nm off it still hang) is moved off it along the face's normal by EYE_NUDGE_M.
+# No explored or held-out stop of the default run is that close (the nearest is 12
+# micrometres away); 16 wall1_dense probe images per walled arena are in a plane.
+FACE_PLANE_TOLERANCE_M = 1e-6
+EYE_NUDGE_M = 1e-5
+
+
+class _Watchdog:
+    """faulthandler's one watchdog of the process, shared by every Simulator: armed while
+    any run of renders is open (runs nest), re-armed at most every WATCHDOG_REARM_S."""
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.armed_at = 0.0
+
+    @contextmanager
+    def run(self) -> Iterator[None]:
+        if self.depth == 0:
+            self._arm()
+        self.depth += 1
+        try:
+            yield
+        finally:
+            self.depth -= 1
+            if self.depth == 0:
+                faulthandler.cancel_dump_traceback_later()
+
+    def keep_alive(self) -> None:
+        if time.monotonic() - self.armed_at >= WATCHDOG_REARM_S:
+            self._arm()
+
+    def _arm(self) -> None:
+        faulthandler.dump_traceback_later(RENDER_TIMEOUT_S, exit=True)
+        self.armed_at = time.monotonic()
+
+
+_WATCHDOG = _Watchdog()
 
 
 @dataclass(frozen=True)
@@ -87,8 +118,9 @@ class Simulator:
     def __init__(self, arena: Arena, camera: CameraSpec, lidar: LidarSpec, lighting: Lighting = Lighting()):
         self.arena, self.camera, self.lidar, self.lighting = arena, camera, lidar, lighting
         self._client = pybullet.connect(pybullet.DIRECT)
-        self._watchdog_armed_at: float | None = None  # set inside `rendering()`
         self._face_normals, self._face_offsets = wall_face_planes(arena.all_walls())
+        tops = [0.0, *(wall.height for wall in arena.all_walls()), *(landmark.height for landmark in arena.landmarks)]
+        self._eye_height = off_planes(camera.mount_height, tops)
         self._texture_dir = tempfile.TemporaryDirectory(prefix="vpce-texture-")
         self._projection = pybullet.computeProjectionMatrixFOV(
             fov=camera.vfov_deg,
@@ -113,15 +145,14 @@ class Simulator:
 
     def render(self, x: float, y: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
         """RGB (H, W, 3) uint8 and depth (H, W) float32 metres along the optical axis."""
-        if self._watchdog_armed_at is None:  # a render on its own is a run of one
+        if _WATCHDOG.depth == 0:  # a render on its own is a run of one
             with self.rendering():
                 return self.render(x, y, theta)
-        if time.monotonic() - self._watchdog_armed_at >= WATCHDOG_REARM_S:
-            self._arm_watchdog()
+        _WATCHDOG.keep_alive()
         cam = self.camera
         eye_x, eye_y = self._off_face_planes(x, y)
-        eye = [eye_x, eye_y, cam.mount_height]
-        target = [eye_x + math.cos(theta), eye_y + math.sin(theta), cam.mount_height]
+        eye = [eye_x, eye_y, self._eye_height]
+        target = [eye_x + math.cos(theta), eye_y + math.sin(theta), self._eye_height]
         view = pybullet.computeViewMatrix(eye, target, [0, 0, 1], physicsClientId=self._client)
         # pybullet's own white light unless a colour is given (a perturbation's).
         colour = {} if self.lighting.colour is None else {"lightColor": list(self.lighting.colour)}
@@ -143,33 +174,25 @@ class Simulator:
         depth = cam.far * cam.near / (cam.far - (cam.far - cam.near) * depth_buffer)
         return rgb, depth.astype(np.float32)
 
-    @contextmanager
-    def rendering(self) -> Iterator[None]:
+    def rendering(self) -> AbstractContextManager[None]:
         """A run of renders under one watchdog, disarmed when the run ends, so that the
         caller's work between runs is not timed."""
-        self._arm_watchdog()
-        try:
-            yield
-        finally:
-            faulthandler.cancel_dump_traceback_later()
-            self._watchdog_armed_at = None
+        return _WATCHDOG.run()
 
-    def _on_face_plane(self, x: float, y: float) -> bool:
+    def _face_planes_holding(self, x: float, y: float) -> np.ndarray:
         distance = self._face_normals @ np.array([x, y]) - self._face_offsets
-        return bool((np.abs(distance) < FACE_PLANE_TOLERANCE_M).any())
+        return np.flatnonzero(np.abs(distance) < FACE_PLANE_TOLERANCE_M)
 
     def _off_face_planes(self, x: float, y: float) -> tuple[float, float]:
-        """The eye's position, moved by EYE_NUDGE_M where it lies in a face's plane."""
-        if not self._on_face_plane(x, y):
-            return x, y
-        nudged = x + EYE_NUDGE_M * EYE_NUDGE_DIRECTION[0], y + EYE_NUDGE_M * EYE_NUDGE_DIRECTION[1]
-        if self._on_face_plane(*nudged):
-            raise ValueError(f"the camera at ({x}, {y}) stays in a wall face's plane when moved off it")
-        return nudged
-
-    def _arm_watchdog(self) -> None:
-        faulthandler.dump_traceback_later(RENDER_TIMEOUT_S, exit=True)
-        self._watchdog_armed_at = time.monotonic()
+        """The eye's position, moved EYE_NUDGE_M along the normal of each face whose plane
+        it lies in (two at a box's corner)."""
+        for _ in range(3):
+            holding = self._face_planes_holding(x, y)
+            if not len(holding):
+                return x, y
+            nx, ny = self._face_normals[holding[0]]
+            x, y = x + EYE_NUDGE_M * float(nx), y + EYE_NUDGE_M * float(ny)
+        raise ValueError(f"the camera near ({x}, {y}) stays in a wall face's plane when moved off it")
 
     def scan(self, x: float, y: float) -> np.ndarray:
         """LiDAR ranges (metres) of every beam; max_range where a beam hits nothing."""
@@ -240,7 +263,14 @@ class Simulator:
             pybullet.changeVisualShape(body, -1, textureUniqueId=texture, physicsClientId=self._client)
 
 
-def wall_face_planes(walls) -> tuple[np.ndarray, np.ndarray]:
+def off_planes(height: float, plane_heights: list[float]) -> float:
+    """The camera's height, moved EYE_NUDGE_M up where a wall's, a landmark's or the floor's
+    top lies at it."""
+    on = any(abs(height - plane) < FACE_PLANE_TOLERANCE_M for plane in plane_heights)
+    return height + EYE_NUDGE_M if on else height
+
+
+def wall_face_planes(walls: Iterable[Wall]) -> tuple[np.ndarray, np.ndarray]:
     """The planes of every wall box's four upright faces, as unit normals (F, 2) and
     offsets (F,) in the top view: a point p lies in face f where normals[f] . p = offsets[f]."""
     normals, offsets = [], []
