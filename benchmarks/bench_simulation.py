@@ -2,10 +2,10 @@
 
 Usage: .venv/bin/python benchmarks/bench_simulation.py [--arena walls] [--config config/config.yaml]
 
-Runs, in one process: (1) bare `getCameraImage` at the configured resolution on the
-arena's scene, (2) the full simulate step (exploration, rendering, PNG encoding, Parquet)
-at the configured (paper) scale. Prints both rates, their ratio (issue 14's target >= 0.95) and the
-wall time of (2) (target: under 3 minutes per arena at paper scale).
+Runs (1) bare `getCameraImage` at the configured resolution on the
+arena's scene in this process, (2) the full simulate step (exploration, rendering, PNG encoding, Parquet)
+at the configured (paper) scale, rendered by `--processes` worker processes. Prints both
+rates, the ratio per process (issue 14's target >= 0.95) and the wall time of (2).
 """
 
 from __future__ import annotations
@@ -55,6 +55,7 @@ def main() -> None:
     parser.add_argument("--arena", default="walls")
     parser.add_argument("--bare-images", type=int, default=500)
     parser.add_argument("--seed", type=int, default=None, help="the walk's seed (default: the config's first)")
+    parser.add_argument("--processes", type=int, default=1, help="render worker processes (render.threads)")
     args = parser.parse_args()
     config = yaml.safe_load(Path(args.config).read_text())
     arena_file = arena_path(config, args.arena)
@@ -67,7 +68,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         output = Path(tmp) / "observations.parquet"
         started = time.perf_counter()
-        schema, batches = simulated_observations(str(arena_file), params)
+        schema, batches = simulated_observations(str(arena_file), params, processes=args.processes)
         write_parquet_batches(output, schema, batches)
         elapsed = time.perf_counter() - started
         n_images = pq.read_metadata(output).num_rows
@@ -77,8 +78,10 @@ def main() -> None:
     rule_rate = n_images / elapsed
     print(f"arena {args.arena}, {camera.width}x{camera.height}, iterations {config['exploration']['iterations']}")
     print(f"bare getCameraImage      : {bare:8.1f} img/s ({len(poses)} of the same poses)")
+    per_process = rule_rate / args.processes
     print(f"simulate rule code path  : {rule_rate:8.1f} img/s ({n_images} images in {elapsed:.1f} s, {size_mb:.1f} MB)")
-    print(f"ratio rule / bare        : {rule_rate / bare:8.2f} (issue 14's target >= 0.95)")
+    print(f"worker processes         : {args.processes:8d} ({per_process:.1f} img/s each)")
+    print(f"ratio per process / bare : {per_process / bare:8.2f} (issue 14's target >= 0.95)")
     print(f"paper-scale wall time    : {elapsed:8.1f} s (target <= 180 s per arena)")
 
 

@@ -282,6 +282,16 @@ def test_a_camera_the_renderer_cannot_draw_is_refused(config, section, key, valu
     assert key in _schema_error(config)
 
 
+def test_render_threads_default_to_one_and_none_is_refused(config):
+    from snakemake.utils import validate
+
+    config["render"].pop("threads", None)
+    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    assert config["render"]["threads"] == 1
+    config["render"]["threads"] = 0
+    assert "threads" in _schema_error(config) and "minimum" in _schema_error(config)
+
+
 def test_one_place_cell_is_refused_by_the_schema(config):
     config["cells"]["k"] = [1]
     assert "cells" in _schema_error(config) and "minimum" in _schema_error(config)

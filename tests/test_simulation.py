@@ -200,3 +200,36 @@ def test_renders_on_their_own_and_in_runs_are_watched_and_nothing_else_is(repo, 
     result = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
     assert "lived" in result.stdout and "rendered" not in result.stdout, (result.stdout, result.stderr[-2000:])
     assert result.returncode != 0 and "Timeout" in result.stderr and "in render" in result.stderr
+
+
+def test_worker_processes_render_the_same_images_and_report_a_worker_failure(walls):
+    """`render_batches` with 2 worker processes yields the batches one process renders, byte
+    for byte and in order; an error inside a worker stops the run with the worker's traceback."""
+    import pandas as pd
+
+    from vpce.world.observations import observation_schema, render_batches
+
+    rng = np.random.default_rng(3)
+    n = 44  # 6 batches of 8, the last one short
+    poses = pd.DataFrame(
+        {
+            "obs_id": np.arange(n),
+            "stop": np.arange(n) // 8,
+            "x": rng.uniform(-1.2, 1.2, n),
+            "y": rng.uniform(-1.2, -0.9, n),
+            "theta": (np.arange(n) % 8) * np.pi / 4,
+            "heading": np.arange(n) % 8,
+            "split": "formation",
+        }
+    )
+    schema = observation_schema()
+    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        alone = list(render_batches(sim, poses, schema, batch_size=8))
+        parallel = list(render_batches(sim, poses, schema, batch_size=8, processes=2))
+    assert [len(batch) for batch in parallel] == [8, 8, 8, 8, 8, 4]
+    assert all(a.equals(b) for a, b in zip(alone, parallel, strict=True))
+    unreadable = poses.astype({"x": object})
+    unreadable.loc[9, "x"] = "east"  # batch 1, worker 1
+    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+        with pytest.raises(RuntimeError, match="(?s)render worker 1 failed on batch 1.*could not convert string"):
+            list(render_batches(sim, unreadable, schema, batch_size=8, processes=2))

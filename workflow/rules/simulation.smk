@@ -10,7 +10,7 @@ rule simulate:
         f"{RUN_BENCHMARKS}/simulate/{{arena}}.tsv"
     wildcard_constraints:
         arena=one_of(SIMULATED),
-    threads: 1
+    threads: config["render"]["threads"]
     resources:
         mem_mb=1000,
         runtime=20,
@@ -37,7 +37,7 @@ rule simulate_held_out:
         f"{RUN_BENCHMARKS}/simulate_held_out/{{arena}}.tsv"
     wildcard_constraints:
         arena=one_of(SIMULATED),
-    threads: 1
+    threads: config["render"]["threads"]
     resources:
         mem_mb=1000,
         runtime=20,

@@ -157,6 +157,13 @@ properties:
     required: [batch_size]
     properties:
       batch_size: {type: integer, minimum: 1}
+      threads:
+        type: integer
+        minimum: 1
+        default: 1
+        description: >-
+          worker processes that render an explored walk's stops (the simulate rules'
+          threads); the images are the same for any number
   features:
     type: object
     additionalProperties: false

@@ -5,4 +5,5 @@ from vpce.steps.simulation import simulate
 
 log_to_file(snakemake.log[0])
 params = dict(snakemake.params)
-simulate(snakemake.input.arena, params, snakemake.output[0], walk=params.pop("walk", "fitted"))
+walk = params.pop("walk", "fitted")
+simulate(snakemake.input.arena, params, snakemake.output[0], walk=walk, processes=snakemake.threads)

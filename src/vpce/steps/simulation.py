@@ -62,8 +62,9 @@ def software_versions() -> dict:
     }
 
 
-def simulated_observations(arena_file: str, params: dict, walk: str = "fitted"):
-    """Explore the arena with the seeded policy; return the schema and a generator of rendered batches.
+def simulated_observations(arena_file: str, params: dict, walk: str = "fitted", processes: int = 1):
+    """Explore the arena with the seeded policy; return the schema and a generator of rendered
+    batches (rendered by `processes` worker processes when more than one).
 
     The `held_out` walk (an independent exploration, for decoding) has no formation split:
     every row's split is `held_out`.
@@ -94,11 +95,12 @@ def simulated_observations(arena_file: str, params: dict, walk: str = "fitted"):
         "versions": software_versions(),
     }
     schema = with_metadata(observation_schema(), metadata)
-    return schema, _closing(simulator, render_batches(simulator, poses, schema, params["batch_size"]))
+    batches = render_batches(simulator, poses, schema, params["batch_size"], processes)
+    return schema, _closing(simulator, batches)
 
 
-def simulate(arena_file: str, params: dict, output: str, walk: str = "fitted") -> None:
-    write_parquet_batches(output, *simulated_observations(arena_file, params, walk))
+def simulate(arena_file: str, params: dict, output: str, walk: str = "fitted", processes: int = 1) -> None:
+    write_parquet_batches(output, *simulated_observations(arena_file, params, walk, processes))
 
 
 def probe_observations(arena_file: str, probe_file: str, params: dict):

@@ -10,6 +10,7 @@ import pandas as pd
 import pyarrow as pa
 
 from vpce.io import encode_depth_png, encode_rgb_png
+from vpce.world.render_workers import RenderWorkers
 from vpce.world.simulation import Simulator
 
 log = logging.getLogger("vpce.world.observations")
@@ -37,21 +38,38 @@ def observation_batch(poses: pd.DataFrame, schema: pa.Schema, rgb_png: list, dep
 
 
 def render_batches(
-    simulator: Simulator, poses: pd.DataFrame, schema: pa.Schema, batch_size: int = 256
+    simulator: Simulator, poses: pd.DataFrame, schema: pa.Schema, batch_size: int = 256, processes: int = 1
 ) -> Iterator[pa.RecordBatch]:
-    """Render every pose (x, y, theta) and yield batches with PNG-encoded images, logging progress."""
-    total = len(poses)
-    started = time.perf_counter()
-    for first in range(0, total, batch_size):
-        chunk = poses.iloc[first : first + batch_size]
-        log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
-        rgb_png, depth_png = [], []
-        with simulator.rendering():
-            for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"], strict=True):
-                rgb, depth = simulator.render(x, y, theta)
-                rgb_png.append(encode_rgb_png(rgb))
-                depth_png.append(encode_depth_png(depth))
-        done = first + len(chunk)
+    """Render every pose (x, y, theta) and yield batches with PNG-encoded images, logging
+    progress; with `processes` > 1, that many worker processes render the batches."""
+    firsts = range(0, len(poses), batch_size)
+    chunks = [poses.iloc[first : first + batch_size] for first in firsts]
+    if processes > 1:
+        world = (simulator.arena, simulator.camera, simulator.lidar, simulator.lighting)
+        with RenderWorkers(world, processes) as workers:
+            log.info("rendering %d images in %d worker processes", len(poses), processes)
+            encoded = workers.render([chunk[["x", "y", "theta"]].to_numpy() for chunk in chunks])
+            yield from _batches(chunks, encoded, schema)
+    else:
+        encoded = (_encoded(simulator, first, chunk) for first, chunk in zip(firsts, chunks, strict=True))
+        yield from _batches(chunks, encoded, schema)
+
+
+def _encoded(simulator: Simulator, first: int, chunk: pd.DataFrame) -> tuple[list[bytes], list[bytes]]:
+    log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
+    rgb_png, depth_png = [], []
+    with simulator.rendering():
+        for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"], strict=True):
+            rgb, depth = simulator.render(x, y, theta)
+            rgb_png.append(encode_rgb_png(rgb))
+            depth_png.append(encode_depth_png(depth))
+    return rgb_png, depth_png
+
+
+def _batches(chunks: list[pd.DataFrame], encoded, schema: pa.Schema) -> Iterator[pa.RecordBatch]:
+    total, done, started = sum(len(chunk) for chunk in chunks), 0, time.perf_counter()
+    for chunk, (rgb_png, depth_png) in zip(chunks, encoded, strict=True):
+        done += len(chunk)
         elapsed = time.perf_counter() - started
         log.info("rendered %d/%d images (%.1f img/s)", done, total, done / elapsed if elapsed else 0.0)
         yield observation_batch(chunk, schema, rgb_png, depth_png)
