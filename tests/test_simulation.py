@@ -202,16 +202,12 @@ def test_renders_on_their_own_and_in_runs_are_watched_and_nothing_else_is(repo, 
     assert result.returncode != 0 and "Timeout" in result.stderr and "in render" in result.stderr
 
 
-def test_worker_processes_render_the_same_images_and_report_a_worker_failure(walls):
-    """`render_batches` with 2 worker processes yields the batches one process renders, byte
-    for byte and in order; an error inside a worker stops the run with the worker's traceback."""
+def walk_poses(n: int, seed: int = 3):
+    """`n` poses of a made-up walk in the walled arena's south corridor, 8 headings a stop."""
     import pandas as pd
 
-    from vpce.world.observations import observation_schema, render_batches
-
-    rng = np.random.default_rng(3)
-    n = 44  # 6 batches of 8, the last one short
-    poses = pd.DataFrame(
+    rng = np.random.default_rng(seed)
+    return pd.DataFrame(
         {
             "obs_id": np.arange(n),
             "stop": np.arange(n) // 8,
@@ -222,7 +218,31 @@ def test_worker_processes_render_the_same_images_and_report_a_worker_failure(wal
             "split": "formation",
         }
     )
-    schema = observation_schema()
+
+
+def render_workers_alive() -> int:
+    """This process's render worker children still running (from /proc)."""
+    import os
+    from pathlib import Path
+
+    alive = 0
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            command = (stat.parent / "cmdline").read_bytes()
+        except OSError:
+            continue
+        alive += int(fields[1]) == os.getpid() and fields[0] != "Z" and b"render_workers" in command
+    return alive
+
+
+def test_worker_processes_render_the_same_images_and_report_a_worker_failure(walls):
+    """`render_batches` with 2 worker processes yields the batches one process renders, byte
+    for byte and in order; an error inside a worker (at 128 px, where an answer overfills a
+    pipe) stops the run with the worker's traceback and leaves no worker behind."""
+    from vpce.world.observations import observation_schema, render_batches
+
+    poses, schema = walk_poses(44), observation_schema()  # 6 batches of 8, the last one short
     with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
         alone = list(render_batches(sim, poses, schema, batch_size=8))
         parallel = list(render_batches(sim, poses, schema, batch_size=8, processes=2))
@@ -230,6 +250,36 @@ def test_worker_processes_render_the_same_images_and_report_a_worker_failure(wal
     assert all(a.equals(b) for a, b in zip(alone, parallel, strict=True))
     unreadable = poses.astype({"x": object})
     unreadable.loc[9, "x"] = "east"  # batch 1, worker 1
-    with Simulator(walls, CameraSpec(width=32, height=32), LidarSpec()) as sim:
+    with Simulator(walls, CameraSpec(width=128, height=128), LidarSpec()) as sim:
         with pytest.raises(RuntimeError, match="(?s)render worker 1 failed on batch 1.*could not convert string"):
             list(render_batches(sim, unreadable, schema, batch_size=8, processes=2))
+    assert render_workers_alive() == 0
+
+
+def test_a_run_of_render_workers_ended_early_or_fed_large_batches_neither_hangs_nor_leaves_workers(walls):
+    """A consumer that stops after the first batch (at 128 px, with answers waiting in full
+    pipes) ends the workers at once; batches whose requests overfill a pipe (3,000 poses)
+    render without a deadlock. An alarm fails the test instead of a hang."""
+    import signal
+    import time
+
+    from vpce.world.observations import observation_schema, render_batches
+
+    def hung(*_):
+        raise TimeoutError("the render workers hung")
+
+    previous = signal.signal(signal.SIGALRM, hung)
+    signal.alarm(120)
+    try:
+        with Simulator(walls, CameraSpec(width=128, height=128), LidarSpec()) as sim:
+            batches = render_batches(sim, walk_poses(96), observation_schema(), batch_size=8, processes=2)
+            next(batches)
+            started = time.monotonic()
+            batches.close()
+            assert time.monotonic() - started < 5 and render_workers_alive() == 0
+        with Simulator(walls, CameraSpec(width=8, height=8), LidarSpec()) as sim:
+            large = list(render_batches(sim, walk_poses(9000), observation_schema(), batch_size=3000, processes=2))
+        assert [len(batch) for batch in large] == [3000, 3000, 3000] and render_workers_alive() == 0
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)

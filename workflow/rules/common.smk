@@ -161,6 +161,12 @@ def probe_file(wildcards):
     return str(probe_path(config, wildcards.probe_set))
 
 
+def render_memory_mb(wildcards, threads):
+    """A walk's job: about 1 GB, and 300 MB more for each render worker beyond the first
+    (each holds its own pybullet world)."""
+    return 1000 + 300 * (threads - 1)
+
+
 def feature_threads(wildcards):
     """The CNN uses every thread given; the multimodal extractor is single-threaded."""
     return config["features"]["threads"] if wildcards.method == "cnn" else 1

@@ -12,7 +12,7 @@ rule simulate:
         arena=one_of(SIMULATED),
     threads: config["render"]["threads"]
     resources:
-        mem_mb=1000,
+        mem_mb=render_memory_mb,
         runtime=20,
     params:
         seed=lambda wildcards: int(wildcards.seed),
@@ -39,7 +39,7 @@ rule simulate_held_out:
         arena=one_of(SIMULATED),
     threads: config["render"]["threads"]
     resources:
-        mem_mb=1000,
+        mem_mb=render_memory_mb,
         runtime=20,
     params:
         seed=lambda wildcards: int(wildcards.seed),

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 
 import pandas as pd
 import pyarrow as pa
@@ -44,7 +44,8 @@ def render_batches(
     progress; with `processes` > 1, that many worker processes render the batches."""
     firsts = range(0, len(poses), batch_size)
     chunks = [poses.iloc[first : first + batch_size] for first in firsts]
-    if processes > 1:
+    processes = min(processes, len(chunks))
+    if processes > 1:  # the simulator stays open beside them: its caller closes it
         world = (simulator.arena, simulator.camera, simulator.lidar, simulator.lighting)
         with RenderWorkers(world, processes) as workers:
             log.info("rendering %d images in %d worker processes", len(poses), processes)
@@ -66,7 +67,9 @@ def _encoded(simulator: Simulator, first: int, chunk: pd.DataFrame) -> tuple[lis
     return rgb_png, depth_png
 
 
-def _batches(chunks: list[pd.DataFrame], encoded, schema: pa.Schema) -> Iterator[pa.RecordBatch]:
+def _batches(
+    chunks: list[pd.DataFrame], encoded: Iterable[tuple[list[bytes], list[bytes]]], schema: pa.Schema
+) -> Iterator[pa.RecordBatch]:
     total, done, started = sum(len(chunk) for chunk in chunks), 0, time.perf_counter()
     for chunk, (rgb_png, depth_png) in zip(chunks, encoded, strict=True):
         done += len(chunk)

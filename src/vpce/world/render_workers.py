@@ -10,99 +10,154 @@ deadlocked with pybullet and OpenCV already loaded in the parent, and `spawn` wo
 the Snakemake script that is the parent's `__main__`. The protocol is pickles on the
 worker's stdin and stdout: first the world (arena, camera, LiDAR, lighting), then one
 array of (x, y, theta) rows per batch, answered by (rgb PNGs, depth PNGs), or by
-("error", traceback) after which the worker ends. An empty batch ends it too.
+(_ERROR, traceback) after which the worker ends. An empty batch, or the end of its stdin,
+ends it too. Batch i goes to worker i mod processes; a feeder thread per worker writes its
+requests, so the parent never blocks writing to a worker that is itself blocked writing
+an answer the parent has not read yet.
 """
 
 from __future__ import annotations
 
+import logging
 import os
 import pickle
 import subprocess
 import sys
+import threading
 import traceback
 from collections.abc import Iterator
 from typing import BinaryIO
 
 import numpy as np
 
-ERROR = "error"
+log = logging.getLogger("vpce.world.render_workers")
+
+_ERROR = "error"
+# Each worker renders on one core: its BLAS, OpenMP and OpenCV pools stay at one thread.
+_ONE_THREAD = {name: "1" for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
 class RenderWorkers:
-    """`processes` workers rendering one world; use as a context manager."""
+    """`processes` workers rendering one world; use as a context manager. Leaving it on an
+    error (or when its consumer stops early) kills the workers; otherwise they end cleanly."""
 
     def __init__(self, world: tuple, processes: int):
-        self._workers = [
-            subprocess.Popen(
-                [sys.executable, "-m", "vpce.world.render_workers"], stdin=subprocess.PIPE, stdout=subprocess.PIPE
-            )
-            for _ in range(processes)
-        ]
-        for worker in self._workers:
-            _send(worker.stdin, world)
+        self._world = world
+        self._workers: list[subprocess.Popen] = []
+        self._feeders: list[threading.Thread] = []
+        try:
+            for _ in range(processes):
+                self._workers.append(
+                    subprocess.Popen(
+                        [sys.executable, "-m", "vpce.world.render_workers"],
+                        stdin=subprocess.PIPE,
+                        stdout=subprocess.PIPE,
+                        env=os.environ | _ONE_THREAD,
+                    )
+                )
+        except BaseException:
+            self._kill()
+            raise
 
     def __enter__(self) -> RenderWorkers:
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, kind, *_) -> None:
+        if kind is not None:
+            self._kill()
+            return
+        for feeder in self._feeders:
+            feeder.join()
         for worker in self._workers:
+            worker.stdout.close()
             try:
-                _send(worker.stdin, np.empty((0, 3)))
-                worker.stdin.close()
-            except (BrokenPipeError, OSError):
-                pass
-        for worker in self._workers:
-            if worker.wait(timeout=60) is None:
+                worker.wait(timeout=60)
+            except subprocess.TimeoutExpired:
                 worker.kill()
+                worker.wait()
 
     def render(self, batches: list[np.ndarray]) -> Iterator[tuple[list[bytes], list[bytes]]]:
-        """The encoded images of each batch of poses, in order; batch i goes to worker
-        i mod processes, at most two batches ahead of the one being read."""
+        """The encoded images of each batch of (x, y, theta) rows, in order."""
         processes = len(self._workers)
-        for first in range(min(2 * processes, len(batches))):
-            _send(self._workers[first % processes].stdin, batches[first])
+        firsts = np.cumsum([0] + [len(batch) for batch in batches])
+        for number, worker in enumerate(self._workers):
+            own = range(number, len(batches), processes)
+            requests = [self._world] + [batches[index] for index in own] + [np.empty((0, 3))]
+            ranges = [None] + [(number, firsts[index], firsts[index + 1] - 1) for index in own] + [None]
+            feeder = threading.Thread(target=_feed, args=(worker.stdin, requests, ranges), daemon=True)
+            feeder.start()
+            self._feeders.append(feeder)
         for index in range(len(batches)):
-            worker = self._workers[index % processes]
-            answer = _receive(worker.stdout, index)
-            if answer[0] == ERROR:
-                raise RuntimeError(f"render worker {index % processes} failed on batch {index}:\n{answer[1]}")
-            ahead = index + 2 * processes
-            if ahead < len(batches):
-                _send(worker.stdin, batches[ahead])
+            number = index % processes
+            answer = _receive(self._workers[number], number, index, (firsts[index], firsts[index + 1] - 1))
+            if answer[0] == _ERROR:
+                raise RuntimeError(f"render worker {number} failed on batch {index}:\n{answer[1]}")
             yield answer
 
+    def _kill(self) -> None:
+        for worker in self._workers:
+            worker.kill()
+        for worker in self._workers:
+            worker.wait()
+            for stream in (worker.stdin, worker.stdout):
+                try:
+                    stream.close()
+                except OSError:
+                    pass  # a request half-written to a killed worker
 
-def _send(stream: BinaryIO, value) -> None:
-    pickle.dump(value, stream, protocol=pickle.HIGHEST_PROTOCOL)
-    stream.flush()
 
-
-def _receive(stream: BinaryIO, index: int):
+def _feed(stream: BinaryIO, requests: list, ranges: list) -> None:
+    """Write a worker's requests in order; a worker that ended stops its feeder quietly (the
+    reader reports it)."""
     try:
-        return pickle.load(stream)
-    except EOFError:
-        message = f"a render worker ended before batch {index} (its traceback is in the job's messages)"
-        raise RuntimeError(message) from None
+        for request, images in zip(requests, ranges, strict=True):
+            if images is not None:
+                log.info("render worker %d: images %d-%d queued", *images)
+            pickle.dump(request, stream, protocol=pickle.HIGHEST_PROTOCOL)
+            stream.flush()
+        stream.close()
+    except (BrokenPipeError, OSError, ValueError):
+        pass
+
+
+def _receive(worker: subprocess.Popen, number: int, index: int, images: tuple[int, int]):
+    try:
+        return pickle.load(worker.stdout)
+    except (EOFError, pickle.UnpicklingError, OSError) as error:
+        code = worker.wait()
+        raise RuntimeError(
+            f"render worker {number} ended (exit code {code}) before answering batch {index}, images "
+            f"{images[0]}-{images[1]} ({type(error).__name__}; its traceback is in the job's messages)"
+        ) from None
 
 
 def _serve(requests: BinaryIO, answers: BinaryIO) -> None:
+    import cv2
+
     from vpce.io import encode_depth_png, encode_rgb_png
     from vpce.world.simulation import Simulator
 
-    arena, camera, lidar, lighting = pickle.load(requests)
-    with Simulator(arena, camera, lidar, lighting) as simulator:
-        while len(poses := pickle.load(requests)):
-            try:
-                rgb_png, depth_png = [], []
-                with simulator.rendering():
-                    for x, y, theta in poses:
-                        rgb, depth = simulator.render(float(x), float(y), float(theta))
-                        rgb_png.append(encode_rgb_png(rgb))
-                        depth_png.append(encode_depth_png(depth))
-                _send(answers, (rgb_png, depth_png))
-            except Exception:
-                _send(answers, (ERROR, traceback.format_exc()))
-                return
+    cv2.setNumThreads(1)
+    try:
+        arena, camera, lidar, lighting = pickle.load(requests)
+        with Simulator(arena, camera, lidar, lighting) as simulator:
+            while len(poses := pickle.load(requests)):
+                try:
+                    rgb_png, depth_png = [], []
+                    with simulator.rendering():
+                        for x, y, theta in poses:
+                            rgb, depth = simulator.render(float(x), float(y), float(theta))
+                            rgb_png.append(encode_rgb_png(rgb))
+                            depth_png.append(encode_depth_png(depth))
+                    answer = (rgb_png, depth_png)
+                except Exception:
+                    answer = (_ERROR, traceback.format_exc())
+                pickle.dump(answer, answers, protocol=pickle.HIGHEST_PROTOCOL)
+                answers.flush()
+                if answer[0] == _ERROR:
+                    return
+    except (EOFError, BrokenPipeError):
+        return  # the parent ended the run early: nothing to report
 
 
 if __name__ == "__main__":
