@@ -943,8 +943,9 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
 def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smoke_run, tmp_path):
     """`scale` added to a copy of the smoke run: each size is a generated arena file, explored
     with iterations in proportion to its free area, its cells fitted and decoded on its
-    held-out walk with a rate-map extent scaled with its plan; the tables hold every size, k
-    and fraction, and nothing the paper's tables read changes."""
+    held-out walk with a rate-map extent scaled with its plan (the walks rendered by 2 worker
+    processes, `render.threads`); the tables hold every size, k and fraction, and nothing the
+    paper's tables read changes."""
     from vpce.analysis.scale import CENSORING, k_needed
     from vpce.world.arena import load_arena
     from vpce.world.free_space import free_space
@@ -953,7 +954,8 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
     workdir, config = smoke_run
     radii, ks, fractions = [2.61, 3.2], [3, 5], [0.3, 0.4]
     scale = {"template": "open", "circumradii": radii, "methods": ["multimodal"], "k": ks, "error_fractions": fractions}
-    copy, config, ran = rerun_with(smoke_run, tmp_path / "scale", scale=scale)
+    render = dict(config["render"], threads=2)  # the new walks rendered by 2 worker processes
+    copy, config, ran = rerun_with(smoke_run, tmp_path / "scale", scale=scale, render=render)
     assert ran == {
         "scale_arena",
         "draw_arena",
@@ -984,6 +986,7 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
             / free_space(load_arena(REPO / "resources/arenas/open.yaml"), radius).area_m2
         )
         iterations = round(config["exploration"]["iterations"] * area_ratio)
+        assert "in 2 worker processes" in (run / f"logs/simulate/{name}.log").read_text()
         observed = read_metadata(run / f"{name}/observations.parquet")
         assert observed["exploration"]["iterations"] == iterations
         assert (table.loc[table["arena"] == name, "iterations"] == iterations).all()
