@@ -59,6 +59,11 @@ class Landmark:
     rgba: tuple[float, float, float, float]
 
 
+def regular_apothem(sides: int, circumradius: float) -> float:
+    """A regular polygon's distance from its centre to the middle of an edge."""
+    return circumradius * math.cos(math.pi / sides)
+
+
 @dataclass(frozen=True)
 class Perimeter:
     sides: int
@@ -66,6 +71,11 @@ class Perimeter:
     height: float
     thickness: float
     rgba: tuple[float, float, float, float] = DEFAULT_WALL_RGBA
+
+    @property
+    def apothem(self) -> float:
+        """From the centre to the middle of an edge."""
+        return regular_apothem(self.sides, self.circumradius)
 
     def vertices(self) -> np.ndarray:
         """Polygon vertices, counter-clockwise, the first one on +x."""

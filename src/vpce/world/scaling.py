@@ -22,7 +22,7 @@ from pathlib import Path
 
 import yaml
 
-from vpce.world.arena import Arena, arena_from_dict, load_arena
+from vpce.world.arena import Arena, arena_from_dict, load_arena, regular_apothem
 from vpce.world.free_space import free_space
 
 
@@ -35,7 +35,7 @@ def scaled_arena_document(template: dict, circumradius: float, name: str, passag
     document = copy.deepcopy(template)
     perimeter = document["perimeter"]
     factor = circumradius / perimeter["circumradius"]
-    sides, old_apothem = perimeter["sides"], perimeter["circumradius"] * math.cos(math.pi / perimeter["sides"])
+    sides, old_apothem = perimeter["sides"], regular_apothem(perimeter["sides"], perimeter["circumradius"])
     perimeter["circumradius"] = circumradius
     for wall in document["walls"]:
         wall["start"] = _scaled(wall["start"], factor)
@@ -108,7 +108,7 @@ def scaled_arena(template: dict, circumradius: float, name: str, passage_m: floa
 def arena_width_m(arena: Arena) -> float:
     """Across the perimeter from edge to edge (twice the apothem): the width a decoding
     error is a fraction of."""
-    return 2 * arena.perimeter.circumradius * math.cos(math.pi / arena.perimeter.sides)
+    return 2 * arena.perimeter.apothem
 
 
 def _edge_facing(point, sides: int) -> tuple[float, float]:
