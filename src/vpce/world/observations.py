@@ -9,8 +9,7 @@ from collections.abc import Iterable, Iterator
 import pandas as pd
 import pyarrow as pa
 
-from vpce.io import encode_depth_png, encode_rgb_png
-from vpce.world.render_workers import RenderWorkers
+from vpce.world.render_workers import RenderWorkers, encoded_images
 from vpce.world.simulation import Simulator
 
 log = logging.getLogger("vpce.world.observations")
@@ -58,13 +57,7 @@ def render_batches(
 
 def _encoded(simulator: Simulator, first: int, chunk: pd.DataFrame) -> tuple[list[bytes], list[bytes]]:
     log.info("rendering images %d-%d", first, first + len(chunk) - 1)  # named if a render hangs
-    rgb_png, depth_png = [], []
-    with simulator.rendering():
-        for x, y, theta in zip(chunk["x"], chunk["y"], chunk["theta"], strict=True):
-            rgb, depth = simulator.render(x, y, theta)
-            rgb_png.append(encode_rgb_png(rgb))
-            depth_png.append(encode_depth_png(depth))
-    return rgb_png, depth_png
+    return encoded_images(simulator, zip(chunk["x"], chunk["y"], chunk["theta"], strict=True))
 
 
 def _batches(

@@ -25,10 +25,15 @@ import subprocess
 import sys
 import threading
 import traceback
-from collections.abc import Iterator
-from typing import BinaryIO
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
+
+from vpce.io import encode_depth_png, encode_rgb_png
+
+if TYPE_CHECKING:  # pybullet is imported in a worker only after its stdout is set aside
+    from vpce.world.simulation import Simulator
 
 log = logging.getLogger("vpce.world.render_workers")
 
@@ -79,17 +84,18 @@ class RenderWorkers:
     def render(self, batches: list[np.ndarray]) -> Iterator[tuple[list[bytes], list[bytes]]]:
         """The encoded images of each batch of (x, y, theta) rows, in order."""
         processes = len(self._workers)
-        firsts = np.cumsum([0] + [len(batch) for batch in batches])
+        ends = np.cumsum([len(batch) for batch in batches])
+        images = [(end - len(batch), end - 1) for batch, end in zip(batches, ends, strict=True)]
         for number, worker in enumerate(self._workers):
             own = range(number, len(batches), processes)
             requests = [self._world] + [batches[index] for index in own] + [np.empty((0, 3))]
-            ranges = [None] + [(number, firsts[index], firsts[index + 1] - 1) for index in own] + [None]
+            ranges = [None] + [(number, *images[index]) for index in own] + [None]
             feeder = threading.Thread(target=_feed, args=(worker.stdin, requests, ranges), daemon=True)
             feeder.start()
             self._feeders.append(feeder)
         for index in range(len(batches)):
             number = index % processes
-            answer = _receive(self._workers[number], number, index, (firsts[index], firsts[index + 1] - 1))
+            answer = _receive(self._workers[number], number, index, images[index])
             if answer[0] == _ERROR:
                 raise RuntimeError(f"render worker {number} failed on batch {index}:\n{answer[1]}")
             yield answer
@@ -131,10 +137,21 @@ def _receive(worker: subprocess.Popen, number: int, index: int, images: tuple[in
         ) from None
 
 
+def encoded_images(simulator: Simulator, poses: Iterable) -> tuple[list[bytes], list[bytes]]:
+    """One batch of (x, y, theta) rendered in this process and PNG-encoded (RGB, depth): a
+    worker's loop, and that of a job that renders alone."""
+    rgb_png, depth_png = [], []
+    with simulator.rendering():
+        for x, y, theta in poses:
+            rgb, depth = simulator.render(float(x), float(y), float(theta))
+            rgb_png.append(encode_rgb_png(rgb))
+            depth_png.append(encode_depth_png(depth))
+    return rgb_png, depth_png
+
+
 def _serve(requests: BinaryIO, answers: BinaryIO) -> None:
     import cv2
 
-    from vpce.io import encode_depth_png, encode_rgb_png
     from vpce.world.simulation import Simulator
 
     cv2.setNumThreads(1)
@@ -143,13 +160,7 @@ def _serve(requests: BinaryIO, answers: BinaryIO) -> None:
         with Simulator(arena, camera, lidar, lighting) as simulator:
             while len(poses := pickle.load(requests)):
                 try:
-                    rgb_png, depth_png = [], []
-                    with simulator.rendering():
-                        for x, y, theta in poses:
-                            rgb, depth = simulator.render(float(x), float(y), float(theta))
-                            rgb_png.append(encode_rgb_png(rgb))
-                            depth_png.append(encode_depth_png(depth))
-                    answer = (rgb_png, depth_png)
+                    answer = encoded_images(simulator, poses)
                 except Exception:
                     answer = (_ERROR, traceback.format_exc())
                 pickle.dump(answer, answers, protocol=pickle.HIGHEST_PROTOCOL)
