@@ -15,9 +15,19 @@ from conftest import REPO
 from vpce.analysis.decoding import DecoderSpec
 from vpce.analysis.robustness import ALPHA, breaking_strengths, chance_errors, pattern_change, robustness_row
 from vpce.config_checks import ConfigError, check_config
+from vpce.io import with_metadata, write_parquet_batches
+from vpce.steps.robustness import perturbed_batches
 from vpce.world.arena import load_arena
-from vpce.world.perturbations import IMAGE, PERTURBATIONS, RENDER, perturb_image, render_setting
-from vpce.world.simulation import Lighting
+from vpce.world.observations import observation_schema, render_batches
+from vpce.world.perturbations import (
+    DEFAULT_LIGHT_ELEVATION_DEG,
+    IMAGE,
+    PERTURBATIONS,
+    RENDER,
+    perturb_image,
+    render_setting,
+)
+from vpce.world.simulation import CameraSpec, LidarSpec, Lighting, Simulator
 
 IMAGE_PERTURBATIONS = [name for name, (kind, _) in PERTURBATIONS.items() if kind == IMAGE]
 RENDER_PERTURBATIONS = [name for name, (kind, _) in PERTURBATIONS.items() if kind == RENDER]
@@ -67,6 +77,12 @@ def test_occlusion_hides_its_share_of_the_image_in_grey():
     assert grey.sum() == 20 * 20
     rows, cols = np.nonzero(grey)
     assert rows.max() - rows.min() == cols.max() - cols.min() == 19  # one square
+
+
+def test_a_larger_occluder_covers_the_smaller_one_of_the_same_stream():
+    image = np.zeros((48, 64, 3), np.uint8)
+    hidden = [(perturb_image("occlusion", image, s, np.random.default_rng(3)) == 128).all(axis=2) for s in (0.1, 0.3)]
+    assert hidden[0].sum() < hidden[1].sum() and not (hidden[0] & ~hidden[1]).any()
 
 
 def test_gaussian_noise_has_its_sd():
@@ -121,6 +137,73 @@ def test_light_direction_turns_about_the_vertical(arena, poses):
     turned = render_setting("light_direction", 90, arena, poses, 0.25, None).lighting.direction
     np.testing.assert_allclose(turned, (0.4, 0.3, 1.0), atol=1e-12)
     assert render_setting("light_colour", 1.0, arena, poses, 0.25, None).lighting.colour == (1.0, 0.5, 0.0)
+
+
+def elevation_deg(direction):
+    return math.degrees(math.atan2(direction[2], math.hypot(direction[0], direction[1])))
+
+
+def test_shadows_lower_the_light_by_the_strength_and_cast_shadows(arena, poses):
+    default = Lighting().direction
+    lowered = render_setting("shadows", 20, arena, poses, 0.25, None).lighting
+    assert lowered.shadows and not Lighting().shadows
+    assert elevation_deg(lowered.direction) == pytest.approx(DEFAULT_LIGHT_ELEVATION_DEG - 20, abs=1e-9)
+    assert DEFAULT_LIGHT_ELEVATION_DEG == pytest.approx(63.43, abs=0.01)
+    assert math.atan2(lowered.direction[1], lowered.direction[0]) == pytest.approx(math.atan2(default[1], default[0]))
+    assert np.linalg.norm(lowered.direction) == pytest.approx(np.linalg.norm(default))
+    with pytest.raises(ValueError, match="at or below the horizon"):
+        render_setting("shadows", 64, arena, poses, 0.25, None)
+
+
+def test_bodies_cast_shadows_in_the_render(arena):
+    """The same low light with and without the shadow map: a wall's shadow darkens the
+    pixels it falls on and lightens none."""
+    low = render_setting("shadows", 33.4, arena, pd.DataFrame(), 0.25, None).lighting
+    camera = CameraSpec(width=96, height=96)
+    images = []
+    for lighting in (Lighting(direction=low.direction), low):
+        with Simulator(arena, camera, LidarSpec(), lighting) as simulator:
+            images.append(simulator.render(1.2, -0.3, 2.5)[0].astype(int))
+    darker = (images[0] - images[1]).max(axis=2)
+    assert (darker > 8).mean() > 0.02 and (darker >= -1).all()
+
+
+def test_every_render_perturbation_at_strength_zero_renders_the_stored_images(tmp_path):
+    """The render path of the robustness rules (arena file, camera and LiDAR from the
+    params, the default light) at strength 0 gives back the walk's own PNG bytes: what a
+    perturbation changes is the perturbation's doing, not an offset of re-rendering."""
+    arena_file = REPO / "resources/arenas/walls.yaml"
+    params = {
+        "seed": 1,
+        "stream_name": "walls",
+        "split": "evaluation",
+        "n_poses": 4,
+        "strengths": [0.0],
+        "camera": {"width": 48, "height": 48, "hfov_deg": 45.0, "mount_height": 0.15, "near": 0.02, "far": 15.0},
+        "lidar": {"beams": 360, "min_range": 0.05, "max_range": 12.0, "mount_height": 0.2},
+        "robot": {"collision_radius": 0.25},
+    }
+    walk = pd.DataFrame(
+        {
+            "obs_id": np.arange(6),
+            "stop": np.arange(6),
+            "x": [0.0, 0.5, -0.8, 1.2, -1.0, 0.4],
+            "y": [0.0, -0.6, 0.9, 0.3, 0.8, 1.1],
+            "theta": np.arange(6) * math.pi / 4,
+            "heading": np.arange(6),
+            "split": "evaluation",
+        }
+    )
+    walk_file = tmp_path / "walk.parquet"
+    schema = with_metadata(observation_schema(), {"kind": "observations", "camera": params["camera"]})
+    with Simulator(load_arena(arena_file), CameraSpec(**params["camera"]), LidarSpec(**params["lidar"])) as simulator:
+        write_parquet_batches(walk_file, schema, render_batches(simulator, walk, schema))
+    stored = pd.read_parquet(walk_file).set_index("obs_id")["rgb_png"]
+    for name in RENDER_PERTURBATIONS:
+        _, batches = perturbed_batches(walk_file, arena_file, name, params)
+        rendered = pd.concat([batch.to_pandas() for batch in batches], ignore_index=True)
+        assert len(rendered) == 4 and (rendered["strength"] == 0).all()
+        assert rendered["rgb_png"].tolist() == stored.loc[rendered["source_obs_id"]].tolist(), name
 
 
 def test_landmarks_are_removed_or_recoloured_by_count(arena, poses):
@@ -219,6 +302,7 @@ def test_the_schema_names_every_perturbation():
     [
         ({"blur": [2.0, 1.0]}, r"robustness.perturbations.blur: strengths \[2.0, 1.0\] must increase"),
         ({"occlusion": [0.5, 1.5]}, r"robustness.perturbations.occlusion: 1.5 is a share, at most 1"),
+        ({"shadows": [30, 70]}, r"robustness.perturbations.shadows: 70 deg lowers the light to or below the horizon"),
         ({"landmark_removed": [1, 9]}, r"landmark_removed: \[9\] are not whole numbers of landmarks up to the 8"),
     ],
 )

@@ -37,7 +37,7 @@ from vpce.validation import validate_document
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
-from vpce.world.perturbations import IMAGE, PERTURBATIONS, RENDER, SHARES, kind_of
+from vpce.world.perturbations import DEFAULT_LIGHT_ELEVATION_DEG, IMAGE, PERTURBATIONS, RENDER, SHARES, kind_of
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.recordings import (
     RecordingError,
@@ -451,8 +451,9 @@ def _check_model(config: dict, key: str, arena: str, method: str, k: int) -> Non
 
 def _check_robustness(config: dict, arenas: dict) -> None:
     """The robustness section against the models and sources it perturbs: its figure's k
-    is fitted, strengths increase, shares stay within 1, render perturbations have a
-    simulator, and a landmark count is a whole number the arena has."""
+    is fitted, strengths increase, shares stay within 1, the lowered light stays above the
+    horizon, render perturbations have a simulator, and a landmark count is a whole number
+    the arena has."""
     section = config.get("robustness")
     if not section:
         return
@@ -464,6 +465,11 @@ def _check_robustness(config: dict, arenas: dict) -> None:
             raise ConfigError(f"{key}: strengths {strengths} must increase")
         if name in SHARES and max(strengths) > 1:
             raise ConfigError(f"{key}: {max(strengths)} is a share, at most 1")
+        if name == "shadows" and max(strengths) >= DEFAULT_LIGHT_ELEVATION_DEG:
+            raise ConfigError(
+                f"{key}: {max(strengths)} deg lowers the light to or below the horizon (it stands "
+                f"{DEFAULT_LIGHT_ELEVATION_DEG:.1f} deg above it)"
+            )
         if kind_of(name) != RENDER:
             continue
         recorded = [arena for arena in config["cells"]["arenas"] if is_dataset(config, arena)]

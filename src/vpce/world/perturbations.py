@@ -24,6 +24,8 @@ from vpce.world.simulation import Lighting
 
 IMAGE = "image"
 RENDER = "render"
+# The default light's elevation above the horizon, degrees: `shadows` lowers it by its strength.
+DEFAULT_LIGHT_ELEVATION_DEG = math.degrees(math.atan2(Lighting().direction[2], math.hypot(*Lighting().direction[:2])))
 # name -> (kind, what a strength is).
 PERTURBATIONS = {
     "brightness": (IMAGE, "added to every pixel, as a share of full scale (255)"),
@@ -33,6 +35,11 @@ PERTURBATIONS = {
     "blur": (IMAGE, "sd of a Gaussian blur, in pixels"),
     "occlusion": (IMAGE, "share of the image hidden by one mid-grey square at a seeded place"),
     "light_direction": (RENDER, "degrees the light direction is turned about the vertical axis"),
+    "shadows": (
+        RENDER,
+        "degrees the light is lowered toward the horizon from its default elevation, bodies casting "
+        f"shadows (none at strength 0); less than the default elevation, {DEFAULT_LIGHT_ELEVATION_DEG:.1f} deg",
+    ),
     "light_colour": (RENDER, "warm tint: share of the blue taken out of the white light (half of it of the green)"),
     "landmark_recoloured": (RENDER, "number of landmarks (seeded choice) painted the perimeter's colour"),
     "landmark_removed": (RENDER, "number of landmarks (seeded choice) removed"),
@@ -71,12 +78,30 @@ def perturb_image(name: str, rgb: np.ndarray, strength: float, rng: np.random.Ge
     elif name == "blur":
         image = cv2.GaussianBlur(image, (0, 0), sigmaX=strength, sigmaY=strength, borderType=cv2.BORDER_REFLECT)
     elif name == "occlusion":
+        # The corner is the same share of the free range at every strength, so a larger
+        # square covers a smaller one drawn from the same stream.
         height, width = image.shape[:2]
         side = min(round(math.sqrt(min(strength, 1.0) * height * width)), height, width)
-        top = int(rng.integers(0, height - side + 1))
-        left = int(rng.integers(0, width - side + 1))
+        top_share, left_share = rng.random(2)
+        top = min(int(top_share * (height - side + 1)), height - side)
+        left = min(int(left_share * (width - side + 1)), width - side)
         image[top : top + side, left : left + side] = GREY
     return np.clip(np.rint(image), 0, 255).astype(np.uint8)
+
+
+def lowered_light(direction: tuple[float, float, float], degrees: float) -> tuple[float, float, float]:
+    """`direction` lowered toward the horizon by `degrees`, its azimuth and length kept."""
+    x, y, z = direction
+    horizontal, length = math.hypot(x, y), math.sqrt(x * x + y * y + z * z)
+    elevation = math.atan2(z, horizontal) - math.radians(degrees)
+    if not 0 < elevation < math.pi / 2:
+        raise ValueError(f"shadows: lowering the light by {degrees} deg leaves it at or below the horizon")
+    azimuth = math.atan2(y, x)
+    return (
+        length * math.cos(elevation) * math.cos(azimuth),
+        length * math.cos(elevation) * math.sin(azimuth),
+        length * math.sin(elevation),
+    )
 
 
 @dataclass(frozen=True)
@@ -109,6 +134,8 @@ def render_setting(
         lighting = Lighting(
             direction=(x * math.cos(turn) - y * math.sin(turn), x * math.sin(turn) + y * math.cos(turn), z)
         )
+    elif name == "shadows" and strength > 0:
+        lighting = Lighting(direction=lowered_light(lighting.direction, strength), shadows=True)
     elif name == "light_colour" and strength > 0:
         share = min(strength, 1.0)
         lighting = Lighting(colour=(1.0, 1.0 - share / 2, 1.0 - share))

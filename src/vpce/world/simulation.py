@@ -106,10 +106,12 @@ class LidarSpec:
 
 @dataclass(frozen=True)
 class Lighting:
-    """The TinyRenderer's light: its direction, and its colour (None: pybullet's white)."""
+    """The TinyRenderer's light: the direction toward it, its colour (None: pybullet's
+    white), and whether bodies cast shadows (the renderer's shadow map)."""
 
     direction: tuple[float, float, float] = (0.3, -0.4, 1.0)
     colour: tuple[float, float, float] | None = None
+    shadows: bool = False
 
 
 class Simulator:
@@ -162,7 +164,7 @@ class Simulator:
             viewMatrix=view,
             projectionMatrix=self._projection,
             renderer=pybullet.ER_TINY_RENDERER,
-            shadow=0,
+            shadow=int(self.lighting.shadows),
             lightDirection=list(self.lighting.direction),
             flags=pybullet.ER_NO_SEGMENTATION_MASK,
             physicsClientId=self._client,
