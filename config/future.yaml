@@ -60,5 +60,7 @@ sensitivity:
     image_320: {camera.width: 320, camera.height: 320}
     bias_half: {exploration.bias_weights: [1.5, 1.0, 0.5, 0.0, 0.0]}
     bias_double: {exploration.bias_weights: [6.0, 4.0, 2.0, 0.0, 0.0]}
-    thresholds_near: {spatial_encoding.close_max_m: 0.3, spatial_encoding.distant_min_m: 1.5}
-    thresholds_far: {spatial_encoding.close_max_m: 0.75, spatial_encoding.distant_min_m: 2.5}
+    close_0_3: {spatial_encoding.close_max_m: 0.3}
+    close_0_75: {spatial_encoding.close_max_m: 0.75}
+    distant_1_5: {spatial_encoding.distant_min_m: 1.5}
+    distant_2_5: {spatial_encoding.distant_min_m: 2.5}

@@ -16,8 +16,14 @@ from snakemake.utils import validate
 from snakemake_interface_common.exceptions import WorkflowError
 
 from conftest import REPO
-from vpce.analysis.clusterings import clustering_comparison, compared_ks
-from vpce.config import MODEL_LABEL_PATTERN, model_label, model_labels, parse_model_label
+from vpce.analysis.clusterings import (
+    CLAIM_COLUMNS,
+    clustering_claims,
+    clustering_comparison,
+    compared_ks,
+    paired_decoding_test,
+)
+from vpce.config import MODEL_LABEL_PATTERN, compared_model_labels, model_label, model_labels, parse_model_label
 from vpce.config_checks import ConfigError, check_config
 from vpce.encoding.clusterings import CLUSTERINGS, KMEANS
 from vpce.encoding.place_cells import VisualPlaceCells
@@ -223,3 +229,58 @@ def test_a_comparison_without_another_clustering_is_refused():
         clustering_comparison(quality[quality["clustering"] == "kmeans"], spatial)
     with pytest.raises(ValueError, match="no clustering other than k-means"):
         clustering_comparison(quality.drop(columns="clustering"), spatial)
+
+
+def test_compared_models_are_the_k_means_cells_of_each_compared_k_and_the_clusterings(config):
+    config["cells"]["clusterings"] = {"gmm": [100, 20], "motion": [100]}
+    assert compared_model_labels(config) == ["20", "100", "100-gmm", "20-gmm", "100-motion"]
+    config["cells"]["clusterings"] = {}
+    assert compared_model_labels(config) == []
+
+
+def test_a_code_better_at_every_stop_is_better_and_the_unit_is_the_stop():
+    rng = np.random.default_rng(0)
+    stops = np.repeat(np.arange(30), 8)
+    baseline = rng.uniform(0.5, 1.5, size=len(stops))
+    better = paired_decoding_test(baseline - 0.2, baseline, stops)
+    assert better["n_queries"] == 240 and better["n_stops"] == 30
+    assert better["median_stop_difference_m"] == pytest.approx(-0.2)
+    assert better["p_value"] < 1e-6  # 30 stops all one way: Wilcoxon's exact p is 2 / 2**30
+    same = paired_decoding_test(baseline, baseline, stops)
+    assert same["p_value"] == 1.0 and np.isnan(same["wilcoxon_statistic"])
+    # Per-image noise that cancels within each stop is no evidence: the stop is the unit.
+    cancelling = baseline + np.tile([0.3, -0.3], 120)
+    assert paired_decoding_test(cancelling, baseline, stops)["p_value"] == 1.0
+    with pytest.raises(ValueError, match="same queries"):
+        paired_decoding_test(baseline[:-1], baseline, stops)
+
+
+def test_claims_are_holm_adjusted_and_say_which_way():
+    def row(clustering, difference, p):
+        return {
+            "arena": "open",
+            "method": "cnn",
+            "k": 100,
+            "clustering": clustering,
+            "baseline": "kmeans",
+            "split": "held_out_walk",
+            "n_queries": 80,
+            "n_stops": 10,
+            "median_error_m": 0.5 + difference,
+            "baseline_median_error_m": 0.5,
+            "median_stop_difference_m": difference,
+            "wilcoxon_statistic": 1.0,
+            "p_value": p,
+        }
+
+    claims = clustering_claims(
+        pd.DataFrame([row("gmm", 0.3, 0.001), row("motion", -0.1, 0.01), row("agglomerative", -0.1, 0.04)])
+    )
+    assert claims["p_holm"].tolist() == pytest.approx([0.003, 0.02, 0.04])
+    assert claims["verdict"].tolist() == ["worse", "better", "better"]
+    assert claims["claim"][1].startswith("motion cells (open, cnn, k = 100) decode the held_out_walk split better than")
+    assert clustering_claims(pd.DataFrame([row("gmm", 0.3, 0.03), row("motion", -0.1, 0.04)]))["verdict"].tolist() == [
+        "no difference",
+        "no difference",
+    ]
+    assert clustering_claims(pd.DataFrame()).columns.tolist() == CLAIM_COLUMNS

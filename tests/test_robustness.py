@@ -237,9 +237,13 @@ def test_heading_jitter_moves_theta_and_names_its_nearest_heading(arena, poses):
 
 def test_an_unperturbed_code_keeps_every_pattern_and_best_cell():
     patterns = np.random.default_rng(0).random((30, 6))
-    assert pattern_change(patterns, patterns) == {"pv_correlation": pytest.approx(1.0), "same_best_cell": 1.0}
+    same = {"n_pv_poses": 30, "pv_correlation": pytest.approx(1.0), "same_best_cell": 1.0}
+    assert pattern_change(patterns, patterns) == same
     shuffled = patterns[::-1]
     assert pattern_change(patterns, shuffled)["pv_correlation"] < 0.5
+    flat = patterns.copy()
+    flat[:4] = 0.5  # no correlation of a flat pattern: left out of the mean, counted out
+    assert pattern_change(patterns, flat)["n_pv_poses"] == 26
 
 
 def place_code(xy, centres, width=0.5):

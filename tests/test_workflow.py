@@ -868,6 +868,21 @@ def test_other_clusterings_join_the_tables_and_leave_the_k_means_results_as_they
     across = pd.read_csv(copy / "results/tables/clusterings.csv")
     assert (across["n_seeds"] == 1).all() and len(across) == len(comparison)
 
+    # The claims decode the same queries as analyse_model: their medians are the table's.
+    claims = pd.read_csv(after / "clustering_claims.csv")
+    assert len(claims) == n_models * (len(others) + 1 + len(others))
+    assert (
+        set(claims["verdict"]) <= {"better", "worse", "no difference"} and (claims["p_holm"] >= claims["p_value"]).all()
+    )
+    split = claims["split"].iloc[0]
+    merged = claims.merge(comparison, on=["arena", "method", "k", "clustering"])
+    np.testing.assert_allclose(merged["median_error_m"], merged[f"median_error_m_{split}"], rtol=1e-6)
+    control = merged[merged["baseline"] == "random_centroids"]
+    np.testing.assert_allclose(
+        control["baseline_median_error_m"], control[f"random_centroids_median_error_m_{split}"], rtol=1e-6
+    )
+    assert (claims.groupby(["arena", "method"])["n_stops"].nunique() == 1).all()
+
     arena, method = config["cells"]["arenas"][0], config["features"]["methods"][0]
     gmm = pq.read_table(seed_dir(copy, config) / f"{arena}/cells/{method}_k{k}-gmm.parquet")
     assert "variance" in gmm.column_names

@@ -106,6 +106,16 @@ def model_labels(config: dict) -> list[str]:
     return labels
 
 
+def compared_model_labels(config: dict) -> list[str]:
+    """The models the clustering claims compare: the k-means cells at every k another
+    clustering is fitted at, then those clusterings' models (none without one)."""
+    ks = sorted({k for ks in extra_clusterings(config).values() for k in ks})
+    labels = [model_label(k) for k in ks]
+    for clustering, clustering_ks in extra_clusterings(config).items():
+        labels += [model_label(k, clustering) for k in clustering_ks]
+    return labels
+
+
 SOURCE_SPATIAL_KEYS = ("close_max_m", "distant_min_m", "same_max_deg", "different_min_deg")
 
 

@@ -2,6 +2,7 @@ from vpce.config import (
     MODEL_LABEL_PATTERN,
     PROBE_FILES,
     arena_path,
+    compared_model_labels,
     extra_clusterings,
     has_held_out_walk,
     is_dataset,
@@ -277,6 +278,27 @@ def clustering_comparison_inputs(wildcards):
     }
 
 
+def clustering_claims_inputs(wildcards):
+    """Per fitted arena and method: its walk and features, its held-out walk's, and the
+    cells of every compared model."""
+    run = run_dir(wildcards)
+    inputs = {}
+    for arena in FIT_ARENAS:
+        for method in METHODS:
+            key = f"{arena}.{method}"
+            inputs[f"{key}.observations"] = f"{run}/{arena}/observations.parquet"
+            inputs[f"{key}.features"] = f"{run}/{arena}/features/{method}.parquet"
+            if has_held_out_walk(config, arena):
+                walk = f"{run}/{arena}/held_out"
+                inputs[f"{key}.held_out_observations"] = f"{walk}/observations.parquet"
+                inputs[f"{key}.held_out_features"] = f"{walk}/features/{method}.parquet"
+            for label in compared_model_labels(config):
+                inputs[f"{key}.{label}"] = (
+                    f"{run}/{arena}/cells/{method}_k{label}.parquet"
+                )
+    return inputs
+
+
 def fit_random_state(wildcards):
     """A fit's seed: k-means keeps its stream ("kmeans"); another clustering has its own."""
     k, clustering = parse_model_label(wildcards.k)
@@ -484,6 +506,8 @@ def seed_targets():
     ]
     if CLUSTERINGS_COMPARED:
         targets.append(f"{RUN}/figures/clusterings.png")
+        if config["analysis"]["enabled"]:
+            targets.append(f"{RUN}/tables/clustering_claims.csv")
     if ROBUSTNESS_PERTURBATIONS:
         targets += [
             f"{RUN}/tables/robustness_claims.csv",

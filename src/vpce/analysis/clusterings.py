@@ -1,5 +1,5 @@
 """Clusterings beyond k-means, side by side (the paper's Future Work: hierarchical and
-motion-continuity clustering).
+motion-continuity clustering), and the claims that one decodes better than another.
 
 One row per model (arena, method, k, clustering) at every k that some clustering other
 than k-means was fitted at, from the seed's own tables: Table 1's three indices, Table 2's
@@ -7,12 +7,23 @@ reference-to-member cosine per grouping, the place-field statistics, the share o
 cells among the dense cells, and the decoder's median error per split, with the
 random-centroid control of the same k beside it (its centroids do not depend on the
 clustering, and its streams are keyed by k, so it is the same control for every row of a k).
+
+A claim compares two codes on the same queries (a paired design): each query's position
+error under the code and under its baseline (the k-means cells of the same k, or the
+random-centroid control). The unit is the query walk's stop, not the image: the 8 images of
+a stop share their position, so the per-image differences are averaged per stop, and a
+Wilcoxon signed-rank test over the stops gives the p-value, Holm-adjusted over a seed's
+claims. Stops along a walk are still neighbours in space, so the test takes them as
+independent where they are only nearly so.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
+from scipy.stats import wilcoxon
 
+from vpce.analysis.wall_statistics import holm
 from vpce.encoding.clusterings import CLUSTERINGS, KMEANS
 
 KEY = ["arena", "method", "k", "clustering"]
@@ -71,3 +82,74 @@ def clustering_comparison(
     return table.sort_values(
         ["arena", "method", "k", "clustering"], key=lambda c: c.map(order) if c.name == "clustering" else c
     ).reset_index(drop=True)
+
+
+ALPHA = 0.05
+# A stop's mean difference below this (metres, far below any decoder's resolution) is none.
+_SAME_M = 1e-12
+BASELINES = {KMEANS: "the k-means cells", "random_centroids": "the random-centroid control"}
+CLAIM_COLUMNS = [
+    "arena",
+    "method",
+    "k",
+    "clustering",
+    "baseline",
+    "split",
+    "n_queries",
+    "n_stops",
+    "median_error_m",
+    "baseline_median_error_m",
+    "median_stop_difference_m",
+    "wilcoxon_statistic",
+    "p_value",
+    "p_holm",
+    "verdict",
+    "claim",
+]
+
+
+def paired_decoding_test(errors, baseline_errors, stops) -> dict:
+    """Whether `errors` (metres, one per query) are smaller than `baseline_errors` of the
+    same queries, with the query's stop as the unit (see the module docstring). No stop
+    whose errors differ: statistic NaN, p = 1."""
+    errors, baseline_errors = np.asarray(errors, float), np.asarray(baseline_errors, float)
+    if errors.shape != baseline_errors.shape or errors.shape != np.shape(stops) or len(errors) == 0:
+        raise ValueError("paired_decoding_test needs errors, baseline errors and stops of the same queries")
+    per_stop = pd.Series(errors - baseline_errors).groupby(np.asarray(stops)).mean().to_numpy(copy=True)
+    per_stop[np.abs(per_stop) < _SAME_M] = 0.0  # differences that cancel within a stop, to rounding
+    if np.count_nonzero(per_stop) == 0:
+        statistic, p_value = np.nan, 1.0
+    else:
+        result = wilcoxon(per_stop, zero_method="wilcox", alternative="two-sided")
+        statistic, p_value = float(result.statistic), float(result.pvalue)
+    return {
+        "n_queries": len(errors),
+        "n_stops": len(per_stop),
+        "median_error_m": float(np.median(errors)),
+        "baseline_median_error_m": float(np.median(baseline_errors)),
+        "median_stop_difference_m": float(np.median(per_stop)),
+        "wilcoxon_statistic": statistic,
+        "p_value": p_value,
+    }
+
+
+def clustering_claims(tests: pd.DataFrame, alpha: float = ALPHA) -> pd.DataFrame:
+    """The claims table of a seed's paired tests (rows of `paired_decoding_test` with
+    arena, method, k, clustering, baseline and split): Holm over every row, a verdict
+    (`better`, `worse` or `no difference` at `alpha`) and the claim in words."""
+    if tests.empty:
+        return pd.DataFrame(columns=CLAIM_COLUMNS)
+    table = tests.copy()
+    table["p_holm"] = holm(table["p_value"])
+    significant = table["p_holm"] < alpha
+    table["verdict"] = np.where(
+        significant, np.where(table["median_stop_difference_m"] < 0, "better", "worse"), "no difference"
+    )
+    words = {"better": "better than", "worse": "worse than", "no difference": "no differently from"}
+    table["claim"] = [
+        f"{row.clustering} cells ({row.arena}, {row.method}, k = {row.k}) decode the {row.split} split "
+        f"{words[row.verdict]} {BASELINES[row.baseline]}: median error {row.median_error_m:.3f} against "
+        f"{row.baseline_median_error_m:.3f} m, Wilcoxon over {row.n_stops} stops, Holm p = {row.p_holm:.3g}"
+        for row in table.itertuples()
+    ]
+    return table[CLAIM_COLUMNS].reset_index(drop=True)

@@ -332,6 +332,17 @@ def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuff
     ) | {"n_queries": int(sum(len(q) for _, q in split.folds)), "n_folds": len(split.folds)}
 
 
+def query_position_errors(vectors, xy, heading, split: Split, spec=DecoderSpec()) -> tuple[np.ndarray, np.ndarray]:
+    """Each query's decoded position error (metres) over a split's folds, and its row in
+    the pool: what `evaluate_split` summarises, per query, for paired comparisons."""
+    rows, errors = [], []
+    for database, queries in split.folds:
+        decoded = decode(vectors[database], xy[database], heading[database], vectors[queries], spec)
+        errors.append(np.hypot(*(decoded[["x_hat", "y_hat"]].to_numpy() - np.asarray(xy[queries], float)).T))
+        rows.append(np.asarray(queries))
+    return np.concatenate(errors), np.concatenate(rows)
+
+
 def pool_walks(vectors, xy, heading, held_out=None):
     """The fitted walk's (vectors, xy, heading), then the held-out walk's rows when given:
     the pool a `held_out_walk_split` indexes."""

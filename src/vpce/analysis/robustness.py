@@ -32,6 +32,7 @@ ROBUSTNESS_COLUMNS = [
     "perturbation",
     "strength",
     "n_poses",
+    "n_pv_poses",
     "pv_correlation",
     "same_best_cell",
     "median_error_m",
@@ -44,12 +45,14 @@ ROBUSTNESS_COLUMNS = [
 
 def pattern_change(reference: np.ndarray, perturbed: np.ndarray) -> dict:
     """Mean PV correlation per pose and the share of poses that keep their most active cell;
-    a pose whose pattern is flat in either condition has no correlation and is left out."""
+    a pose whose pattern is flat in either condition has no correlation and is left out of
+    the mean (`n_pv_poses` counts those in it)."""
     if reference.shape != perturbed.shape:
         raise ValueError(f"reference {reference.shape} and perturbed {perturbed.shape} patterns differ in shape")
     pv = np.diag(similarity(reference, perturbed)["pearson"])
     finite = pv[np.isfinite(pv)]
     return {
+        "n_pv_poses": len(finite),
         "pv_correlation": float(finite.mean()) if len(finite) else np.nan,
         "same_best_cell": float(np.mean(reference.argmax(axis=1) == perturbed.argmax(axis=1))),
     }

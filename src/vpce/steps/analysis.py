@@ -15,6 +15,8 @@ from vpce.analysis.decoding import (
     held_out_walk_split,
     per_image_split,
     pool_walks,
+    query_position_errors,
+    random_centroid_cells,
     stop_blocks_split,
 )
 from vpce.analysis.ideal_cells import ideal_place_cells, width_of_field
@@ -39,6 +41,7 @@ from vpce.steps.files import (
     model_columns,
     model_key_columns,
     probe_activations,
+    read_cells,
     read_model,
     read_poses,
     read_yaml,
@@ -297,3 +300,66 @@ def place_field_gallery(arena_file: str | None, files: dict, settings: dict, mod
     )
     panels = [(ideal_label, ideal_maps[0]), (cell_label, maps[cell])]
     save_figure(ideal_comparison_figure(arena, panels, spec, title), outputs["ideal_comparison"])
+
+
+def clustering_claims(
+    files: dict, labels: list[str], seed: int, decoders: dict, stream_names: dict, output: str
+) -> None:
+    """Every other clustering against the k-means cells of its k, and every compared model
+    against the random-centroid control, on the decoder's queries of the held-out walk (the
+    per-image split without one): paired tests over the query walk's stops
+    (`vpce.analysis.clusterings`). `files`: per arena and method (`<arena>.<method>.`) its
+    walk's `observations` and `features`, its held-out walk's when there is one, and the
+    cells of each model label; `decoders` and `stream_names` per arena."""
+    from vpce.analysis.clusterings import clustering_claims as claims_table
+    from vpce.analysis.clusterings import paired_decoding_test
+    from vpce.config import parse_model_label
+    from vpce.encoding.clusterings import KMEANS
+
+    sources = sorted({key.rsplit(".", 1)[0] for key in files if key.endswith(".observations")})
+    rows = []
+    for source in sources:
+        arena, method = source.split(".")
+        walk = {key.removeprefix(f"{source}."): path for key, path in files.items() if key.startswith(f"{source}.")}
+        poses = read_poses(walk["observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
+        features = read_aligned_vectors(walk["features"], "feature", poses, walk["observations"])
+        xy, heading, stops = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy(), poses["stop"].to_numpy()
+        held_out = None
+        if "held_out_observations" in walk:
+            held_poses = read_poses(walk["held_out_observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
+            held_out = read_held_out_walk(walk)
+            stops = np.concatenate([stops, held_poses["stop"].to_numpy()])
+        pool, pool_xy, pool_heading = pool_walks(features, xy, heading, held_out)
+        split = held_out_walk_split(len(poses), len(held_out[1])) if held_out else per_image_split(poses["split"])
+        decoder = decoder_spec(decoders[arena])
+
+        def errors_of(cells, pool=pool, pool_xy=pool_xy, pool_heading=pool_heading, split=split, decoder=decoder):
+            return query_position_errors(cells.transform(pool), pool_xy, pool_heading, split, decoder)
+
+        for k in sorted({parse_model_label(label)[0] for label in labels}):
+            at_k = [label for label in labels if parse_model_label(label)[0] == k]
+            kmeans_cells = read_cells(walk[str(k)])
+            errors, queries = errors_of(kmeans_cells)
+            by_code = {KMEANS: errors}
+            for label in at_k:
+                if label != str(k):
+                    by_code[parse_model_label(label)[1]] = errors_of(read_cells(walk[label]))[0]
+            # The control exactly as analyse_model draws it: the same stream, keyed by k.
+            model = {"seed": seed, "method": method, "k": k}
+            options = {key: v for key, v in kmeans_cells.get_params().items() if key in ("alpha", "normalize")}
+            control = random_centroid_cells(
+                features[poses["split"].to_numpy() == "formation"],
+                kmeans_cells.n_cells,
+                model_rng(model, "decoding", stream_names[arena]),
+                **options,
+            )
+            control_errors = errors_of(control)[0]
+            for clustering, code_errors in by_code.items():
+                pairs = [("random_centroids", control_errors)]
+                if clustering != KMEANS:
+                    pairs.insert(0, (KMEANS, errors))
+                for baseline, baseline_errors in pairs:
+                    test = paired_decoding_test(code_errors, baseline_errors, stops[queries])
+                    labels_of_row = {"arena": arena, "method": method, "k": k, "clustering": clustering}
+                    rows.append(labels_of_row | {"baseline": baseline, "split": split.name} | test)
+    write_csv(output, claims_table(pd.DataFrame(rows)))
