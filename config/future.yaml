@@ -26,7 +26,8 @@ robustness:
     blur: [1.0, 2.0, 4.0]              # Gaussian sd, pixels (of the 224-pixel image)
     occlusion: [0.1, 0.25, 0.5]        # share of the image hidden
     light_direction: [45, 90, 180]     # degrees turned about the vertical
-    shadows: [15, 30, 45]              # degrees the light is lowered, casting shadows
+    light_elevation: [15, 30, 45]      # degrees the light is lowered
+    shadows: [15, 30, 45]              # the same, casting shadows
     light_colour: [0.25, 0.5, 1.0]     # warm tint
     landmark_recoloured: [1, 2, 4]     # landmarks painted the perimeter's grey
     landmark_removed: [1, 2, 4]        # landmarks removed

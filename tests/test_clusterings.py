@@ -243,11 +243,11 @@ def test_a_code_better_at_every_stop_is_better_and_the_unit_is_the_stop():
     stops = np.repeat(np.arange(30), 8)
     baseline = rng.uniform(0.5, 1.5, size=len(stops))
     better = paired_decoding_test(baseline - 0.2, baseline, stops)
-    assert better["n_queries"] == 240 and better["n_stops"] == 30
-    assert better["median_stop_difference_m"] == pytest.approx(-0.2)
+    assert (better["n_queries"], better["n_stops"], better["n_differing_stops"]) == (240, 30, 30)
+    assert better["hodges_lehmann_m"] == pytest.approx(-0.2) and better["signed_rank_sum"] == -465  # -(1 + ... + 30)
     assert better["p_value"] < 1e-6  # 30 stops all one way: Wilcoxon's exact p is 2 / 2**30
     same = paired_decoding_test(baseline, baseline, stops)
-    assert same["p_value"] == 1.0 and np.isnan(same["wilcoxon_statistic"])
+    assert same["p_value"] == 1.0 and same["signed_rank_sum"] == 0 and same["n_differing_stops"] == 0
     # Per-image noise that cancels within each stop is no evidence: the stop is the unit.
     cancelling = baseline + np.tile([0.3, -0.3], 120)
     assert paired_decoding_test(cancelling, baseline, stops)["p_value"] == 1.0
@@ -255,8 +255,40 @@ def test_a_code_better_at_every_stop_is_better_and_the_unit_is_the_stop():
         paired_decoding_test(baseline[:-1], baseline, stops)
 
 
-def test_claims_are_holm_adjusted_and_say_which_way():
-    def row(clustering, difference, p):
+def claims_of(errors, baseline, stops):
+    """The claims table of one paired test."""
+    test = paired_decoding_test(errors, baseline, stops)
+    row = {"arena": "open", "method": "cnn", "k": 100, "clustering": "gmm", "baseline": "kmeans", "split": "s"}
+    return clustering_claims(pd.DataFrame([row | test])).iloc[0]
+
+
+def test_the_direction_is_the_tests_not_the_median_stops():
+    """The verdict's direction is the signed-rank sum's: a code better wherever it differs
+    is better though most stops do not differ (median difference 0), and a code with many
+    small gains and fewer large losses is worse (median difference below 0)."""
+    stops = np.arange(20)
+    baseline = np.full(20, 1.0)
+    mostly_equal = baseline.copy()
+    mostly_equal[:9] -= np.linspace(0.05, 0.15, 9)
+    row = claims_of(mostly_equal, baseline, stops)
+    assert (row["verdict"], row["n_differing_stops"]) == ("better", 9) and row["p_holm"] < 0.05
+    assert "the 9 of 20 stops that differ" in row["claim"]
+    stops = np.arange(50)
+    baseline = np.full(50, 1.0)
+    mixed = baseline + np.r_[-np.linspace(0.0005, 0.001, 26), np.linspace(0.9, 1.1, 24)]
+    assert np.median(mixed - baseline) < 0
+    row = claims_of(mixed, baseline, stops)
+    assert row["verdict"] == "worse" and row["signed_rank_sum"] > 0
+
+
+def test_five_stops_cannot_reach_significance():
+    row = claims_of(np.zeros(5), np.ones(5), np.arange(5))
+    assert row["p_value"] == pytest.approx(0.0625) and row["verdict"] == "no difference"
+    assert "not distinguishably from the k-means cells" in row["claim"]
+
+
+def test_claims_are_holm_adjusted():
+    def row(clustering, signed_rank_sum, p):
         return {
             "arena": "open",
             "method": "cnn",
@@ -266,21 +298,20 @@ def test_claims_are_holm_adjusted_and_say_which_way():
             "split": "held_out_walk",
             "n_queries": 80,
             "n_stops": 10,
-            "median_error_m": 0.5 + difference,
+            "n_differing_stops": 10,
+            "median_error_m": 0.5,
             "baseline_median_error_m": 0.5,
-            "median_stop_difference_m": difference,
-            "wilcoxon_statistic": 1.0,
+            "hodges_lehmann_m": 0.0,
+            "signed_rank_sum": signed_rank_sum,
             "p_value": p,
         }
 
     claims = clustering_claims(
-        pd.DataFrame([row("gmm", 0.3, 0.001), row("motion", -0.1, 0.01), row("agglomerative", -0.1, 0.04)])
+        pd.DataFrame([row("gmm", 40, 0.001), row("motion", -30, 0.01), row("agglomerative", -20, 0.04)])
     )
     assert claims["p_holm"].tolist() == pytest.approx([0.003, 0.02, 0.04])
     assert claims["verdict"].tolist() == ["worse", "better", "better"]
-    assert claims["claim"][1].startswith("motion cells (open, cnn, k = 100) decode the held_out_walk split better than")
-    assert clustering_claims(pd.DataFrame([row("gmm", 0.3, 0.03), row("motion", -0.1, 0.04)]))["verdict"].tolist() == [
-        "no difference",
-        "no difference",
-    ]
+    assert claims["claim"][1].startswith("this seed's motion cells (open, cnn, k = 100) decode the held_out_walk")
+    two = clustering_claims(pd.DataFrame([row("gmm", 40, 0.03), row("motion", -30, 0.04)]))
+    assert two["verdict"].tolist() == ["no difference", "no difference"]
     assert clustering_claims(pd.DataFrame()).columns.tolist() == CLAIM_COLUMNS

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from vpce.analysis.replicates import summarise, summarise_claims
+from vpce.analysis.replicates import summarise, summarise_breaking_strengths, summarise_claims, summarise_verdicts
 
 
 def test_mean_and_t_interval_per_key():
@@ -52,3 +52,28 @@ def test_claims_counted_per_seed():
     summary = summarise_claims(frames, [1, 2]).set_index("claim")
     assert summary.loc["c1", ["n_seeds", "n_testable", "n_reproduced"]].tolist() == [2, 2, 1]
     assert summary.loc["c2", ["n_testable", "n_reproduced"]].tolist() == [0, 0]
+
+
+def test_verdicts_are_counted_per_row_key_across_seeds():
+    def seed(verdicts):
+        return pd.DataFrame({"clustering": ["gmm", "motion"], "baseline": "kmeans", "verdict": verdicts})
+
+    frames = [seed(["better", "worse"]), seed(["better", "no difference"]), seed(["no difference", "worse"])]
+    summary = summarise_verdicts(frames, [1, 2, 3], ["clustering", "baseline"], ["better", "worse", "no difference"])
+    assert summary.to_dict("records") == [
+        {"clustering": "gmm", "baseline": "kmeans", "n_seeds": 3, "n_better": 2, "n_worse": 0, "n_no_difference": 1},
+        {"clustering": "motion", "baseline": "kmeans", "n_seeds": 3, "n_better": 0, "n_worse": 2, "n_no_difference": 1},
+    ]
+    with pytest.raises(ValueError, match=r"verdicts \['maybe'\] are none of"):
+        summarise_verdicts([seed(["better", "maybe"])], [1], ["clustering"], ["better", "worse", "no difference"])
+
+
+def test_breaking_strengths_give_their_range_and_the_seeds_that_broke():
+    def seed(breaks_at, up_to):
+        return pd.DataFrame({"perturbation": ["blur"], "breaks_at": [breaks_at], "localises_up_to": [up_to]})
+
+    frames = [seed(2.0, 1.0), seed(np.nan, 4.0), seed(4.0, 2.0), seed(0.0, np.nan)]
+    row = summarise_breaking_strengths(frames, [1, 2, 3, 4], ["perturbation"]).iloc[0]
+    assert (row["n_seeds"], row["n_breaking"], row["n_never_localised"]) == (4, 3, 1)
+    assert (row["breaks_at_min"], row["breaks_at_max"]) == (0.0, 4.0)
+    assert (row["localises_up_to_min"], row["localises_up_to_max"]) == (1.0, 4.0)

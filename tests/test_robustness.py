@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import copy
 import math
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
@@ -147,6 +148,7 @@ def test_shadows_lower_the_light_by_the_strength_and_cast_shadows(arena, poses):
     default = Lighting().direction
     lowered = render_setting("shadows", 20, arena, poses, 0.25, None).lighting
     assert lowered.shadows and not Lighting().shadows
+    assert render_setting("light_elevation", 20, arena, poses, 0.25, None).lighting == replace(lowered, shadows=False)
     assert elevation_deg(lowered.direction) == pytest.approx(DEFAULT_LIGHT_ELEVATION_DEG - 20, abs=1e-9)
     assert DEFAULT_LIGHT_ELEVATION_DEG == pytest.approx(63.43, abs=0.01)
     assert math.atan2(lowered.direction[1], lowered.direction[0]) == pytest.approx(math.atan2(default[1], default[0]))
@@ -307,6 +309,7 @@ def test_the_schema_names_every_perturbation():
         ({"blur": [2.0, 1.0]}, r"robustness.perturbations.blur: strengths \[2.0, 1.0\] must increase"),
         ({"occlusion": [0.5, 1.5]}, r"robustness.perturbations.occlusion: 1.5 is a share, at most 1"),
         ({"shadows": [30, 70]}, r"robustness.perturbations.shadows: 70 deg lowers the light to or below the horizon"),
+        ({"light_elevation": [64]}, r"robustness.perturbations.light_elevation: 64 deg lowers the light to or below"),
         ({"landmark_removed": [1, 9]}, r"landmark_removed: \[9\] are not whole numbers of landmarks up to the 8"),
     ],
 )

@@ -882,6 +882,10 @@ def test_other_clusterings_join_the_tables_and_leave_the_k_means_results_as_they
         control["baseline_median_error_m"], control[f"random_centroids_median_error_m_{split}"], rtol=1e-6
     )
     assert (claims.groupby(["arena", "method"])["n_stops"].nunique() == 1).all()
+    counted = pd.read_csv(copy / "results/tables/clustering_claims.csv")
+    assert len(counted) == len(claims) and (counted["n_seeds"] == 1).all()
+    for verdict in ("better", "worse", "no difference"):
+        np.testing.assert_array_equal(counted[f"n_{verdict.replace(' ', '_')}"], claims["verdict"].eq(verdict))
 
     arena, method = config["cells"]["arenas"][0], config["features"]["methods"][0]
     gmm = pq.read_table(seed_dir(copy, config) / f"{arena}/cells/{method}_k{k}-gmm.parquet")
@@ -919,6 +923,7 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
         "model_robustness",
         "robustness_tables",
         "summarise_replicates",
+        "summarise_study_claims",
         "all",
     }, ran
 
@@ -953,6 +958,9 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
         assert (tables / f"{name}.csv").read_bytes() == (seed_dir(workdir, config) / f"tables/{name}.csv").read_bytes()
     across = pd.read_csv(copy / "results/tables/robustness.csv")
     assert len(across) == len(table) and (across["n_seeds"] == 1).all()
+    breaking = pd.read_csv(copy / "results/tables/robustness_claims.csv")
+    assert len(breaking) == len(claims) and (breaking["n_seeds"] == 1).all()
+    np.testing.assert_array_equal(breaking["n_breaking"], claims["breaks_at"].notna().astype(int))
 
 
 def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smoke_run, tmp_path):

@@ -37,7 +37,15 @@ from vpce.validation import validate_document
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
-from vpce.world.perturbations import DEFAULT_LIGHT_ELEVATION_DEG, IMAGE, PERTURBATIONS, RENDER, SHARES, kind_of
+from vpce.world.perturbations import (
+    DEFAULT_LIGHT_ELEVATION_DEG,
+    IMAGE,
+    LOWERED_LIGHT,
+    PERTURBATIONS,
+    RENDER,
+    SHARES,
+    kind_of,
+)
 from vpce.world.probes import ProbeSetError, check_probes_fit, load_probe_set
 from vpce.world.recordings import (
     RecordingError,
@@ -465,7 +473,7 @@ def _check_robustness(config: dict, arenas: dict) -> None:
             raise ConfigError(f"{key}: strengths {strengths} must increase")
         if name in SHARES and max(strengths) > 1:
             raise ConfigError(f"{key}: {max(strengths)} is a share, at most 1")
-        if name == "shadows" and max(strengths) >= DEFAULT_LIGHT_ELEVATION_DEG:
+        if name in LOWERED_LIGHT and max(strengths) >= DEFAULT_LIGHT_ELEVATION_DEG:
             raise ConfigError(
                 f"{key}: {max(strengths)} deg lowers the light to or below the horizon (it stands "
                 f"{DEFAULT_LIGHT_ELEVATION_DEG:.1f} deg above it)"

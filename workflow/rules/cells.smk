@@ -114,36 +114,6 @@ rule compare_clusterings:
         "../scripts/compare_clusterings.py"
 
 
-rule clustering_claims:
-    """Each clustering against the k-means cells of its k, and each compared model
-    against the random-centroid control: paired decoding tests over the query walk's stops.
-    """
-    input:
-        unpack(clustering_claims_inputs),
-    output:
-        report(
-            f"{RUN}/tables/clustering_claims.csv",
-            caption="../report/clustering_claims.rst",
-            category="Clusterings beyond k-means",
-        ),
-    log:
-        f"{RUN_LOGS}/clustering_claims.log",
-    threads: 1
-    resources:
-        mem_mb=4000,
-        runtime=20,
-    params:
-        labels=compared_model_labels(config),
-        seed=lambda wildcards: int(wildcards.seed),
-        decoders={
-            arena: source_analysis_settings(config, arena)["decoder"]
-            for arena in FIT_ARENAS
-        },
-        stream_names={arena: stream_name(config, arena) for arena in FIT_ARENAS},
-    script:
-        "../scripts/clustering_claims.py"
-
-
 rule model_figures:
     """Paper Figs. activation example and pipeline, drawn from one model's real outputs."""
     input:

@@ -462,19 +462,33 @@ def summary_keys():
     keys = {**SUMMARY_KEYS}
     if config["analysis"]["enabled"]:
         keys.update(ANALYSIS_SUMMARY_KEYS)
-    model = ["arena", "method", "k"]
     if CLUSTERINGS_COMPARED:
         keys = {
             name: with_clustering_key(columns) if name in MODEL_TABLES else columns
             for name, columns in keys.items()
         }
-        model = with_clustering_key(model)
-        keys["clusterings"] = model
+        keys["clusterings"] = model_key()
     if ROBUSTNESS_PERTURBATIONS:
-        keys["robustness"] = [*model, "perturbation", "strength"]
+        keys["robustness"] = [*model_key(), "perturbation", "strength"]
     if SCALE:
         keys["scale"] = ["arena", "method", "k"]
     return keys
+
+
+def study_claim_keys():
+    """The opt-in studies' per-seed claims tables summarised across seeds, and their keys."""
+    keys = {}
+    if CLUSTERINGS_COMPARED and config["analysis"]["enabled"]:
+        keys["clustering_claims"] = [*model_key(), "baseline", "split"]
+    if ROBUSTNESS_PERTURBATIONS:
+        keys["robustness_claims"] = [*model_key(), "perturbation"]
+    return keys
+
+
+def model_key():
+    """The columns that name a model in a table: its clustering too when others are fitted."""
+    model = ["arena", "method", "k"]
+    return with_clustering_key(model) if CLUSTERINGS_COMPARED else model
 
 
 def with_clustering_key(columns):
@@ -548,6 +562,7 @@ def all_targets():
     targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=DRAWN_ARENAS)
     targets += [f"{RESULTS}/tables/{name}.csv" for name in summary_keys()]
     targets += [f"{RESULTS}/tables/claims.csv", f"{RESULTS}/tables/run_info.csv"]
+    targets += [f"{RESULTS}/tables/{name}.csv" for name in study_claim_keys()]
     if SENSITIVITY_SETTINGS:
         targets += [
             f"{RESULTS}/tables/sensitivity_claims.csv",

@@ -110,6 +110,39 @@ rule summarise_replicates:
         "../scripts/summarise_replicates.py"
 
 
+# Only with an opt-in study that makes claims of its own.
+if study_claim_keys():
+
+    rule summarise_study_claims:
+        """Across seeds: the clustering claims' verdicts counted, and the robustness claims'
+        breaking strengths, for the opt-in studies configured."""
+        input:
+            **{
+                name: expand(f"{RESULTS}/seed{{seed}}/tables/{name}.csv", seed=SEEDS)
+                for name in study_claim_keys()
+            },
+        output:
+            **{
+                name: report(
+                    f"{RESULTS}/tables/{name}.csv",
+                    caption=f"../report/{name}_across_seeds.rst",
+                    category="Across seeds",
+                )
+                for name in study_claim_keys()
+            },
+        log:
+            f"{LOGS}/summarise_study_claims.log",
+        threads: 1
+        resources:
+            mem_mb=500,
+            runtime=5,
+        params:
+            key_columns=study_claim_keys(),
+            seeds=SEEDS,
+        script:
+            "../scripts/summarise_study_claims.py"
+
+
 rule summarise_claims:
     """Across seeds: in how many seeds each claim of the paper holds; provenance of each seed."""
     input:

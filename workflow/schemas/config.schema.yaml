@@ -258,6 +258,7 @@ properties:
           blur: {$ref: "#/$defs/strengths"}
           occlusion: {$ref: "#/$defs/strengths"}
           light_direction: {$ref: "#/$defs/strengths"}
+          light_elevation: {$ref: "#/$defs/strengths"}
           shadows: {$ref: "#/$defs/strengths"}
           light_colour: {$ref: "#/$defs/strengths"}
           landmark_recoloured: {$ref: "#/$defs/strengths"}

@@ -21,9 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.stats import wilcoxon
 
-from vpce.analysis.wall_statistics import holm
+from vpce.analysis.wall_statistics import ALPHA, holm
 from vpce.encoding.clusterings import CLUSTERINGS, KMEANS
 
 KEY = ["arena", "method", "k", "clustering"]
@@ -84,10 +83,10 @@ def clustering_comparison(
     ).reset_index(drop=True)
 
 
-ALPHA = 0.05
 # A stop's mean difference below this (metres, far below any decoder's resolution) is none.
 _SAME_M = 1e-12
 BASELINES = {KMEANS: "the k-means cells", "random_centroids": "the random-centroid control"}
+VERDICTS = ["better", "worse", "no difference"]
 CLAIM_COLUMNS = [
     "arena",
     "method",
@@ -97,10 +96,11 @@ CLAIM_COLUMNS = [
     "split",
     "n_queries",
     "n_stops",
+    "n_differing_stops",
     "median_error_m",
     "baseline_median_error_m",
-    "median_stop_difference_m",
-    "wilcoxon_statistic",
+    "hodges_lehmann_m",
+    "signed_rank_sum",
     "p_value",
     "p_holm",
     "verdict",
@@ -109,26 +109,33 @@ CLAIM_COLUMNS = [
 
 
 def paired_decoding_test(errors, baseline_errors, stops) -> dict:
-    """Whether `errors` (metres, one per query) are smaller than `baseline_errors` of the
-    same queries, with the query's stop as the unit (see the module docstring). No stop
-    whose errors differ: statistic NaN, p = 1."""
+    """Whether `errors` (metres, one per query) differ from `baseline_errors` of the same
+    queries, with the query's stop as the unit (see the module docstring): Wilcoxon's
+    two-sided p over the stops whose mean difference is not zero, its signed-rank sum W+ -
+    W- (negative: the code's errors are the smaller; the verdict's direction), and the
+    Hodges-Lehmann estimate of the per-stop difference. No stop differing: p = 1."""
+    from scipy.stats import rankdata, wilcoxon
+
     errors, baseline_errors = np.asarray(errors, float), np.asarray(baseline_errors, float)
     if errors.shape != baseline_errors.shape or errors.shape != np.shape(stops) or len(errors) == 0:
         raise ValueError("paired_decoding_test needs errors, baseline errors and stops of the same queries")
     per_stop = pd.Series(errors - baseline_errors).groupby(np.asarray(stops)).mean().to_numpy(copy=True)
     per_stop[np.abs(per_stop) < _SAME_M] = 0.0  # differences that cancel within a stop, to rounding
-    if np.count_nonzero(per_stop) == 0:
-        statistic, p_value = np.nan, 1.0
+    differing = per_stop[per_stop != 0]
+    if len(differing) == 0:
+        signed_rank_sum, p_value = 0.0, 1.0
     else:
-        result = wilcoxon(per_stop, zero_method="wilcox", alternative="two-sided")
-        statistic, p_value = float(result.statistic), float(result.pvalue)
+        signed_rank_sum = float(np.sum(np.sign(differing) * rankdata(np.abs(differing))))
+        p_value = float(wilcoxon(differing, alternative="two-sided").pvalue)
+    walsh = (per_stop[:, None] + per_stop[None, :])[np.triu_indices(len(per_stop))] / 2
     return {
         "n_queries": len(errors),
         "n_stops": len(per_stop),
+        "n_differing_stops": len(differing),
         "median_error_m": float(np.median(errors)),
         "baseline_median_error_m": float(np.median(baseline_errors)),
-        "median_stop_difference_m": float(np.median(per_stop)),
-        "wilcoxon_statistic": statistic,
+        "hodges_lehmann_m": float(np.median(walsh)),
+        "signed_rank_sum": signed_rank_sum,
         "p_value": p_value,
     }
 
@@ -136,20 +143,20 @@ def paired_decoding_test(errors, baseline_errors, stops) -> dict:
 def clustering_claims(tests: pd.DataFrame, alpha: float = ALPHA) -> pd.DataFrame:
     """The claims table of a seed's paired tests (rows of `paired_decoding_test` with
     arena, method, k, clustering, baseline and split): Holm over every row, a verdict
-    (`better`, `worse` or `no difference` at `alpha`) and the claim in words."""
+    (`better`, `worse` or `no difference` at `alpha`, its direction the signed-rank sum's)
+    and the claim in words, which name the fit: one per seed."""
     if tests.empty:
         return pd.DataFrame(columns=CLAIM_COLUMNS)
     table = tests.copy()
     table["p_holm"] = holm(table["p_value"])
     significant = table["p_holm"] < alpha
-    table["verdict"] = np.where(
-        significant, np.where(table["median_stop_difference_m"] < 0, "better", "worse"), "no difference"
-    )
-    words = {"better": "better than", "worse": "worse than", "no difference": "no differently from"}
+    table["verdict"] = np.where(significant, np.where(table["signed_rank_sum"] < 0, "better", "worse"), "no difference")
+    words = dict(zip(VERDICTS, ["better than", "worse than", "not distinguishably from"], strict=True))
     table["claim"] = [
-        f"{row.clustering} cells ({row.arena}, {row.method}, k = {row.k}) decode the {row.split} split "
-        f"{words[row.verdict]} {BASELINES[row.baseline]}: median error {row.median_error_m:.3f} against "
-        f"{row.baseline_median_error_m:.3f} m, Wilcoxon over {row.n_stops} stops, Holm p = {row.p_holm:.3g}"
+        f"this seed's {row.clustering} cells ({row.arena}, {row.method}, k = {row.k}) decode the {row.split} "
+        f"split {words[row.verdict]} {BASELINES[row.baseline]}: median error {row.median_error_m:.3f} against "
+        f"{row.baseline_median_error_m:.3f} m, Wilcoxon over the {row.n_differing_stops} of {row.n_stops} stops "
+        f"that differ, Holm p = {row.p_holm:.3g}"
         for row in table.itertuples()
     ]
     return table[CLAIM_COLUMNS].reset_index(drop=True)

@@ -309,15 +309,22 @@ def stop_blocks_split(stops, n_blocks: int) -> Split:
     )
 
 
-def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuffle_rng=None) -> dict:
-    """Decoding errors over a split's pooled queries. With `shuffle_rng`, each fold's
-    database poses are permuted against its vectors (the chance level)."""
-    decoded, nearest_xy, true_xy, true_heading = [], [], [], []
+def _fold_decodings(vectors, xy, heading, split: Split, spec, shuffle_rng=None):
+    """Each fold's (database rows, query rows, decoded frame); with
+    `shuffle_rng`, the database poses are permuted against its vectors (the chance level)."""
     for database, queries in split.folds:
         db_xy, db_heading = xy[database], heading[database]
         if shuffle_rng is not None:
             db_xy, db_heading = shuffled_positions(db_xy, db_heading, shuffle_rng)
-        decoded.append(decode(vectors[database], db_xy, db_heading, vectors[queries], spec))
+        yield database, queries, decode(vectors[database], db_xy, db_heading, vectors[queries], spec)
+
+
+def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuffle_rng=None) -> dict:
+    """Decoding errors over a split's pooled queries. With `shuffle_rng`, each fold's
+    database poses are permuted against its vectors (the chance level)."""
+    decoded, nearest_xy, true_xy, true_heading = [], [], [], []
+    for database, queries, fold_decoded in _fold_decodings(vectors, xy, heading, split, spec, shuffle_rng):
+        decoded.append(fold_decoded)
         nearest_xy.append(
             np.asarray(xy[database], dtype=np.float64)[nearest_match(vectors[database], vectors[queries], spec.metric)]
         )
@@ -336,8 +343,7 @@ def query_position_errors(vectors, xy, heading, split: Split, spec=DecoderSpec()
     """Each query's decoded position error (metres) over a split's folds, and its row in
     the pool: what `evaluate_split` summarises, per query, for paired comparisons."""
     rows, errors = [], []
-    for database, queries in split.folds:
-        decoded = decode(vectors[database], xy[database], heading[database], vectors[queries], spec)
+    for _, queries, decoded in _fold_decodings(vectors, xy, heading, split, spec):
         errors.append(np.hypot(*(decoded[["x_hat", "y_hat"]].to_numpy() - np.asarray(xy[queries], float)).T))
         rows.append(np.asarray(queries))
     return np.concatenate(errors), np.concatenate(rows)

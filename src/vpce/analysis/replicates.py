@@ -47,6 +47,37 @@ def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFra
     return summary.reset_index()
 
 
+def summarise_verdicts(frames: list[pd.DataFrame], seeds: list[int], keys: list[str], verdicts: list[str]):
+    """Per row key: the seeds it was tested in, and in how many each of `verdicts` (the
+    `verdict` column) was reached, as `n_<verdict>` (spaces as underscores)."""
+    stacked = stack_seeds(frames, seeds)
+    unknown = set(stacked["verdict"]) - set(verdicts)
+    if unknown:
+        raise ValueError(f"verdicts {sorted(unknown)} are none of {verdicts}")
+    counts = {f"n_{verdict.replace(' ', '_')}": stacked["verdict"].eq(verdict) for verdict in verdicts}
+    grouped = stacked.assign(**counts).groupby(keys, dropna=False, sort=False)
+    summary = grouped.size().rename("n_seeds").reset_index()
+    for column in counts:
+        summary[column] = grouped[column].sum().to_numpy().astype(int)
+    return summary
+
+
+def summarise_breaking_strengths(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> pd.DataFrame:
+    """Per model and perturbation: in how many seeds the code stopped localising better
+    than chance at a strength tried (`n_breaking`; `n_never_localised` of them not even
+    unperturbed, where `breaks_at` is 0), and the range over seeds of that strength and of
+    the strength up to which it localised."""
+    stacked = stack_seeds(frames, seeds)
+    grouped = stacked.groupby(keys, dropna=False, sort=False)
+    summary = grouped.size().rename("n_seeds").reset_index()
+    summary["n_breaking"] = grouped["breaks_at"].count().to_numpy()
+    summary["n_never_localised"] = (grouped.size() - grouped["localises_up_to"].count()).to_numpy()
+    for column in ("breaks_at", "localises_up_to"):
+        summary[f"{column}_min"] = grouped[column].min().to_numpy()
+        summary[f"{column}_max"] = grouped[column].max().to_numpy()
+    return summary
+
+
 def stack_seeds(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
     """Per-seed tables as one, with a seed column (provenance is reported this way)."""
     return pd.concat([frame.assign(seed=seed) for frame, seed in zip(frames, seeds, strict=True)], ignore_index=True)

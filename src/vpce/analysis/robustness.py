@@ -26,8 +26,8 @@ import pandas as pd
 
 from vpce.analysis.decoding import evaluate_decoder, shuffled_positions
 from vpce.analysis.experiments import similarity
+from vpce.analysis.wall_statistics import ALPHA
 
-ALPHA = 0.05
 ROBUSTNESS_COLUMNS = [
     "perturbation",
     "strength",

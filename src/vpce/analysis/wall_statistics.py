@@ -44,6 +44,9 @@ from scipy import optimize, stats
 from vpce.analysis.experiments import cohens_d, same_vs_opposite_tests, side_pairs, side_similarity
 from vpce.seeds import stream
 
+# The significance level of the studies' own claims (robustness against chance, clusterings
+# against their baselines); the paper's claims take theirs from resources/paper/published.yaml.
+ALPHA = 0.05
 MAX_EXACT_LABELINGS = 20000
 N_RANDOM_LABELINGS = 10000
 PAPER_DESIGN_N = 20  # values a side that the paper's t values imply (implied_df: about 38)

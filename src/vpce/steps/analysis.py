@@ -33,6 +33,8 @@ from vpce.analysis.place_fields import (
 from vpce.analysis.remapping import REMAPPING_COLUMNS
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.analysis.sparsity import sparsity_rows, variant_cells
+from vpce.config import parse_model_label
+from vpce.encoding.clusterings import KMEANS
 from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
@@ -313,8 +315,6 @@ def clustering_claims(
     cells of each model label; `decoders` and `stream_names` per arena."""
     from vpce.analysis.clusterings import clustering_claims as claims_table
     from vpce.analysis.clusterings import paired_decoding_test
-    from vpce.config import parse_model_label
-    from vpce.encoding.clusterings import KMEANS
 
     sources = sorted({key.rsplit(".", 1)[0] for key in files if key.endswith(".observations")})
     rows = []
@@ -326,8 +326,12 @@ def clustering_claims(
         xy, heading, stops = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy(), poses["stop"].to_numpy()
         held_out = None
         if "held_out_observations" in walk:
-            held_poses = read_poses(walk["held_out_observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
-            held_out = read_held_out_walk(walk)
+            held_poses = read_poses(walk["held_out_observations"], ["obs_id", "stop", "x", "y", "heading"])
+            held_features = read_aligned_vectors(
+                walk["held_out_features"], "feature", held_poses, walk["held_out_observations"]
+            )
+            held_out = (held_features, held_poses[["x", "y"]].to_numpy(), held_poses["heading"].to_numpy())
+            # Stop numbers of the two walks overlap; a split's queries are all of one walk.
             stops = np.concatenate([stops, held_poses["stop"].to_numpy()])
         pool, pool_xy, pool_heading = pool_walks(features, xy, heading, held_out)
         split = held_out_walk_split(len(poses), len(held_out[1])) if held_out else per_image_split(poses["split"])

@@ -8,7 +8,7 @@ from importlib.metadata import version
 import pandas as pd
 
 from vpce.analysis.place_cell_classification import PlaceCellCriteria, place_cell_claims
-from vpce.analysis.replicates import stack_seeds, summarise
+from vpce.analysis.replicates import stack_seeds, summarise, summarise_breaking_strengths, summarise_verdicts
 from vpce.analysis.replicates import summarise_claims as claims_across_seeds
 from vpce.io import read_metadata, write_csv
 from vpce.steps.files import MODEL_COLUMNS, kmeans_rows, read_yaml
@@ -77,6 +77,19 @@ def summarise_replicates(tables: dict, seeds: list[int], key_columns: dict, outp
     to the file it goes to."""
     for name, paths in tables.items():
         write_csv(outputs[name], summarise([pd.read_csv(path) for path in paths], seeds, list(key_columns[name])))
+
+
+def summarise_study_claims(files: dict, keys: dict, seeds: list[int], outputs: dict) -> None:
+    """Across seeds, the opt-in studies' claims (`files`: each seed's table, per name):
+    the clustering claims' verdicts counted, the robustness claims' breaking strengths."""
+    from vpce.analysis.clusterings import VERDICTS
+
+    summaries = {
+        "clustering_claims": lambda frames, key: summarise_verdicts(frames, seeds, key, VERDICTS),
+        "robustness_claims": lambda frames, key: summarise_breaking_strengths(frames, seeds, key),
+    }
+    for name, paths in files.items():
+        write_csv(outputs[name], summaries[name]([pd.read_csv(path) for path in paths], keys[name]))
 
 
 def summarise_claims(

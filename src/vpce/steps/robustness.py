@@ -71,9 +71,10 @@ def _batches(walk_file, arena_file, perturbation, params, queries, schema):
         pairs = zip(encoded["rgb_png"], queries["obs_id"], strict=True)
         images = [decode_rgb_png(data, int(i), walk_file) for data, i in pairs]
     for index, strength in enumerate(params["strengths"]):
-        # The same draws at every strength (common random numbers): the noise is scaled,
-        # the occluder and the jitter keep their place and direction, and the landmarks
-        # taken at a larger count include those of a smaller, so curves compare strengths.
+        # The same stream at every strength (common random numbers): Gaussian noise and the
+        # jitter are the same draws scaled, a larger occluder covers the smaller one, and
+        # the landmarks taken at a larger count include those of a smaller, so curves
+        # compare strengths.
         rng = stream(seed, "perturbation", name, perturbation)
         labels = {
             "source_obs_id": queries["obs_id"].to_numpy(),

@@ -6,7 +6,8 @@ Two kinds. An *image* perturbation changes a rendered or recorded RGB image (uin
 the simulator: the light, the landmarks, or where the robot really is. Strength 0 is the
 unperturbed image or world (tested), and strengths grow with the perturbation.
 `PERTURBATIONS` says what each strength means. Randomness comes from the `rng` given
-(a seeded stream per perturbation and strength), so a perturbed set is reproducible.
+(a seeded stream per perturbation, drawn again at each strength), so a perturbed set is
+reproducible.
 """
 
 from __future__ import annotations
@@ -35,6 +36,11 @@ PERTURBATIONS = {
     "blur": (IMAGE, "sd of a Gaussian blur, in pixels"),
     "occlusion": (IMAGE, "share of the image hidden by one mid-grey square at a seeded place"),
     "light_direction": (RENDER, "degrees the light direction is turned about the vertical axis"),
+    "light_elevation": (
+        RENDER,
+        "degrees the light is lowered toward the horizon from its default elevation, no shadows "
+        f"(`shadows` less this is the shadow map's doing); less than {DEFAULT_LIGHT_ELEVATION_DEG:.1f} deg",
+    ),
     "shadows": (
         RENDER,
         "degrees the light is lowered toward the horizon from its default elevation, bodies casting "
@@ -48,6 +54,8 @@ PERTURBATIONS = {
 }
 # Perturbations whose strength is a share (of the contrast, of the image, of the blue): at most 1.
 SHARES = ("contrast", "occlusion", "light_colour")
+# Perturbations that lower the light by their strength (degrees): below the horizon is none.
+LOWERED_LIGHT = ("light_elevation", "shadows")
 GREY = 127.5
 
 
@@ -95,7 +103,7 @@ def lowered_light(direction: tuple[float, float, float], degrees: float) -> tupl
     horizontal, length = math.hypot(x, y), math.sqrt(x * x + y * y + z * z)
     elevation = math.atan2(z, horizontal) - math.radians(degrees)
     if not 0 < elevation < math.pi / 2:
-        raise ValueError(f"shadows: lowering the light by {degrees} deg leaves it at or below the horizon")
+        raise ValueError(f"lowering the light by {degrees} deg leaves it at or below the horizon")
     azimuth = math.atan2(y, x)
     return (
         length * math.cos(elevation) * math.cos(azimuth),
@@ -134,8 +142,8 @@ def render_setting(
         lighting = Lighting(
             direction=(x * math.cos(turn) - y * math.sin(turn), x * math.sin(turn) + y * math.cos(turn), z)
         )
-    elif name == "shadows" and strength > 0:
-        lighting = Lighting(direction=lowered_light(lighting.direction, strength), shadows=True)
+    elif name in LOWERED_LIGHT and strength > 0:
+        lighting = Lighting(direction=lowered_light(lighting.direction, strength), shadows=name == "shadows")
     elif name == "light_colour" and strength > 0:
         share = min(strength, 1.0)
         lighting = Lighting(colour=(1.0, 1.0 - share / 2, 1.0 - share))
