@@ -315,3 +315,66 @@ def test_claims_are_holm_adjusted():
     two = clustering_claims(pd.DataFrame([row("gmm", 40, 0.03), row("motion", -30, 0.04)]))
     assert two["verdict"].tolist() == ["no difference", "no difference"]
     assert clustering_claims(pd.DataFrame()).columns.tolist() == CLAIM_COLUMNS
+
+
+def test_the_claims_step_without_a_held_out_walk_decodes_the_per_image_split_as_analyse_model_does(tmp_path):
+    """No held-out walk: the claims decode the evaluation images against the formation
+    images, the queries, decoder and random-centroid control of `decoding_with_baselines`,
+    so the claims' medians are the decoding table's."""
+    from vpce.analysis.decoding import decoding_with_baselines, per_image_split
+    from vpce.analysis.model import ModelData
+    from vpce.encoding.place_cells import cells_to_table
+    from vpce.io import frame_table, vector_table, write_table
+    from vpce.steps.analysis import clustering_claims as claims_step
+    from vpce.steps.analysis import decoder_spec, model_rng
+    from vpce.steps.files import read_cells
+
+    rng = np.random.default_rng(3)
+    stops = np.repeat(np.arange(24), 8)
+    xy = np.repeat(rng.uniform(-2, 2, size=(24, 2)), 8, axis=0)
+    heading = np.tile(np.arange(8), 24)
+    poses = pd.DataFrame(
+        {
+            "obs_id": np.arange(len(stops)),
+            "stop": stops,
+            "x": xy[:, 0],
+            "y": xy[:, 1],
+            "heading": heading,
+            "split": np.where(heading < 6, "formation", "evaluation"),
+        }
+    )
+    centres = rng.uniform(-2, 2, size=(12, 2))
+    features = np.exp(-((xy[:, None] - centres[None]) ** 2).sum(axis=2)) + rng.normal(0, 0.05, (len(stops), 12))
+    features = features.astype(np.float32)
+    write_table(tmp_path / "observations.parquet", frame_table(poses, {"kind": "observations"}))
+    write_table(tmp_path / "features.parquet", vector_table(poses["obs_id"], "feature", features, {"kind": "features"}))
+    formation = poses["split"].eq("formation").to_numpy()
+    files = {"open.cnn.observations": str(tmp_path / "observations.parquet")}
+    files["open.cnn.features"] = str(tmp_path / "features.parquet")
+    fitted = {}
+    for label, clustering in (("6", "kmeans"), ("6-agglomerative", "agglomerative")):
+        fitted[label] = VisualPlaceCells(n_cells=6, clustering=clustering, random_state=0).fit(features[formation])
+        write_table(tmp_path / f"{label}.parquet", cells_to_table(fitted[label], {"kind": "cells"}))
+        files[f"open.cnn.{label}"] = str(tmp_path / f"{label}.parquet")
+    settings = {"n_neighbors": 3, "metric": "euclidean", "recall_radii_m": [0.5], "weights": "uniform"}
+    claims_step(files, ["6", "6-agglomerative"], 1, {"open": settings}, {"open": "open"}, tmp_path / "claims.csv")
+    claims = pd.read_csv(tmp_path / "claims.csv")
+    assert claims[["clustering", "baseline"]].values.tolist() == [
+        ["kmeans", "random_centroids"],
+        ["agglomerative", "kmeans"],
+        ["agglomerative", "random_centroids"],
+    ]
+    assert (
+        (claims["split"] == "per_image").all() and (claims["n_queries"] == 48).all() and (claims["n_stops"] == 24).all()
+    )
+    for label, clustering in (("6", "kmeans"), ("6-agglomerative", "agglomerative")):
+        data = ModelData(poses=poses, features=features, cells=read_cells(files[f"open.cnn.{label}"]))
+        model = {"seed": 1, "method": "cnn", "k": 6}
+        rows = decoding_with_baselines(
+            data, [per_image_split(poses["split"])], decoder_spec(settings), model_rng(model, "decoding", "open")
+        )
+        medians = {row["decoder"]: row["median_error_m"] for row in rows}
+        mine = claims[claims["clustering"] == clustering]  # CSV numbers have 6 significant digits
+        assert mine["median_error_m"].tolist() == pytest.approx([medians["place_cells"]] * len(mine), rel=5e-6)
+        control = mine[mine["baseline"] == "random_centroids"]["baseline_median_error_m"]
+        assert control.tolist() == pytest.approx([medians["random_centroids"]], rel=5e-6)
