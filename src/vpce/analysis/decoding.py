@@ -267,6 +267,13 @@ def random_centroid_cells(formation_features, n_cells, rng, **cell_options):
     return model.fit(formation_features)
 
 
+def random_centroid_control(cells, formation_features, rng):
+    """The decoder's control for `cells`: as many cells, with its alpha rule and
+    normalisation, on centroids drawn at random from the formation features."""
+    options = {key: value for key, value in cells.get_params().items() if key in ("alpha", "normalize")}
+    return random_centroid_cells(formation_features, cells.n_cells, rng, **options)
+
+
 SPLITS = ("per_image", "held_out_walk", "stop_blocks")
 
 
@@ -370,8 +377,7 @@ def decoding_with_baselines(data, splits: list[Split], spec: DecoderSpec, rng, h
     activations = data.activations
     if held_out is not None:
         activations = np.vstack([activations, data.cells.transform(held_out[0])])
-    options = {key: value for key, value in data.cells.get_params().items() if key in ("alpha", "normalize")}
-    random_cells = random_centroid_cells(data.features[data.split("formation")], data.cells.n_cells, rng, **options)
+    random_cells = random_centroid_control(data.cells, data.features[data.split("formation")], rng)
     random_activations = random_cells.transform(features)
     rows = []
     for split in splits:

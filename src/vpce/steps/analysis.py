@@ -16,7 +16,7 @@ from vpce.analysis.decoding import (
     per_image_split,
     pool_walks,
     query_position_errors,
-    random_centroid_cells,
+    random_centroid_control,
     stop_blocks_split,
 )
 from vpce.analysis.ideal_cells import ideal_place_cells, width_of_field
@@ -323,18 +323,7 @@ def clustering_claims(
         walk = {key.removeprefix(f"{source}."): path for key, path in files.items() if key.startswith(f"{source}.")}
         poses = read_poses(walk["observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
         features = read_aligned_vectors(walk["features"], "feature", poses, walk["observations"])
-        xy, heading, stops = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy(), poses["stop"].to_numpy()
-        held_out = None
-        if "held_out_observations" in walk:
-            held_poses = read_poses(walk["held_out_observations"], ["obs_id", "stop", "x", "y", "heading"])
-            held_features = read_aligned_vectors(
-                walk["held_out_features"], "feature", held_poses, walk["held_out_observations"]
-            )
-            held_out = (held_features, held_poses[["x", "y"]].to_numpy(), held_poses["heading"].to_numpy())
-            # Stop numbers of the two walks overlap; a split's queries are all of one walk.
-            stops = np.concatenate([stops, held_poses["stop"].to_numpy()])
-        pool, pool_xy, pool_heading = pool_walks(features, xy, heading, held_out)
-        split = held_out_walk_split(len(poses), len(held_out[1])) if held_out else per_image_split(poses["split"])
+        pool, pool_xy, pool_heading, stops, split = _query_design(walk, poses, features)
         decoder = decoder_spec(decoders[arena])
 
         def errors_of(cells, pool=pool, pool_xy=pool_xy, pool_heading=pool_heading, split=split, decoder=decoder):
@@ -348,16 +337,10 @@ def clustering_claims(
             for label in at_k:
                 if label != str(k):
                     by_code[parse_model_label(label)[1]] = errors_of(read_cells(walk[label]))[0]
-            # The control exactly as analyse_model draws it: the same stream, keyed by k.
-            model = {"seed": seed, "method": method, "k": k}
-            options = {key: v for key, v in kmeans_cells.get_params().items() if key in ("alpha", "normalize")}
-            control = random_centroid_cells(
-                features[poses["split"].to_numpy() == "formation"],
-                kmeans_cells.n_cells,
-                model_rng(model, "decoding", stream_names[arena]),
-                **options,
-            )
-            control_errors = errors_of(control)[0]
+            # The control as analyse_model draws it: its first draw of the stream keyed by k.
+            rng = model_rng({"seed": seed, "method": method, "k": k}, "decoding", stream_names[arena])
+            formation = features[poses["split"].to_numpy() == "formation"]
+            control_errors = errors_of(random_centroid_control(kmeans_cells, formation, rng))[0]
             for clustering, code_errors in by_code.items():
                 pairs = [("random_centroids", control_errors)]
                 if clustering != KMEANS:
@@ -367,3 +350,17 @@ def clustering_claims(
                     labels_of_row = {"arena": arena, "method": method, "k": k, "clustering": clustering}
                     rows.append(labels_of_row | {"baseline": baseline, "split": split.name} | test)
     write_csv(output, claims_table(pd.DataFrame(rows)))
+
+
+def _query_design(walk: dict, poses: pd.DataFrame, features: np.ndarray):
+    """The decoder's pool (features, xy, heading: the fitted walk, then the held-out walk's
+    rows when there is one), each pool row's stop, and the split whose queries are tested."""
+    xy, heading, stops = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy(), poses["stop"].to_numpy()
+    if "held_out_observations" not in walk:
+        return features, xy, heading, stops, per_image_split(poses["split"])
+    held = read_poses(walk["held_out_observations"], ["obs_id", "stop", "x", "y", "heading"])
+    held_features = read_aligned_vectors(walk["held_out_features"], "feature", held, walk["held_out_observations"])
+    held_out = (held_features, held[["x", "y"]].to_numpy(), held["heading"].to_numpy())
+    # Stop numbers of the two walks overlap; the split's queries are all of the held-out walk.
+    stops = np.concatenate([stops, held["stop"].to_numpy()])
+    return (*pool_walks(features, xy, heading, held_out), stops, held_out_walk_split(len(poses), len(held)))
