@@ -100,20 +100,19 @@ def extra_clusterings(config: dict) -> dict[str, list[int]]:
 
 def model_labels(config: dict) -> list[str]:
     """Every fitted model's label: the k-means k first, then each other clustering's."""
-    labels = [model_label(k) for k in config["cells"]["k"]]
-    for clustering, ks in extra_clusterings(config).items():
-        labels += [model_label(k, clustering) for k in ks]
-    return labels
+    return [model_label(k) for k in config["cells"]["k"]] + clustering_model_labels(config)
+
+
+def clustering_model_labels(config: dict) -> list[str]:
+    """The labels of the models of `cells.clusterings`, clustering by clustering."""
+    return [model_label(k, clustering) for clustering, ks in extra_clusterings(config).items() for k in ks]
 
 
 def compared_model_labels(config: dict) -> list[str]:
     """The models the clustering claims compare: the k-means cells at every k another
     clustering is fitted at, then those clusterings' models (none without one)."""
     ks = sorted({k for ks in extra_clusterings(config).values() for k in ks})
-    labels = [model_label(k) for k in ks]
-    for clustering, clustering_ks in extra_clusterings(config).items():
-        labels += [model_label(k, clustering) for k in clustering_ks]
-    return labels
+    return [model_label(k) for k in ks] + clustering_model_labels(config)
 
 
 SOURCE_SPATIAL_KEYS = ("close_max_m", "distant_min_m", "same_max_deg", "different_min_deg")

@@ -314,42 +314,48 @@ def clustering_claims(
     walk's `observations` and `features`, its held-out walk's when there is one, and the
     cells of each model label; `decoders` and `stream_names` per arena."""
     from vpce.analysis.clusterings import clustering_claims as claims_table
-    from vpce.analysis.clusterings import paired_decoding_test
 
     sources = sorted({key.rsplit(".", 1)[0] for key in files if key.endswith(".observations")})
     rows = []
     for source in sources:
         arena, method = source.split(".")
         walk = {key.removeprefix(f"{source}."): path for key, path in files.items() if key.startswith(f"{source}.")}
-        poses = read_poses(walk["observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
-        features = read_aligned_vectors(walk["features"], "feature", poses, walk["observations"])
-        pool, pool_xy, pool_heading, stops, split = _query_design(walk, poses, features)
-        decoder = decoder_spec(decoders[arena])
-
-        def errors_of(cells, pool=pool, pool_xy=pool_xy, pool_heading=pool_heading, split=split, decoder=decoder):
-            return query_position_errors(cells.transform(pool), pool_xy, pool_heading, split, decoder)
-
-        for k in sorted({parse_model_label(label)[0] for label in labels}):
-            at_k = [label for label in labels if parse_model_label(label)[0] == k]
-            kmeans_cells = read_cells(walk[str(k)])
-            errors, queries = errors_of(kmeans_cells)
-            by_code = {KMEANS: errors}
-            for label in at_k:
-                if label != str(k):
-                    by_code[parse_model_label(label)[1]] = errors_of(read_cells(walk[label]))[0]
-            # The control as analyse_model draws it: its first draw of the stream keyed by k.
-            rng = model_rng({"seed": seed, "method": method, "k": k}, "decoding", stream_names[arena])
-            formation = features[poses["split"].to_numpy() == "formation"]
-            control_errors = errors_of(random_centroid_control(kmeans_cells, formation, rng))[0]
-            for clustering, code_errors in by_code.items():
-                pairs = [("random_centroids", control_errors)]
-                if clustering != KMEANS:
-                    pairs.insert(0, (KMEANS, errors))
-                for baseline, baseline_errors in pairs:
-                    test = paired_decoding_test(code_errors, baseline_errors, stops[queries])
-                    labels_of_row = {"arena": arena, "method": method, "k": k, "clustering": clustering}
-                    rows.append(labels_of_row | {"baseline": baseline, "split": split.name} | test)
+        model = {"seed": seed, "method": method}
+        for row in _source_claims(walk, labels, decoder_spec(decoders[arena]), model, stream_names[arena]):
+            rows.append({"arena": arena, "method": method} | row)
     write_csv(output, claims_table(pd.DataFrame(rows)))
+
+
+def _source_claims(walk: dict, labels: list[str], decoder, model: dict, stream_name: str):
+    """One arena and method's paired tests, k by k (`model`: its seed and method)."""
+    from vpce.analysis.clusterings import paired_decoding_test
+
+    poses = read_poses(walk["observations"], ["obs_id", "stop", "x", "y", "heading", "split"])
+    features = read_aligned_vectors(walk["features"], "feature", poses, walk["observations"])
+    pool, pool_xy, pool_heading, stops, split = _query_design(walk, poses, features)
+    formation = features[poses["split"].to_numpy() == "formation"]
+
+    def errors_of(cells):
+        return query_position_errors(cells.transform(pool), pool_xy, pool_heading, split, decoder)
+
+    for k in sorted({parse_model_label(label)[0] for label in labels}):
+        kmeans_cells = read_cells(walk[str(k)])
+        errors, queries = errors_of(kmeans_cells)
+        by_code = {KMEANS: errors}
+        for label in labels:
+            label_k, clustering = parse_model_label(label)
+            if label_k == k and clustering != KMEANS:
+                by_code[clustering] = errors_of(read_cells(walk[label]))[0]
+        # The control as analyse_model draws it: its first draw of the stream keyed by k.
+        rng = model_rng(model | {"k": k}, "decoding", stream_name)
+        control_errors = errors_of(random_centroid_control(kmeans_cells, formation, rng))[0]
+        for clustering, code_errors in by_code.items():
+            baselines = [("random_centroids", control_errors)]
+            if clustering != KMEANS:
+                baselines.insert(0, (KMEANS, errors))
+            for baseline, baseline_errors in baselines:
+                test = paired_decoding_test(code_errors, baseline_errors, stops[queries])
+                yield {"k": k, "clustering": clustering, "baseline": baseline, "split": split.name} | test
 
 
 def _query_design(walk: dict, poses: pd.DataFrame, features: np.ndarray):
@@ -358,9 +364,7 @@ def _query_design(walk: dict, poses: pd.DataFrame, features: np.ndarray):
     xy, heading, stops = poses[["x", "y"]].to_numpy(), poses["heading"].to_numpy(), poses["stop"].to_numpy()
     if "held_out_observations" not in walk:
         return features, xy, heading, stops, per_image_split(poses["split"])
-    held = read_poses(walk["held_out_observations"], ["obs_id", "stop", "x", "y", "heading"])
-    held_features = read_aligned_vectors(walk["held_out_features"], "feature", held, walk["held_out_observations"])
-    held_out = (held_features, held[["x", "y"]].to_numpy(), held["heading"].to_numpy())
+    held_out = read_held_out_walk(walk)
     # Stop numbers of the two walks overlap; the split's queries are all of the held-out walk.
-    stops = np.concatenate([stops, held["stop"].to_numpy()])
-    return (*pool_walks(features, xy, heading, held_out), stops, held_out_walk_split(len(poses), len(held)))
+    stops = np.concatenate([stops, read_poses(walk["held_out_observations"], ["stop"])["stop"].to_numpy()])
+    return (*pool_walks(features, xy, heading, held_out), stops, held_out_walk_split(len(poses), len(held_out[1])))

@@ -25,7 +25,7 @@ from vpce.world.simulation import Lighting
 
 IMAGE = "image"
 RENDER = "render"
-# The default light's elevation above the horizon, degrees: `shadows` lowers it by its strength.
+# The default light's elevation above the horizon, degrees: LOWERED_LIGHT lowers it by a strength.
 DEFAULT_LIGHT_ELEVATION_DEG = math.degrees(math.atan2(Lighting().direction[2], math.hypot(*Lighting().direction[:2])))
 # name -> (kind, what a strength is).
 PERTURBATIONS = {
