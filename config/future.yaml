@@ -47,8 +47,10 @@ scale:
   k: [10, 20, 50, 100, 200, 500]
   error_fractions: [0.1, 0.125, 0.15]
 # How much the verdicts depend on what the paper leaves open: each setting reruns the
-# pipeline up to the claims with one parameter changed (results/sensitivity/<setting>/),
-# and results/tables/sensitivity_claims.csv says in how many settings each claim holds.
+# pipeline up to the claims with one parameter changed (results/sensitivity/<setting>/;
+# the four threshold settings only the groups, Table 2 and the claims, on the default
+# run's files), and results/tables/sensitivity_claims.csv says in how many settings each
+# claim holds.
 # Defaults: hfov 45 deg, 224 x 224 images, bias weights [3, 2, 1, 0, 0] (softmax logits of
 # turning 0, 45, 90, 135, 180 deg from the previous move: half and double them is a softer
 # and a sharper preference for going on), Table 2 close at most 0.5 m and distant at

@@ -13,7 +13,7 @@ import yaml
 
 from conftest import REPO
 from vpce.analysis.sensitivity import VERDICTS, claim_sensitivity, setting_verdicts, verdict_of
-from vpce.config import setting_config, with_overrides
+from vpce.config import GROUPING_KEYS, reuses_default_run, setting_config, source_spatial_encoding, with_overrides
 from vpce.config_checks import ConfigError, check_config
 from vpce.figures import sensitivity_figure
 
@@ -44,6 +44,18 @@ def test_a_setting_leaves_out_the_opt_in_studies_and_what_no_claim_reads(config)
     assert changed["analysis"]["held_out_walk"] is False and changed["export"]["nwb"] is False
     assert Path(changed["arena_dir"]) == REPO / "resources/arenas" and Path(changed["report"]["published"]).is_file()
     assert "scale" in config and config["analysis"]["held_out_walk"] is True  # the original is untouched
+
+
+def test_only_settings_of_what_the_groups_read_reuse_the_default_run(config):
+    """The grouping keys are exactly what `draw_groups` is given, so a setting of them alone
+    can share every file before the groups; any other key makes the setting a module."""
+    assert set(GROUPING_KEYS) == {f"spatial_encoding.{key}" for key in source_spatial_encoding(config, "open")}
+    future = yaml.safe_load((REPO / "config/future.yaml").read_text())["sensitivity"]["settings"]
+    reusing = {name for name, overrides in future.items() if reuses_default_run(overrides)}
+    assert reusing == {"close_0_3", "close_0_75", "distant_1_5", "distant_2_5"}
+    assert reuses_default_run({"spatial_encoding.n_references": 10, "spatial_encoding.same_max_deg": 5.0})
+    assert not reuses_default_run({"spatial_encoding.close_max_m": 0.3, "camera.hfov_deg": 45.0})
+    assert not reuses_default_run({"spatial_encoding.figure": {"arena": "walls", "method": "cnn", "k": 100}})
 
 
 def claims_of(reproduced: dict) -> pd.DataFrame:

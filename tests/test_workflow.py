@@ -1033,30 +1033,52 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
         ).read_bytes()
 
 
-def test_a_sensitivity_setting_is_the_workflow_again_and_an_unchanged_one_reproduces_the_claims(smoke_run, tmp_path):
-    """`sensitivity` with one setting that sets the field of view to its default: the
-    setting's module reruns the pipeline under results/sensitivity/<setting>/, without the
-    held-out walk (no claim reads it), and its claims are the default run's byte for byte;
-    the sensitivity tables say so for every claim."""
+def test_a_sensitivity_setting_is_the_workflow_again_and_a_threshold_setting_reuses_the_default_run(
+    smoke_run, tmp_path
+):
+    """`sensitivity` with three settings. `fov_closer` sets the field of view to its default
+    and lowers the Close threshold: a module, the pipeline again under
+    results/sensitivity/<setting>/, without the held-out walk (no claim reads it).
+    `closer` lowers the threshold alone, so it reuses the default run's files up to the
+    groups, and its Table 2 and claims equal the module's byte for byte. `same_close` sets
+    the threshold to its default and gives the default run's claims back."""
     workdir, config = smoke_run
-    setting = {"same_fov": {"camera.hfov_deg": config["camera"]["hfov_deg"]}}
-    copy, config, ran = rerun_with(smoke_run, tmp_path / "sensitivity", sensitivity={"settings": setting})
-    assert {"sensitivity_tables", "all"} <= ran and "sensitivity_same_fov_paper_comparison" in ran, ran
+    default_close = config["spatial_encoding"]["close_max_m"]
+    closer = round(default_close * 0.75, 3)
+    settings = {
+        "fov_closer": {"camera.hfov_deg": config["camera"]["hfov_deg"], "spatial_encoding.close_max_m": closer},
+        "closer": {"spatial_encoding.close_max_m": closer},
+        "same_close": {"spatial_encoding.close_max_m": default_close},
+    }
+    copy, config, ran = rerun_with(smoke_run, tmp_path / "sensitivity", sensitivity={"settings": settings})
+    assert {"sensitivity_tables", "all", "sensitivity_fov_closer_paper_comparison"} <= ran, ran
+    assert {"sensitivity_grouping_draw_groups", "sensitivity_grouping_paper_comparison"} <= ran, ran
+    assert not {rule for rule in ran if rule.startswith(("sensitivity_closer_", "sensitivity_same_close_"))}, ran
     assert not {rule for rule in ran if rule.endswith("held_out") or rule.endswith("held_out_features")}, ran
     assert not ran & {"simulate", "fit_cells", "paper_comparison"}, "the default run is left as it was"
     seed = config["seeds"][0]
-    module_run = copy / f"results/sensitivity/same_fov/results/seed{seed}"
-    assert (module_run / "tables/claims.csv").read_bytes() == (
-        seed_dir(workdir, config) / "tables/claims.csv"
-    ).read_bytes()
-    assert not (module_run / "open/held_out").exists()
+    default_run = seed_dir(workdir, config)
+
+    def setting_run(name):
+        return copy / f"results/sensitivity/{name}/results/seed{seed}"
+
+    assert not (setting_run("fov_closer") / "open/held_out").exists()
+    assert not (setting_run("closer") / "open/observations.parquet").exists(), "the default run's walk is reused"
+    for table in ("spatial_encoding", "claims", "paper_vs_run_table2"):
+        module_bytes = (setting_run("fov_closer") / f"tables/{table}.csv").read_bytes()
+        assert (setting_run("closer") / f"tables/{table}.csv").read_bytes() == module_bytes, table
+    for table in ("spatial_encoding", "claims"):
+        default_bytes = (default_run / f"tables/{table}.csv").read_bytes()
+        assert (setting_run("same_close") / f"tables/{table}.csv").read_bytes() == default_bytes, table
+    assert (setting_run("closer") / "tables/spatial_encoding.csv").read_bytes() != (
+        default_run / "tables/spatial_encoding.csv"
+    ).read_bytes(), "the lower threshold changes the Close groups"
     verdicts = pd.read_csv(copy / "results/tables/sensitivity.csv")
     by_setting = verdicts.pivot_table(index=["claim", "scope"], columns="setting", values="verdict", aggfunc="first")
-    assert (by_setting["default"] == by_setting["same_fov"]).all()
-    assert set(verdicts.loc[verdicts["setting"] == "same_fov", "changes"]) == {
-        f"camera.hfov_deg={config['camera']['hfov_deg']}"
-    }
-    summary = pd.read_csv(copy / "results/tables/sensitivity_claims.csv")
-    holding = summary["default"] == "holds"
-    assert (summary.loc[holding, "n_holds"] == 1).all() and summary.loc[~holding, "n_holds"].eq(0).all()
+    assert (by_setting["default"] == by_setting["same_close"]).all()
+    assert (by_setting["closer"] == by_setting["fov_closer"]).all()
+    assert set(verdicts.loc[verdicts["setting"] == "closer", "changes"]) == {f"spatial_encoding.close_max_m={closer}"}
+    summary = pd.read_csv(copy / "results/tables/sensitivity_claims.csv").set_index(["claim", "scope"])
+    n_holds = (by_setting.drop(columns="default") == "holds").sum(axis=1)
+    assert (summary["n_holds"] == n_holds.reindex(summary.index)).all()
     assert (copy / "results/figures/sensitivity.png").stat().st_size > 0

@@ -163,6 +163,16 @@ SETTING_FIXED = ("seeds", *SETTING_DROPPED, *SETTING_FORCED)
 # Config values that are paths, made absolute in a setting's config so that the module's
 # prefix (which moves every relative input and output) leaves them where they are.
 CONFIG_PATHS = (("arena_dir",), ("probe_dir",), ("report", "published"), ("report", "ca1_literature"))
+# Keys only the Table 2 groups read (`draw_groups`): a setting that changes nothing else
+# has the default run's walks, features, cells and every other table, so it reuses them and
+# builds only its own groups, Table 2 and claims, not a module of its own.
+GROUPING_KEYS = tuple(f"spatial_encoding.{key}" for key in ("n_references", "group_size", *SOURCE_SPATIAL_KEYS))
+
+
+def reuses_default_run(overrides: dict) -> bool:
+    """Whether a sensitivity setting changes only `GROUPING_KEYS` (then the default run's
+    files are the setting's own up to the groups)."""
+    return all(key in GROUPING_KEYS for key in overrides)
 
 
 def sensitivity_settings(config: dict) -> dict[str, dict]:

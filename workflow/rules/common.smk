@@ -14,6 +14,7 @@ from vpce.config import (
     SENSITIVITY_DIR,
     SETTING_KEY,
     primary_condition,
+    reuses_default_run,
     probe_path,
     probe_renders,
     scaled_arenas,
@@ -77,6 +78,16 @@ SENSITIVITY_CONFIGS = {
     name: setting_config(config, overrides, Path.cwd()) | {SETTING_KEY: name}
     for name, overrides in SENSITIVITY_SETTINGS.items()
 }
+# Settings of the Table 2 thresholds only reuse the default run's files up to the groups
+# (rules/sensitivity.smk); every other setting is a module, the workflow again.
+GROUPING_SETTINGS = [
+    name
+    for name, overrides in SENSITIVITY_SETTINGS.items()
+    if reuses_default_run(overrides)
+]
+MODULE_SETTINGS = [
+    name for name in SENSITIVITY_SETTINGS if name not in GROUPING_SETTINGS
+]
 if SETTING_KEY in config:
     # This run is a sensitivity setting's module: its files stay out of the report, which
     # is the default run's (the settings' verdicts are in its Sensitivity section).
@@ -103,6 +114,7 @@ wildcard_constraints:
     method="|".join(METHODS),
     perturbation="|".join(ROBUSTNESS_PERTURBATIONS) or "^$",
     k=MODEL_LABEL_PATTERN,
+    setting="|".join(GROUPING_SETTINGS) or "^$",
 
 
 def run_dir(wildcards):
@@ -177,6 +189,28 @@ def model_files(pattern):
     """`pattern` for every fitted model of one seed (the seed stays a wildcard)."""
     return expand(
         pattern, arena=FIT_ARENAS, method=METHODS, k=MODEL_LABELS, allow_missing=True
+    )
+
+
+# A threshold setting's own files (rules/sensitivity.smk), in a module's layout.
+GROUPING_RUN = f"{SENSITIVITY_DIR}/{{setting}}/{RUN}"
+
+
+def grouping_spec(wildcards):
+    return source_spatial_encoding(
+        SENSITIVITY_CONFIGS[wildcards.setting], wildcards.arena
+    )
+
+
+def grouping_table_inputs(wildcards):
+    """The setting's Table 2 rows of every k-means model (a setting has no others)."""
+    return expand(
+        f"{GROUPING_RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+        setting=wildcards.setting,
+        seed=wildcards.seed,
+        arena=FIT_ARENAS,
+        method=METHODS,
+        k=model_labels(SENSITIVITY_CONFIGS[wildcards.setting]),
     )
 
 

@@ -1,7 +1,7 @@
 # The sensitivity study (opt-in `sensitivity`): each setting is this workflow again, as a
 # module with the setting's config, its files under results/sensitivity/<setting>/ and
 # its rules named sensitivity_<setting>_<rule>. Only what the claims need is built there.
-for SETTING, SETTING_CONFIG in SENSITIVITY_CONFIGS.items():
+for SETTING in MODULE_SETTINGS:
     SETTING_RULES = f"sensitivity_{SETTING}_"
 
     module:
@@ -9,13 +9,66 @@ for SETTING, SETTING_CONFIG in SENSITIVITY_CONFIGS.items():
         snakefile:
             "../Snakefile"
         config:
-            SETTING_CONFIG
+            SENSITIVITY_CONFIGS[SETTING]
         skip_validation:
             True
         prefix:
             f"{SENSITIVITY_DIR}/{SETTING}"
 
     use rule * from SETTING as SETTING_RULES*
+
+
+# A setting of the Table 2 thresholds only (GROUPING_SETTINGS) has the default run's walks,
+# features, cells and other tables: its own files, in the same layout as a module's, are
+# the groups, Table 2 and the claims, made by the default run's rules.
+if GROUPING_SETTINGS:
+
+    use rule draw_groups as sensitivity_grouping_draw_groups with:
+        output:
+            f"{GROUPING_RUN}/{{arena}}/experiments/spatial_groups.parquet",
+        log:
+            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/draw_groups/{{arena}}.log",
+        params:
+            spec=grouping_spec,
+            seed=lambda wildcards: int(wildcards.seed),
+            stream_name=lambda wildcards: stream_name(config, wildcards.arena),
+
+    use rule spatial_encoding as sensitivity_grouping_spatial_encoding with:
+        input:
+            groups=f"{GROUPING_RUN}/{{arena}}/experiments/spatial_groups.parquet",
+            activations=f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
+        output:
+            f"{GROUPING_RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+        log:
+            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
+
+    use rule spatial_encoding_table as sensitivity_grouping_spatial_encoding_table with:
+        input:
+            grouping_table_inputs,
+        output:
+            f"{GROUPING_RUN}/tables/spatial_encoding.csv",
+        log:
+            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/spatial_encoding_table.log",
+
+    use rule paper_comparison as sensitivity_grouping_paper_comparison with:
+        input:
+            published=config["report"]["published"],
+            quality=f"{RUN}/tables/clustering_quality.csv",
+            spatial=f"{GROUPING_RUN}/tables/spatial_encoding.csv",
+            wall_tests=f"{RUN}/tables/wall_tests.csv",
+            place_cells=(
+                f"{RUN}/tables/place_cells.csv"
+                if config["analysis"]["enabled"]
+                else []
+            ),
+        output:
+            table1=f"{GROUPING_RUN}/tables/paper_vs_run_table1.csv",
+            table2=f"{GROUPING_RUN}/tables/paper_vs_run_table2.csv",
+            wall_tests=f"{GROUPING_RUN}/tables/paper_vs_run_wall_tests.csv",
+            paper_df=f"{GROUPING_RUN}/tables/paper_df_inference.csv",
+            claims=f"{GROUPING_RUN}/tables/claims.csv",
+        log:
+            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/paper_comparison.log",
 
 
 rule sensitivity_tables:

@@ -305,7 +305,9 @@ properties:
     description: >-
       how much the claims depend on what the paper leaves open (opt-in; absent: none):
       each setting reruns the paper's pipeline with its config values changed, as a
-      Snakemake module under results/sensitivity/<setting>/ (README: Sensitivity)
+      Snakemake module under results/sensitivity/<setting>/, or, for a setting of the
+      Table 2 groups' keys alone, only the groups, Table 2 and the claims on the default
+      run's files (README: Sensitivity)
     properties:
       settings:
         type: object
