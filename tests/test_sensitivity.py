@@ -50,6 +50,26 @@ def test_only_settings_of_what_the_groups_read_reuse_the_default_run(config):
     """The grouping keys are exactly what `draw_groups` is given, so a setting of them alone
     can share every file before the groups; any other key makes the setting a module."""
     assert set(GROUPING_KEYS) == {f"spatial_encoding.{key}" for key in source_spatial_encoding(config, "open")}
+    # Who reads the section: the groups' spec (draw_groups, and a threshold setting's copy of
+    # it), the figure's model, the config checks. A new reader must be added here, and if
+    # it is not a figure or a check, to GROUPING_KEYS' exclusions.
+    readers = sorted(
+        f"{path.relative_to(REPO).as_posix()}: {line.strip()}"
+        for folder in ("src", "workflow/rules")
+        for path in sorted((REPO / folder).rglob("*"))
+        if path.suffix in (".py", ".smk")
+        for line in path.read_text().splitlines()
+        if ('"spatial_encoding"]' in line or "source_spatial_encoding(" in line) and "def " not in line
+    )
+    assert [reader.split(":")[0] for reader in readers] == [
+        "src/vpce/config.py",
+        "src/vpce/config_checks.py",
+        "src/vpce/config_checks.py",
+        "src/vpce/config_checks.py",
+        "workflow/rules/common.smk",
+        "workflow/rules/common.smk",
+        "workflow/rules/experiments.smk",
+    ], readers
     future = yaml.safe_load((REPO / "config/future.yaml").read_text())["sensitivity"]["settings"]
     reusing = {name for name, overrides in future.items() if reuses_default_run(overrides)}
     assert reusing == {"close_0_3", "close_0_75", "distant_1_5", "distant_2_5"}
@@ -112,6 +132,7 @@ def test_a_claim_without_a_scope_keeps_its_rows():
     ("settings", "message"),
     [
         ({"default": {"camera.hfov_deg": 60.0}}, r"sensitivity.settings.default: 'default' names the run"),
+        ({"grouping": {"camera.hfov_deg": 60.0}}, r"sensitivity.settings.grouping: 'grouping' names the threshold"),
         ({"wide": {"camera.fov": 60.0}}, r"sensitivity.settings.wide: camera.fov is not a key of the config"),
         ({"again": {"seeds": [2]}}, r"sensitivity.settings.again: \['seeds'\] cannot change in a setting"),
         ({"walk": {"analysis.held_out_walk": True}}, r"sensitivity.settings.walk: \['analysis.held_out_walk'\] cannot"),

@@ -13,6 +13,7 @@ import pytest
 import yaml
 
 from conftest import REPO, SNAKEMAKE, load_smoke_config, make_workdir, run_snakemake
+from vpce.config import GROUPING_RULES
 from vpce.io import column_matrix, decode_depth_png, decode_rgb_png, read_metadata, read_vectors
 
 pytestmark = pytest.mark.workflow
@@ -1036,12 +1037,14 @@ def test_the_scale_study_explores_each_size_and_fits_how_many_cells_it_needs(smo
 def test_a_sensitivity_setting_is_the_workflow_again_and_a_threshold_setting_reuses_the_default_run(
     smoke_run, tmp_path
 ):
-    """`sensitivity` with three settings. `fov_closer` sets the field of view to its default
-    and lowers the Close threshold: a module, the pipeline again under
-    results/sensitivity/<setting>/, without the held-out walk (no claim reads it).
-    `closer` lowers the threshold alone, so it reuses the default run's files up to the
-    groups, and its Table 2 and claims equal the module's byte for byte. `same_close` sets
-    the threshold to its default and gives the default run's claims back."""
+    """`sensitivity` with three settings, on a default run with another clustering (whose
+    tables then carry a `clustering` column). `fov_closer` sets the field of view to its
+    default and lowers the Close threshold: a module, the pipeline again under
+    results/sensitivity/<setting>/, without the held-out walk (no claim reads it) and the
+    other clustering. `closer` lowers the threshold alone, so it reuses the default run's
+    files up to the groups, and its Table 2 and paper comparison equal the module's byte for
+    byte. `same_close` sets the threshold to its default and gives the shared smoke run's
+    claims back."""
     workdir, config = smoke_run
     default_close = config["spatial_encoding"]["close_max_m"]
     closer = round(default_close * 0.75, 3)
@@ -1050,12 +1053,14 @@ def test_a_sensitivity_setting_is_the_workflow_again_and_a_threshold_setting_reu
         "closer": {"spatial_encoding.close_max_m": closer},
         "same_close": {"spatial_encoding.close_max_m": default_close},
     }
-    copy, config, ran = rerun_with(smoke_run, tmp_path / "sensitivity", sensitivity={"settings": settings})
+    cells = dict(config["cells"], clusterings={"agglomerative": [config["cells"]["k"][-1]]})
+    copy, config, ran = rerun_with(smoke_run, tmp_path / "sensitivity", sensitivity={"settings": settings}, cells=cells)
     assert {"sensitivity_tables", "all", "sensitivity_fov_closer_paper_comparison"} <= ran, ran
-    assert {"sensitivity_grouping_draw_groups", "sensitivity_grouping_paper_comparison"} <= ran, ran
+    grouping_rules = {f"sensitivity_{GROUPING_RULES}_{rule}" for rule in ("draw_groups", "paper_comparison")}
+    assert grouping_rules <= ran, ran
     assert not {rule for rule in ran if rule.startswith(("sensitivity_closer_", "sensitivity_same_close_"))}, ran
     assert not {rule for rule in ran if rule.endswith("held_out") or rule.endswith("held_out_features")}, ran
-    assert not ran & {"simulate", "fit_cells", "paper_comparison"}, "the default run is left as it was"
+    assert not ran & {"simulate", "extract_features"}, "the default run's walks are left as they were"
     seed = config["seeds"][0]
     default_run = seed_dir(workdir, config)
 
@@ -1064,12 +1069,14 @@ def test_a_sensitivity_setting_is_the_workflow_again_and_a_threshold_setting_reu
 
     assert not (setting_run("fov_closer") / "open/held_out").exists()
     assert not (setting_run("closer") / "open/observations.parquet").exists(), "the default run's walk is reused"
-    for table in ("spatial_encoding", "claims", "paper_vs_run_table2"):
+    comparison = ("paper_vs_run_table1", "paper_vs_run_table2", "paper_vs_run_wall_tests", "paper_df_inference")
+    for table in ("spatial_encoding", "claims", *comparison):
         module_bytes = (setting_run("fov_closer") / f"tables/{table}.csv").read_bytes()
         assert (setting_run("closer") / f"tables/{table}.csv").read_bytes() == module_bytes, table
-    for table in ("spatial_encoding", "claims"):
+    for table in ("spatial_encoding", "claims", *comparison):
         default_bytes = (default_run / f"tables/{table}.csv").read_bytes()
         assert (setting_run("same_close") / f"tables/{table}.csv").read_bytes() == default_bytes, table
+    assert "clustering" in pd.read_csv(seed_dir(copy, config) / "tables/spatial_encoding.csv").columns
     assert (setting_run("closer") / "tables/spatial_encoding.csv").read_bytes() != (
         default_run / "tables/spatial_encoding.csv"
     ).read_bytes(), "the lower threshold changes the Close groups"

@@ -146,7 +146,8 @@ def source_analysis_settings(config: dict, name: str) -> dict:
 
 # The sensitivity study (`sensitivity`, opt-in): each setting is the paper's pipeline rerun
 # with a few config values changed, a Snakemake module whose files live under
-# `SENSITIVITY_DIR/<setting>/` in a run's own layout. The default run is the setting
+# `SENSITIVITY_DIR/<setting>/` in a run's own layout (a setting of the Table 2 groups alone
+# reuses the default run's files: `reuses_default_run`). The default run is the setting
 # `DEFAULT_SETTING`.
 SENSITIVITY_DIR = "results/sensitivity"
 DEFAULT_SETTING = "default"
@@ -164,9 +165,11 @@ SETTING_FIXED = ("seeds", *SETTING_DROPPED, *SETTING_FORCED)
 # prefix (which moves every relative input and output) leaves them where they are.
 CONFIG_PATHS = (("arena_dir",), ("probe_dir",), ("report", "published"), ("report", "ca1_literature"))
 # Keys only the Table 2 groups read (`draw_groups`): a setting that changes nothing else
-# has the default run's walks, features, cells and every other table, so it reuses them and
-# builds only its own groups, Table 2 and claims, not a module of its own.
+# has the default run's walks, features, cells, Table 1, wall tests and place-cell table, so
+# it reuses them and builds only its own groups, Table 2 and claims (rules named
+# `sensitivity_<GROUPING_RULES>_<rule>`), not a module of its own.
 GROUPING_KEYS = tuple(f"spatial_encoding.{key}" for key in ("n_references", "group_size", *SOURCE_SPATIAL_KEYS))
+GROUPING_RULES = "grouping"  # rules/sensitivity.smk names them so: no setting may be called so
 
 
 def reuses_default_run(overrides: dict) -> bool:

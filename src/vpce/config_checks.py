@@ -18,6 +18,7 @@ from vpce.analysis.experiments import heading_difference_deg
 from vpce.analysis.sparsity import DENSE
 from vpce.config import (
     DEFAULT_SETTING,
+    GROUPING_RULES,
     PROBE_FILES,
     SETTING_FIXED,
     arena_path,
@@ -283,6 +284,11 @@ def _check_sensitivity(config: dict, schema: dict | None) -> None:
         key = f"sensitivity.settings.{name}"
         if name == DEFAULT_SETTING:
             raise ConfigError(f"{key}: {DEFAULT_SETTING!r} names the run without changes; call the setting otherwise")
+        if name == GROUPING_RULES:
+            raise ConfigError(
+                f"{key}: {GROUPING_RULES!r} names the threshold settings' rules (sensitivity_{GROUPING_RULES}_<rule>); "
+                "call the setting otherwise"
+            )
         fixed = [d for d in overrides if any(d == f or d.startswith(f"{f}.") for f in SETTING_FIXED)]
         if fixed:
             raise ConfigError(f"{key}: {fixed} cannot change in a setting (fixed: {', '.join(SETTING_FIXED)})")

@@ -72,7 +72,8 @@ FIT_ARENAS = config["cells"]["arenas"]
 ROBUSTNESS = config.get("robustness") or {}
 ROBUSTNESS_PERTURBATIONS = ROBUSTNESS.get("perturbations", {})
 # The sensitivity study (opt-in `sensitivity`): each setting's config, paths made absolute
-# against the working directory (rules/sensitivity.smk makes each a module).
+# against the working directory (rules/sensitivity.smk makes each a module, or reuses
+# the default run's files for a threshold setting).
 SENSITIVITY_SETTINGS = sensitivity_settings(config)
 SENSITIVITY_CONFIGS = {
     name: setting_config(config, overrides, Path.cwd()) | {SETTING_KEY: name}

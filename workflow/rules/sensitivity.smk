@@ -1,6 +1,7 @@
-# The sensitivity study (opt-in `sensitivity`): each setting is this workflow again, as a
-# module with the setting's config, its files under results/sensitivity/<setting>/ and
-# its rules named sensitivity_<setting>_<rule>. Only what the claims need is built there.
+# The sensitivity study (opt-in `sensitivity`): each setting but a threshold setting is this
+# workflow again, as a module with the setting's config, its files under
+# results/sensitivity/<setting>/ and its rules named sensitivity_<setting>_<rule>. Only
+# what the claims need is built there.
 for SETTING in MODULE_SETTINGS:
     SETTING_RULES = f"sensitivity_{SETTING}_"
 
@@ -20,7 +21,8 @@ for SETTING in MODULE_SETTINGS:
 
 # A setting of the Table 2 thresholds only (GROUPING_SETTINGS) has the default run's walks,
 # features, cells and other tables: its own files, in the same layout as a module's, are
-# the groups, Table 2 and the claims, made by the default run's rules.
+# the groups, Table 2 and the claims, made by the default run's rules (named
+# sensitivity_<GROUPING_RULES>_<rule>: vpce.config refuses a setting of that name).
 if GROUPING_SETTINGS:
 
     use rule draw_groups as sensitivity_grouping_draw_groups with:
