@@ -195,6 +195,7 @@ def model_files(pattern):
 
 # A threshold setting's own files (rules/sensitivity.smk), in a module's layout.
 GROUPING_RUN = f"{SENSITIVITY_DIR}/{{setting}}/{RUN}"
+GROUPING_LOGS = f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}"
 
 
 def grouping_spec(wildcards):

@@ -29,7 +29,7 @@ if GROUPING_SETTINGS:
         output:
             f"{GROUPING_RUN}/{{arena}}/experiments/spatial_groups.parquet",
         log:
-            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/draw_groups/{{arena}}.log",
+            f"{GROUPING_LOGS}/draw_groups/{{arena}}.log",
         params:
             spec=grouping_spec,
             seed=lambda wildcards: int(wildcards.seed),
@@ -42,7 +42,7 @@ if GROUPING_SETTINGS:
         output:
             f"{GROUPING_RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
         log:
-            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
+            f"{GROUPING_LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
 
     use rule spatial_encoding_table as sensitivity_grouping_spatial_encoding_table with:
         input:
@@ -50,7 +50,7 @@ if GROUPING_SETTINGS:
         output:
             f"{GROUPING_RUN}/tables/spatial_encoding.csv",
         log:
-            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/spatial_encoding_table.log",
+            f"{GROUPING_LOGS}/spatial_encoding_table.log",
 
     use rule paper_comparison as sensitivity_grouping_paper_comparison with:
         input:
@@ -70,7 +70,7 @@ if GROUPING_SETTINGS:
             paper_df=f"{GROUPING_RUN}/tables/paper_df_inference.csv",
             claims=f"{GROUPING_RUN}/tables/claims.csv",
         log:
-            f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}/paper_comparison.log",
+            f"{GROUPING_LOGS}/paper_comparison.log",
 
 
 rule sensitivity_tables:
