@@ -196,6 +196,16 @@ def model_files(pattern):
 # A threshold setting's own files (rules/sensitivity.smk), in a module's layout.
 GROUPING_RUN = f"{SENSITIVITY_DIR}/{{setting}}/{RUN}"
 GROUPING_LOGS = f"{SENSITIVITY_DIR}/{{setting}}/{RUN_LOGS}"
+# What paper_comparison reads beside Table 2, which a threshold setting reuses as it is
+# (an inheriting rule that states inputs replaces them whole; named params are merged).
+PAPER_COMPARISON_SOURCES = {
+    "published": config["report"]["published"],
+    "quality": f"{RUN}/tables/clustering_quality.csv",
+    "wall_tests": f"{RUN}/tables/wall_tests.csv",
+    "place_cells": (
+        f"{RUN}/tables/place_cells.csv" if config["analysis"]["enabled"] else []
+    ),
+}
 
 
 def grouping_spec(wildcards):

@@ -1,13 +1,8 @@
 rule paper_comparison:
     """Paper vs this run: Tables 1 and 2, every t-test, and a verdict for each claim."""
     input:
-        published=config["report"]["published"],
-        quality=f"{RUN}/tables/clustering_quality.csv",
+        **PAPER_COMPARISON_SOURCES,
         spatial=f"{RUN}/tables/spatial_encoding.csv",
-        wall_tests=f"{RUN}/tables/wall_tests.csv",
-        place_cells=(
-            f"{RUN}/tables/place_cells.csv" if config["analysis"]["enabled"] else []
-        ),
     output:
         table1=report(
             f"{RUN}/tables/paper_vs_run_table1.csv",

@@ -32,8 +32,6 @@ if GROUPING_SETTINGS:
             f"{GROUPING_LOGS}/draw_groups/{{arena}}.log",
         params:
             spec=grouping_spec,
-            seed=lambda wildcards: int(wildcards.seed),
-            stream_name=lambda wildcards: stream_name(config, wildcards.arena),
 
     use rule spatial_encoding as sensitivity_grouping_spatial_encoding with:
         input:
@@ -54,15 +52,8 @@ if GROUPING_SETTINGS:
 
     use rule paper_comparison as sensitivity_grouping_paper_comparison with:
         input:
-            published=config["report"]["published"],
-            quality=f"{RUN}/tables/clustering_quality.csv",
+            **PAPER_COMPARISON_SOURCES,
             spatial=f"{GROUPING_RUN}/tables/spatial_encoding.csv",
-            wall_tests=f"{RUN}/tables/wall_tests.csv",
-            place_cells=(
-                f"{RUN}/tables/place_cells.csv"
-                if config["analysis"]["enabled"]
-                else []
-            ),
         output:
             table1=f"{GROUPING_RUN}/tables/paper_vs_run_table1.csv",
             table2=f"{GROUPING_RUN}/tables/paper_vs_run_table2.csv",
