@@ -10,6 +10,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from scipy import stats
 
 from conftest import REPO
 from vpce.analysis.scale import (
@@ -100,6 +101,9 @@ def test_iterations_keep_the_stops_per_free_square_metre():
     assert ratio > (4.0 / 2.61) ** 2  # the robot's fixed size takes a smaller share of a larger arena
     assert scaled_iterations(1000, template_area, big_area) == round(1000 * ratio)
     assert scaled_iterations(1000, template_area, template_area) == 1000
+    # The sizes of config/future.yaml, as the README states them.
+    sizes = [free_space(scaled_arena(template(), r, "s", 2 * RADIUS), RADIUS).area_m2 for r in (3.6, 5.0)]
+    assert [scaled_iterations(1000, template_area, area) for area in sizes] == [2152, 4471]
 
 
 def test_k_needed_interpolates_in_log_k_and_says_when_the_grid_does_not_bracket_it():
@@ -159,9 +163,21 @@ def test_the_fit_recovers_a_planted_relation(exponent):
 
 
 def test_censored_sizes_are_left_out_of_the_fit_and_counted():
-    needed = k_needed_table(planted_sizes(1.0, areas=(10.0, 40.0, 160.0, 1e6)), [0.2])
+    # Area 0.1 reaches the error at the smallest k (below the grid), 1e6 at none (above it).
+    sizes = planted_sizes(1.0, areas=(0.1, 10.0, 40.0, 160.0, 1e6, 500.0))
+    sizes.loc[(sizes["arena"] == "a5") & (sizes["k"] == PLANTED_KS[3]), "place_cells_error_share"] = np.nan
+    needed = k_needed_table(sizes, [0.2])
+    assert needed.loc[needed["decoder"] == "place_cells", "censoring"].tolist() == [
+        "below_grid",
+        "none",
+        "none",
+        "none",
+        "above_grid",
+        "no_data",
+    ]
     row = relation_table(needed).iloc[0]
-    assert row["n_above_grid"] == 1 and row["n_sizes"] == 3 and row["exponent"] == pytest.approx(1.0)
+    assert (row["n_below_grid"], row["n_above_grid"], row["n_no_data"], row["n_sizes"]) == (1, 1, 1, 3)
+    assert row["exponent"] == pytest.approx(1.0)
     assert power_law([10.0], [5.0])["n_sizes"] == 1 and math.isnan(power_law([10.0], [5.0])["exponent"])
 
 
@@ -173,10 +189,21 @@ def test_across_seeds_the_interval_covers_the_planted_exponent_and_the_claim_say
     row = relation_across_seeds(relations, list(range(5))).set_index("decoder").loc["place_cells"]
     exponents = [table.set_index("decoder").loc["place_cells", "exponent"] for table in relations]
     assert row["exponent"] == pytest.approx(np.mean(exponents)) and len(set(exponents)) == 5
+    half_width = stats.t.ppf(0.975, 4) * np.std(exponents, ddof=1) / math.sqrt(5)
+    assert row["exponent_ci95_low"] == pytest.approx(np.mean(exponents) - half_width)
+    assert row["exponent_ci95_high"] == pytest.approx(np.mean(exponents) + half_width)
     assert row["n_seeds_fitted"] == 5 and row["exponent_ci95_low"] < 1 < row["exponent_ci95_high"]
-    assert "in proportion to the area" in row["statement"]
+    assert (row["n_sizes_min"], row["n_sizes_max"]) == (3, 3)
+    assert "consistent with growing in proportion to the area" in row["statement"]
+    assert "each on 3 sizes" in row["statement"]
+    two = relation_across_seeds(relations[:2], [0, 1]).set_index("decoder").loc["place_cells"]
+    two_half_width = stats.t.ppf(0.975, 1) * np.std(exponents[:2], ddof=1) / math.sqrt(2)
+    assert two["exponent_ci95_high"] - two["exponent_ci95_low"] == pytest.approx(2 * two_half_width)
     one = relation_across_seeds(relations[:1], [0]).iloc[0]
     assert math.isnan(one["exponent_ci95_low"]) and "no interval" in one["statement"]
+    # A seed whose fit rests on two sizes is named: two points fit any line exactly.
+    two_sizes = relation_across_seeds([relations[0].assign(n_sizes=2)], [0]).iloc[0]
+    assert "on 2 sizes, and two sizes fit a line exactly" in two_sizes["statement"]
     unfitted = [table.assign(exponent=np.nan) for table in relations[:2]]
     none = relation_across_seeds(unfitted, [0, 1]).iloc[0]
     assert none["n_seeds_fitted"] == 0 and "no relation is fitted" in none["statement"]
@@ -187,7 +214,8 @@ def test_across_seeds_the_interval_covers_the_planted_exponent_and_the_claim_say
     [
         (1.2, 1.5, "faster than"),
         (0.3, 0.6, "slower than"),
-        (0.5, 1.4, "in proportion"),
+        (0.5, 1.4, "consistent with growing in proportion"),
+        (0.01, 50.0, "consistent with growing in proportion"),
         (-0.2, 0.4, "does not grow"),
         (-0.9, -0.2, "falls"),
         (-18.0, 20.0, "holds both 0 and 1"),
@@ -199,6 +227,8 @@ def test_the_claim_names_the_verdict_of_the_interval(low, high, words):
         "decoder": "place_cells",
         "error_fraction": 0.1,
         "n_seeds_fitted": 3,
+        "n_sizes_min": 2,
+        "n_sizes_max": 3,
         "exponent": (low + high) / 2,
         "exponent_ci95_low": low,
         "exponent_ci95_high": high,

@@ -296,8 +296,8 @@ properties:
         minItems: 1
         items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
         description: >-
-          a size needs the k at which the median decoding error falls below this share of
-          the arena's width (edge to edge)
+          a size needs the k at which the median decoding error falls to this share of the
+          arena's width (edge to edge) or below
   sensitivity:
     type: object
     additionalProperties: false

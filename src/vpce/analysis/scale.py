@@ -110,7 +110,7 @@ def power_law(area, k) -> dict:
 
 def relation_table(needed: pd.DataFrame) -> pd.DataFrame:
     """Per method, decoder and fraction: the power law over the uncensored sizes, and how
-    many sizes were censored either way."""
+    many sizes were left out, by censoring (the four counts add up to the sizes)."""
     rows = []
     for key, group in needed.groupby(FIT_KEY, sort=False):
         usable = group[group["censoring"] == "none"]
@@ -120,6 +120,7 @@ def relation_table(needed: pd.DataFrame) -> pd.DataFrame:
                 **power_law(usable["free_area_m2"], usable["k_needed"]),
                 "n_below_grid": int((group["censoring"] == "below_grid").sum()),
                 "n_above_grid": int((group["censoring"] == "above_grid").sum()),
+                "n_no_data": int((group["censoring"] == "no_data").sum()),
             }
         )
     return pd.DataFrame(rows)
@@ -128,12 +129,17 @@ def relation_table(needed: pd.DataFrame) -> pd.DataFrame:
 def relation_across_seeds(relations: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
     """Per method, decoder and fraction (`relations`: each seed's relation table, in `seeds`
     order): the mean exponent and its 95 % t-interval over the seeds that fitted one
-    (`vpce.analysis.replicates.summarise`; NaN below two), the median coefficient, and a
-    sentence stating the relation."""
+    (`vpce.analysis.replicates.summarise`; NaN below two), the fewest and most sizes a
+    seed's fit rests on, the median coefficient (each seed's c, k at 1 m2: with the mean
+    exponent it is no fitted curve), and a sentence stating the relation."""
     summary = summarise(relations, seeds, FIT_KEY)
-    stacked = stack_seeds(relations, seeds).groupby(FIT_KEY, sort=False)
+    stacked = stack_seeds(relations, seeds)
+    stacked["n_sizes_fitted"] = stacked["n_sizes"].where(stacked["exponent"].notna())
+    stacked = stacked.groupby(FIT_KEY, sort=False)
     table = summary[[*FIT_KEY, "n_seeds"]].assign(
         n_seeds_fitted=stacked["exponent"].count().to_numpy(),
+        n_sizes_min=stacked["n_sizes_fitted"].min().to_numpy(),
+        n_sizes_max=stacked["n_sizes_fitted"].max().to_numpy(),
         exponent=summary["exponent"],
         exponent_ci95_low=summary["exponent_ci95_low"],
         exponent_ci95_high=summary["exponent_ci95_high"],
@@ -149,8 +155,14 @@ def relation_statement(row: dict) -> str:
     subject = f"{row['method']} {decoder}: median error at most {row['error_fraction']:g} of the width"
     if not row["n_seeds_fitted"]:
         return f"{subject}: no seed had two sizes with a bracketed k, so no relation is fitted"
+    fewest, most = int(row["n_sizes_min"]), int(row["n_sizes_max"])
+    sizes = f"{fewest} sizes" if fewest == most else f"{fewest} to {most} sizes"
+    if fewest == 2:
+        sizes += ", and two sizes fit a line exactly"
     if math.isnan(row["exponent_ci95_low"]):
-        return f"{subject} needs k ~ area^{row['exponent']:.2f} (one seed fitted: no interval; run more seeds)"
+        return (
+            f"{subject} needs k ~ area^{row['exponent']:.2f} (one seed fitted, on {sizes}: no interval; run more seeds)"
+        )
     low, high = row["exponent_ci95_low"], row["exponent_ci95_high"]
     if low > 1:
         verdict = "grows faster than the area"
@@ -159,12 +171,13 @@ def relation_statement(row: dict) -> str:
     elif low > 0 and high < 1:
         verdict = "grows, but slower than the area"
     elif low > 0:
-        verdict = "grows in proportion to the area (the interval holds 1)"
+        verdict = "grows, consistent with growing in proportion to the area (the interval holds 1, not 0)"
     elif high < 1:
         verdict = "does not grow detectably with the area (the interval holds 0)"
     else:
         verdict = "is not pinned down: the interval holds both 0 and 1"
     return (
         f"{subject} needs k ~ area^{row['exponent']:.2f} (95 % CI {row['exponent_ci95_low']:.2f} to "
-        f"{row['exponent_ci95_high']:.2f}, {row['n_seeds_fitted']} seeds): the number of cells {verdict}"
+        f"{row['exponent_ci95_high']:.2f}, {row['n_seeds_fitted']} seeds, each on {sizes}): the number of cells "
+        f"{verdict}"
     )

@@ -9,7 +9,11 @@ exception keeps the template's free-space topology: a landmark standing against 
 perimeter (the gap behind it narrower than the robot can pass, as the template's corner
 cylinders) keeps that gap, so no pocket opens behind it that the robot could enter only
 in the larger arena. Exploration iterations scale with the free area the robot can reach,
-so that the stops per square metre, and so coverage, stay those of the template.
+so the iterations per square metre stay the template's, and with them coverage (a walk's
+stops per square metre can still differ a little: the moves that are feasible differ).
+Only the gap to a landmark's nearest perimeter edge is kept; its other gaps, and those of
+wall ends near the perimeter, grow with the plan (the bundled templates are symmetric, and
+the config check runs the connectivity check on every size).
 """
 
 from __future__ import annotations
