@@ -443,7 +443,7 @@ def test_tables_written_before_the_new_options_still_load():
     model = VisualPlaceCells(n_cells=3, random_state=0).fit(blobs())
     table = cells_to_table(model, {})
     document = json.loads(table.schema.metadata[b"vpce"])
-    for name in ("centroids", "sparsity", "sparsity_threshold", "sparsity_k"):
+    for name in ("centroids", "clustering", "sparsity", "sparsity_threshold", "sparsity_k"):
         del document["params"][name]
     old = table.replace_schema_metadata({b"vpce": json.dumps(document)})
     restored = cells_from_table(old)
@@ -593,6 +593,20 @@ def test_random_sample_centroids_need_kmeans_and_clustering_names_are_checked():
         VisualPlaceCells(n_cells=2, centroids="random-sample", clustering="gmm").fit(blobs())
     with pytest.raises(ValueError, match="clustering must be one of"):
         VisualPlaceCells(n_cells=2, clustering="spectral").fit(blobs())
+
+
+def test_agglomerative_cells_are_wards_clusters_not_kmeans_ones():
+    from sklearn.cluster import AgglomerativeClustering, KMeans
+    from sklearn.metrics import adjusted_rand_score
+
+    X = np.random.default_rng(4).normal(size=(80, 3))  # no blobs: the two methods part ways
+    ward = AgglomerativeClustering(n_clusters=6, linkage="ward").fit_predict(X)
+    kmeans = KMeans(n_clusters=6, n_init=1, random_state=0).fit_predict(X)
+    assert adjusted_rand_score(ward, kmeans) < 0.9  # the test can tell them apart
+    model = VisualPlaceCells(n_cells=6, clustering="agglomerative").fit(X)
+    assert adjusted_rand_score(ward, model.labels_) == 1.0
+    means = np.array([X[model.labels_ == cell].mean(axis=0) for cell in range(6)])
+    np.testing.assert_allclose(model.cluster_centers_, means, rtol=1e-12)
 
 
 def test_agglomerative_cells_are_deterministic_and_alpha_is_the_largest_member_distance():

@@ -71,6 +71,24 @@ def test_contrast_one_leaves_the_mean_only():
     assert flat.min() == flat.max() == round(image.mean())
 
 
+def test_contrast_halves_every_pixels_distance_from_the_mean_at_one_half():
+    image = scene()
+    half = perturb_image("contrast", image, 0.5, None).astype(float)
+    np.testing.assert_allclose(half - image.mean(), (image - image.mean()) / 2, atol=0.5 + 1e-9)
+
+
+@pytest.mark.parametrize("sigma", [1.0, 2.0, 4.0])
+def test_blur_is_a_gaussian_of_its_sd_in_pixels(sigma):
+    from scipy import ndimage
+
+    image = scene()
+    blurred = perturb_image("blur", image, sigma, None).astype(float)
+    expected = ndimage.gaussian_filter(image.astype(float), sigma=(sigma, sigma, 0), mode="reflect")
+    np.testing.assert_allclose(blurred, np.rint(expected), atol=1)
+    twice = ndimage.gaussian_filter(image.astype(float), sigma=(2 * sigma, 2 * sigma, 0), mode="reflect")
+    assert np.abs(blurred - twice).max() > 1  # half the sd is another image
+
+
 def test_occlusion_hides_its_share_of_the_image_in_grey():
     image = np.zeros((40, 40, 3), np.uint8)
     hidden = perturb_image("occlusion", image, 0.25, np.random.default_rng(0))
@@ -138,6 +156,7 @@ def test_light_direction_turns_about_the_vertical(arena, poses):
     turned = render_setting("light_direction", 90, arena, poses, 0.25, None).lighting.direction
     np.testing.assert_allclose(turned, (0.4, 0.3, 1.0), atol=1e-12)
     assert render_setting("light_colour", 1.0, arena, poses, 0.25, None).lighting.colour == (1.0, 0.5, 0.0)
+    assert render_setting("light_colour", 0.5, arena, poses, 0.25, None).lighting.colour == (1.0, 0.75, 0.5)
 
 
 def elevation_deg(direction):
@@ -230,6 +249,22 @@ def test_position_jitter_keeps_the_robot_clear_of_everything(arena):
     assert moved.median() > 0.2  # most poses really moved
 
 
+def test_position_jitter_is_its_sd_times_the_streams_normal_draws():
+    arena = load_arena(REPO / "resources/arenas/open.yaml")
+    centre = pd.DataFrame({"x": np.zeros(2000), "y": np.zeros(2000), "theta": 0.0, "heading": 0})
+    assert arena.clearance_at(np.zeros((1, 2)))[0] > 1.0  # 0.05 m errors are never blocked there
+    jittered = render_setting("position_jitter", 0.05, arena, centre, 0.25, np.random.default_rng(7)).poses
+    draws = np.random.default_rng(7).normal(size=(2000, 2))
+    np.testing.assert_allclose(jittered[["x", "y"]].to_numpy(), 0.05 * draws, rtol=1e-12, atol=1e-15)
+    assert np.std(jittered[["x", "y"]].to_numpy()) == pytest.approx(0.05, rel=0.05)
+
+
+def test_heading_jitter_is_its_sd_in_degrees_times_the_streams_draws(arena, poses):
+    jittered = render_setting("heading_jitter", 10, arena, poses, 0.25, np.random.default_rng(4)).poses
+    turn = np.radians(10 * np.random.default_rng(4).normal(size=len(poses)))
+    np.testing.assert_allclose(jittered["theta"], np.mod(poses["theta"] + turn, 2 * math.pi), rtol=1e-12)
+
+
 def test_heading_jitter_moves_theta_and_names_its_nearest_heading(arena, poses):
     jittered = render_setting("heading_jitter", 30, arena, poses, 0.25, np.random.default_rng(2)).poses
     assert not np.allclose(jittered["theta"], poses["theta"])
@@ -242,7 +277,11 @@ def test_an_unperturbed_code_keeps_every_pattern_and_best_cell():
     same = {"n_pv_poses": 30, "pv_correlation": pytest.approx(1.0), "same_best_cell": 1.0}
     assert pattern_change(patterns, patterns) == same
     shuffled = patterns[::-1]
-    assert pattern_change(patterns, shuffled)["pv_correlation"] < 0.5
+    changed = pattern_change(patterns, shuffled)
+    assert changed["pv_correlation"] < 0.5
+    assert changed["same_best_cell"] == np.mean(patterns.argmax(axis=1) == shuffled.argmax(axis=1)) < 1
+    # A pattern scaled and shifted is the same pattern to a correlation.
+    assert pattern_change(patterns, 2 * patterns + 1)["pv_correlation"] == pytest.approx(1.0)
     flat = patterns.copy()
     flat[:4] = 0.5  # no correlation of a flat pattern: left out of the mean, counted out
     assert pattern_change(patterns, flat)["n_pv_poses"] == 26
@@ -267,6 +306,28 @@ def test_a_place_code_localises_better_than_chance_and_noise_breaks_it():
     broken = robustness_row(queries, noise, database, database_xy, heading, query_xy, query_heading, spec, chance)
     assert not broken["better_than_chance"] and broken["pv_correlation"] < 0.5
     assert 1 / 20 <= broken["chance_p"] <= 1 and ALPHA == 0.05
+
+
+def test_a_planted_break_is_found_from_the_measures_of_each_strength():
+    """Noise added to a place code, small then overwhelming: the claim names the strength
+    at which the code stops localising, from robustness_row's own verdicts."""
+    rng = np.random.default_rng(1)
+    centres = rng.uniform(-2, 2, size=(40, 2))
+    database_xy, query_xy = rng.uniform(-2, 2, size=(400, 2)), rng.uniform(-2, 2, size=(60, 2))
+    database, queries = place_code(database_xy, centres), place_code(query_xy, centres)
+    heading, query_heading = np.zeros(400, int), np.zeros(60, int)
+    spec = DecoderSpec(n_neighbors=3)
+    chance = chance_errors(database, database_xy, heading, queries, query_xy, query_heading, spec, 19, 1)
+    noise = rng.normal(size=queries.shape)
+    rows = []
+    for strength in (0.0, 0.01, 20.0):
+        perturbed = queries + strength * noise
+        row = robustness_row(queries, perturbed, database, database_xy, heading, query_xy, query_heading, spec, chance)
+        rows.append({"arena": "open", "method": "cnn", "k": 40, "perturbation": "noise", "strength": strength, **row})
+    table = pd.DataFrame(rows)
+    assert table.loc[0, "pv_correlation"] == pytest.approx(1.0) and table.loc[0, "same_best_cell"] == 1.0
+    claim = breaking_strengths(table, ["arena", "method", "k"]).iloc[0]
+    assert claim["localises_up_to"] == 0.01 and claim["breaks_at"] == 20.0
 
 
 def test_the_breaking_strength_is_the_first_that_fails():

@@ -158,6 +158,9 @@ def test_the_fit_recovers_a_planted_relation(exponent):
         assert row["exponent"] == pytest.approx(exponent, abs=1e-9)
         assert row["n_sizes"] == 3 and row["r_squared"] == pytest.approx(1.0)
     # Random centroids, 0.05 worse everywhere, need 10^0.5 times the cells.
+    # Share 0.3 - 0.1 (log10 k - b log10 area) reaches f at k = 10^(10 (0.3 - f)) area^b.
+    assert relation.loc[("place_cells", 0.2), "coefficient"] == pytest.approx(10.0)
+    assert relation.loc[("place_cells", 0.25), "coefficient"] == pytest.approx(10**0.5)
     ratio = relation.loc[("random_centroids", 0.2), "coefficient"] / relation.loc[("place_cells", 0.2), "coefficient"]
     assert ratio == pytest.approx(10**0.5)
 
