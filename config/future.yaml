@@ -42,7 +42,7 @@ robustness:
 # results/tables/scale_relation.csv and figures/scale_relation.png).
 scale:
   template: open
-  circumradii: [2.61, 4.0, 6.0]
+  circumradii: [2.61, 3.6, 5.0]
   methods: [multimodal, cnn]
   k: [10, 20, 50, 100, 200, 500]
   error_fractions: [0.1, 0.125, 0.15]
