@@ -21,6 +21,7 @@ from vpce.analysis.clusterings import (
     clustering_claims,
     clustering_comparison,
     compared_ks,
+    hodges_lehmann,
     paired_decoding_test,
 )
 from vpce.config import MODEL_LABEL_PATTERN, compared_model_labels, model_label, model_labels, parse_model_label
@@ -378,3 +379,20 @@ def test_the_claims_step_without_a_held_out_walk_decodes_the_per_image_split_as_
         assert mine["median_error_m"].tolist() == pytest.approx([medians["place_cells"]] * len(mine), rel=5e-6)
         control = mine[mine["baseline"] == "random_centroids"]["baseline_median_error_m"]
         assert control.tolist() == pytest.approx([medians["random_centroids"]], rel=5e-6)
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 300, 301])
+def test_hodges_lehmann_is_the_median_of_every_walsh_average_in_bounded_memory(n):
+    rng = np.random.default_rng(n)
+    for differences in (
+        rng.normal(size=n),
+        np.round(rng.normal(size=n), 1),  # ties
+        np.where(rng.random(n) < 0.6, 0.0, rng.standard_t(1, size=n)),  # mostly zero, heavy tails
+        np.full(n, -0.25),
+        np.repeat([1.0, np.nextafter(1.0, 2.0)], (n + 1) // 2)[:n],  # values a float apart
+    ):
+        walsh = (differences[:, None] + differences[None, :])[np.triu_indices(n)] / 2
+        expected = float(np.median(walsh))
+        assert hodges_lehmann(differences) == expected
+        # Memory for 50 averages: several passes of binning before the median's range fits.
+        assert hodges_lehmann(differences, max_averages=50) == expected

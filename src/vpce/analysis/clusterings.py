@@ -127,17 +127,69 @@ def paired_decoding_test(errors, baseline_errors, stops) -> dict:
     else:
         signed_rank_sum = float(np.sum(np.sign(differing) * rankdata(np.abs(differing))))
         p_value = float(wilcoxon(differing, alternative="two-sided").pvalue)
-    walsh = (per_stop[:, None] + per_stop[None, :])[np.triu_indices(len(per_stop))] / 2
     return {
         "n_queries": len(errors),
         "n_stops": len(per_stop),
         "n_differing_stops": len(differing),
         "median_error_m": float(np.median(errors)),
         "baseline_median_error_m": float(np.median(baseline_errors)),
-        "hodges_lehmann_m": float(np.median(walsh)),
+        "hodges_lehmann_m": hodges_lehmann(per_stop),
         "signed_rank_sum": signed_rank_sum,
         "p_value": p_value,
     }
+
+
+def hodges_lehmann(differences, max_averages: int = 1 << 22) -> float:
+    """The median of the Walsh averages (d_i + d_j) / 2 over i <= j, equal to np.median of
+    them all, in memory for `max_averages` of them rather than n (n + 1) / 2: while more
+    than that lie in the range that holds the median, a pass over blocks of rows counts
+    them into 1,024 bins and keeps the median's bin (a recording's 50,000 stops would
+    otherwise need 10 GB)."""
+    x = np.sort(np.asarray(differences, dtype=np.float64))
+    n = len(x)
+    if n == 0:
+        raise ValueError("hodges_lehmann needs at least one difference")
+    total = n * (n + 1) // 2
+    middle = [_walsh_order_statistic(x, rank, max_averages) for rank in sorted({(total - 1) // 2, total // 2})]
+    return float(np.median(middle))
+
+
+def _walsh_order_statistic(x: np.ndarray, rank: int, max_averages: int, n_bins: int = 1024) -> float:
+    """The `rank`-th smallest (from 0) Walsh average of sorted `x`."""
+    n = len(x)
+    rows_per_block = max(1, max_averages // n)
+    upper_triangle = np.arange(n)
+
+    def averages_within(low: float, high: float):
+        """Each block's Walsh averages v with low <= v < high."""
+        for start in range(0, n, rows_per_block):
+            rows = np.arange(start, min(start + rows_per_block, n))
+            block = ((x[rows, None] + x[None, :]) / 2)[upper_triangle[None, :] >= rows[:, None]]
+            yield block[(block >= low) & (block < high)]
+
+    low, high, below = -np.inf, np.inf, 0  # the range that holds the rank; averages below it
+    previous = None
+    while True:
+        inside = [(len(v), v.min(), v.max()) for v in averages_within(low, high) if len(v)]
+        count = sum(c for c, _, _ in inside)
+        smallest, largest = min(m for _, m, _ in inside), max(m for _, _, m in inside)
+        if smallest == largest:
+            return float(smallest)
+        # Binning cannot part values a float apart: then the range is held as it is.
+        if count <= max_averages or count == previous:
+            values = np.concatenate(list(averages_within(low, high)))
+            return float(np.partition(values, rank - below)[rank - below])
+        previous = count
+        edges = np.linspace(smallest, largest, n_bins + 1)
+        counts = np.zeros(n_bins, dtype=np.int64)
+        for values in averages_within(low, high):
+            bins = np.clip(np.searchsorted(edges, values, side="right") - 1, 0, n_bins - 1)
+            counts += np.bincount(bins, minlength=n_bins)
+        cumulative = below + np.cumsum(counts)
+        chosen = int(np.searchsorted(cumulative, rank, side="right"))
+        below = int(cumulative[chosen - 1]) if chosen else below
+        low = edges[chosen]
+        high = edges[chosen + 1] if chosen < n_bins - 1 else np.nextafter(largest, np.inf)
 
 
 def clustering_claims(tests: pd.DataFrame, alpha: float = ALPHA) -> pd.DataFrame:
