@@ -269,6 +269,7 @@ def _expected_failed_checks(estimator):
         VisualPlaceCells(n_cells=3),
         VisualPlaceCells(n_cells=3, centroids="random-sample", sparsity="kwta", sparsity_k=2),
         VisualPlaceCells(n_cells=3, sparsity="threshold", sparsity_threshold=0.3),
+        VisualPlaceCells(n_cells=3, alpha="mean", normalize="none"),
         VisualPlaceCells(n_cells=3, clustering="agglomerative"),
         VisualPlaceCells(n_cells=3, clustering="gmm"),
         VisualPlaceCells(n_cells=3, clustering="motion", sparsity="kwta", sparsity_k=2),
