@@ -322,3 +322,26 @@ def test_each_size_is_checked_with_its_own_iterations(config):
     config["scale"]["circumradii"] = [1.8, 2.61]
     with pytest.raises(ConfigError, match=r"a walk of exploration.iterations \(21\) moves .* in arena 'open_r180'"):
         check_config(config)
+
+
+def test_the_relation_step_reads_each_seeds_tables_and_gives_an_interval(tmp_path):
+    """The rule's step over two seeds' files: the interval (t, one degree of freedom) of
+    their exponents, in the seeds' order, and the figure."""
+    from vpce.steps.scale import scale_relation
+
+    files = {"table": [], "k_needed": [], "relation": []}
+    exponents = {1: 0.8, 2: 1.1}
+    for seed, exponent in exponents.items():
+        sizes = planted_sizes(exponent)
+        needed = k_needed_table(sizes, [0.2])
+        for name, frame in (("table", sizes), ("k_needed", needed), ("relation", relation_table(needed))):
+            path = tmp_path / f"seed{seed}.{name}.csv"
+            frame.to_csv(path, index=False)
+            files[name].append(str(path))
+    outputs = {"table": str(tmp_path / "relation.csv"), "figure": str(tmp_path / "relation.png")}
+    scale_relation(files, list(exponents), outputs)
+    row = pd.read_csv(outputs["table"]).set_index("decoder").loc["place_cells"]
+    assert row["n_seeds"] == row["n_seeds_fitted"] == 2 and row["exponent"] == pytest.approx(0.95)
+    half_width = stats.t.ppf(0.975, 1) * np.std([0.8, 1.1], ddof=1) / math.sqrt(2)
+    assert row["exponent_ci95_high"] == pytest.approx(0.95 + half_width)
+    assert "2 seeds, each on 3 sizes" in row["statement"] and (tmp_path / "relation.png").stat().st_size > 0
