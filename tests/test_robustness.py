@@ -291,14 +291,21 @@ def place_code(xy, centres, width=0.5):
     return np.exp(-((xy[:, None, :] - centres[None]) ** 2).sum(axis=2) / (2 * width**2))
 
 
-def test_a_place_code_localises_better_than_chance_and_noise_breaks_it():
-    rng = np.random.default_rng(0)
+def place_code_world(rng):
+    """40 Gaussian place cells over a 4 m square: a database of 400 poses, 60 queries, one
+    heading, and the chance errors of the queries against it."""
     centres = rng.uniform(-2, 2, size=(40, 2))
     database_xy, query_xy = rng.uniform(-2, 2, size=(400, 2)), rng.uniform(-2, 2, size=(60, 2))
     database, queries = place_code(database_xy, centres), place_code(query_xy, centres)
     heading, query_heading = np.zeros(400, int), np.zeros(60, int)
     spec = DecoderSpec(n_neighbors=3)
     chance = chance_errors(database, database_xy, heading, queries, query_xy, query_heading, spec, 19, 1)
+    return queries, database, database_xy, heading, query_xy, query_heading, spec, chance
+
+
+def test_a_place_code_localises_better_than_chance_and_noise_breaks_it():
+    rng = np.random.default_rng(0)
+    queries, database, database_xy, heading, query_xy, query_heading, spec, chance = place_code_world(rng)
     clean = robustness_row(queries, queries, database, database_xy, heading, query_xy, query_heading, spec, chance)
     assert clean["better_than_chance"] and clean["chance_p"] == pytest.approx(1 / 20)
     assert clean["median_error_m"] < 0.2 * clean["chance_median_error_m"]
@@ -312,12 +319,7 @@ def test_a_planted_break_is_found_from_the_measures_of_each_strength():
     """Noise added to a place code, small then overwhelming: the claim names the strength
     at which the code stops localising, from robustness_row's own verdicts."""
     rng = np.random.default_rng(1)
-    centres = rng.uniform(-2, 2, size=(40, 2))
-    database_xy, query_xy = rng.uniform(-2, 2, size=(400, 2)), rng.uniform(-2, 2, size=(60, 2))
-    database, queries = place_code(database_xy, centres), place_code(query_xy, centres)
-    heading, query_heading = np.zeros(400, int), np.zeros(60, int)
-    spec = DecoderSpec(n_neighbors=3)
-    chance = chance_errors(database, database_xy, heading, queries, query_xy, query_heading, spec, 19, 1)
+    queries, database, database_xy, heading, query_xy, query_heading, spec, chance = place_code_world(rng)
     noise = rng.normal(size=queries.shape)
     rows = []
     for strength in (0.0, 0.01, 20.0):
