@@ -141,15 +141,17 @@ def paired_decoding_test(errors, baseline_errors, stops) -> dict:
 
 def hodges_lehmann(differences, max_averages: int = 1 << 22) -> float:
     """The median of the Walsh averages (d_i + d_j) / 2 over i <= j, equal to np.median of
-    them all, in memory for `max_averages` of them rather than n (n + 1) / 2: while more
-    than that lie in the range that holds the median, a pass over blocks of rows counts
-    them into 1,024 bins and keeps the median's bin (a recording's 50,000 stops would
-    otherwise need 10 GB)."""
+    them all, in memory for `max_averages` of them rather than n (n + 1) / 2: up to that
+    many they are computed at once; beyond, while more than that lie in the range that holds
+    the median, a pass over blocks of rows counts them into 1,024 bins and keeps the
+    median's bin (a recording's 50,000 stops would otherwise need 10 GB)."""
     x = np.sort(np.asarray(differences, dtype=np.float64))
     n = len(x)
     if n == 0:
         raise ValueError("hodges_lehmann needs at least one difference")
     total = n * (n + 1) // 2
+    if total <= max_averages:  # the usual case: all of them at once
+        return float(np.median(((x[:, None] + x[None, :]) / 2)[np.triu_indices(n)]))
     middle = [_walsh_order_statistic(x, rank, max_averages) for rank in sorted({(total - 1) // 2, total // 2})]
     return float(np.median(middle))
 
