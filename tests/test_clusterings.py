@@ -394,5 +394,5 @@ def test_hodges_lehmann_is_the_median_of_every_walsh_average_in_bounded_memory(n
         walsh = (differences[:, None] + differences[None, :])[np.triu_indices(n)] / 2
         expected = float(np.median(walsh))
         assert hodges_lehmann(differences) == expected
-        # Memory for 50 averages: several passes of binning before the median's range fits.
+        # Memory for 50 averages: from n = 300 on, binned passes before the median's range fits.
         assert hodges_lehmann(differences, max_averages=50) == expected
