@@ -278,7 +278,7 @@ def test_forcerun_reruns_only_what_depends_on_it(smoke_run):
     workdir, _ = smoke_run
     result = run_snakemake(workdir, "-n", "--forcerun", "fit_cells", "--quiet", "rules")
     text = result.stdout + result.stderr
-    assert "fit_cells" in text and "encode_evaluation" in text and "clustering_quality" in text
+    assert "fit_cells" in text and "spatial_encoding" in text and "clustering_quality" in text
     assert "simulate" not in text and "extract_features" not in text and "draw_groups" not in text
 
 
@@ -481,7 +481,6 @@ def test_clean_checkout_dry_run_lists_every_job(tmp_path, smoke_config):
         "extract_features",
         "extract_probe_features",
         "fit_cells",
-        "encode_evaluation",
         "encode_probes",
         "clustering_quality",
         "draw_groups",

@@ -14,8 +14,6 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.distance import cdist
 
-from vpce.analysis.experiments import heading_difference_deg
-from vpce.analysis.sparsity import DENSE
 from vpce.config import (
     DEFAULT_SETTING,
     GROUPING_RULES,
@@ -34,10 +32,11 @@ from vpce.config import (
     source_analysis_settings,
     source_spatial_encoding,
 )
+from vpce.encoding.variants import DENSE
 from vpce.validation import validate_document
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
-from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
+from vpce.world.headings import HEADING_ANGLES, N_HEADINGS, heading_difference_deg
 from vpce.world.perturbations import (
     DEFAULT_LIGHT_ELEVATION_DEG,
     IMAGE,
@@ -403,7 +402,7 @@ def _check_recorded_table2_groups(config: dict, name: str, poses, split_given: b
 
 def _check_sparsity_variants(variants: list[dict]) -> None:
     """Variant names label rows of per-variant tables: each once, and the dense cells' name
-    (`vpce.analysis.sparsity.DENSE`, when no variant has sparsity `none`) not taken."""
+    (`vpce.encoding.variants.DENSE`, when no variant has sparsity `none`) not taken."""
     names = [variant["name"] for variant in variants]
     repeated = sorted({name for name in names if names.count(name) > 1})
     if repeated:

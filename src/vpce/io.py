@@ -2,6 +2,8 @@
 
 Every writer goes to a temporary name in the target folder and is renamed into place
 only when complete, so an interrupted job never leaves a truncated file that looks done.
+OpenCV is imported by the image functions only: most jobs read and write tables alone, and
+every job imports this module.
 """
 
 from __future__ import annotations
@@ -15,16 +17,18 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-import cv2
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 METADATA_KEY = b"vpce"
-# Fastest zlib level and no PNG row filter: measured 2x faster than OpenCV's default
-# adaptive filtering on rendered frames, and no larger, so encoding stays small next to
-# rendering (benchmarks/bench_simulation.py).
-PNG_OPTIONS = [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE]
+
+
+def _png_options(cv2) -> list[int]:
+    """Fastest zlib level and no PNG row filter: measured 2x faster than OpenCV's default
+    adaptive filtering on rendered frames, and no larger, so encoding stays small next to
+    rendering (benchmarks/bench_simulation.py)."""
+    return [cv2.IMWRITE_PNG_COMPRESSION, 1, cv2.IMWRITE_PNG_FILTER, cv2.IMWRITE_PNG_FILTER_NONE]
 
 
 class ImageDecodeError(ValueError):
@@ -32,7 +36,9 @@ class ImageDecodeError(ValueError):
 
 
 def encode_rgb_png(rgb: np.ndarray) -> bytes:
-    ok, buffer = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), PNG_OPTIONS)
+    import cv2
+
+    ok, buffer = cv2.imencode(".png", cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), _png_options(cv2))
     if not ok:
         raise ValueError("PNG encoding of an RGB image failed")
     return buffer.tobytes()
@@ -40,8 +46,10 @@ def encode_rgb_png(rgb: np.ndarray) -> bytes:
 
 def encode_depth_png(depth_m: np.ndarray) -> bytes:
     """Depth as 16-bit PNG in millimetres (saturating at 65.535 m)."""
+    import cv2
+
     millimetres = np.clip(np.round(depth_m * 1000.0), 0, np.iinfo(np.uint16).max).astype(np.uint16)
-    ok, buffer = cv2.imencode(".png", millimetres, PNG_OPTIONS)
+    ok, buffer = cv2.imencode(".png", millimetres, _png_options(cv2))
     if not ok:
         raise ValueError("PNG encoding of a depth image failed")
     return buffer.tobytes()
@@ -49,6 +57,8 @@ def encode_depth_png(depth_m: np.ndarray) -> bytes:
 
 def decode_rgb_png(data: bytes | None, obs_id: int = -1, source: str = "<memory>") -> np.ndarray:
     """RGB uint8 (H, W, 3); grey images are expanded and an alpha channel is dropped."""
+    import cv2
+
     if data is None or len(data) == 0:
         raise ImageDecodeError(f"{source}: obs_id {obs_id}: image is missing")
     image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_COLOR)
@@ -64,6 +74,8 @@ class ImageInputError(ValueError):
 def load_image(path: Path, size: tuple[int, int], resize: bool, drop_alpha: bool) -> np.ndarray:
     """Read one image file as RGB uint8 of `size` (width, height), resized (cv2.INTER_AREA)
     if `resize`, or explain why not."""
+    import cv2
+
     if not path.is_file():
         raise ImageInputError(f"{path}: no such file")
     image = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
@@ -92,6 +104,8 @@ def load_image(path: Path, size: tuple[int, int], resize: bool, drop_alpha: bool
 
 def decode_depth_png(data: bytes) -> np.ndarray:
     """Depth in metres (float32) from a 16-bit millimetre PNG."""
+    import cv2
+
     millimetres = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     return millimetres.astype(np.float32) / 1000.0
 

@@ -7,10 +7,19 @@ from importlib import resources
 import jsonschema
 import yaml
 
+# libyaml's parser where PyYAML's wheel has it (the same documents, several times faster:
+# every Snakemake start reads the schemas, arenas and probe sets).
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def load_yaml(text: str | bytes):
+    """A YAML document, loaded safely (plain data only)."""
+    return yaml.load(text, Loader=_SAFE_LOADER)
+
 
 def load_schema(name: str) -> dict:
     """A schema shipped in the package (`vpce/schemas/<name>.schema.yaml`)."""
-    return yaml.safe_load(resources.files("vpce").joinpath(f"schemas/{name}.schema.yaml").read_text())
+    return load_yaml(resources.files("vpce").joinpath(f"schemas/{name}.schema.yaml").read_text())
 
 
 def validate_document(document, schema: dict, source: str, error_type: type[Exception]) -> None:

@@ -1,6 +1,9 @@
 rule fit_cells:
     """k-means place cells on the formation split, with the Table 1 metrics (paper 3.1.2, 4.2);
     or the cells of another clustering (`cells.clusterings`), its label in the k wildcard.
+    The same job encodes the evaluation split (paper eqs. 4-5) with the cells it wrote: every
+    model needs those activations, and a job of their own paid its start-up for a second
+    read of the same features.
     """
     input:
         features=f"{RUN}/{{arena}}/features/{{method}}.parquet",
@@ -8,6 +11,7 @@ rule fit_cells:
     output:
         cells=f"{RUN}/{{arena}}/cells/{{method}}_k{{k}}.parquet",
         quality=f"{RUN}/{{arena}}/cells/{{method}}_k{{k}}.quality.json",
+        evaluation=f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
     log:
         f"{RUN_LOGS}/fit_cells/{{arena}}.{{method}}_k{{k}}.log",
     benchmark:
@@ -24,24 +28,6 @@ rule fit_cells:
         random_state=fit_random_state,
     script:
         "../scripts/fit_cells.py"
-
-
-rule encode_evaluation:
-    """Activations of the evaluation split (paper eqs. 4-5)."""
-    input:
-        cells=f"{RUN}/{{arena}}/cells/{{method}}_k{{k}}.parquet",
-        features=f"{RUN}/{{arena}}/features/{{method}}.parquet",
-        observations=f"{RUN}/{{arena}}/observations.parquet",
-    output:
-        f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
-    log:
-        f"{RUN_LOGS}/encode_evaluation/{{arena}}.{{method}}_k{{k}}.log",
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=10,
-    script:
-        "../scripts/encode.py"
 
 
 rule encode_probes:

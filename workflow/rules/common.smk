@@ -27,7 +27,7 @@ from vpce.config import (
     stream_name,
     wall_conditions,
 )
-from vpce.analysis.sparsity import dense_variant_name
+from vpce.encoding.variants import dense_variant_name
 from vpce.config_checks import scale_sizes
 from vpce.seeds import integer_seed
 from vpce.world.recordings import recording_spec

@@ -1,4 +1,5 @@
-"""Rule fit_cells: k-means place cells on the formation split, plus Table 1 metrics."""
+"""Rule fit_cells: k-means place cells on the formation split, their Table 1 metrics and
+the activations of the evaluation split."""
 
 from vpce.io import log_to_file
 from vpce.steps.cells import fit_cells
@@ -13,4 +14,5 @@ fit_cells(
     random_state=snakemake.params.random_state,
     cells_output=snakemake.output.cells,
     quality_output=snakemake.output.quality,
+    evaluation_output=snakemake.output.evaluation,
 )

@@ -18,7 +18,9 @@ Baselines: :func:`shuffled_positions` (chance level: poses permuted against the 
 k-means centroids) and raw features (call :func:`decode` on the feature vectors).
 
 Neighbours are found by brute force with scikit-learn, on the vectors as given (no
-scaling). The functions are pure: nothing is read or written.
+scaling). The functions are pure: nothing is read or written. scikit-learn is imported
+by the functions that use it: the jobs that only read this module's constants and tables
+(the analysis tables, the place-field gallery, remapping) do not pay its 1 to 2 s import.
 """
 
 from __future__ import annotations
@@ -28,9 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from sklearn.neighbors import KNeighborsRegressor, NearestNeighbors
 
-from vpce.encoding.place_cells import VisualPlaceCells
 from vpce.world.headings import HEADING_STEP, N_HEADINGS
 
 _METRICS = ("euclidean", "cosine")
@@ -155,6 +155,8 @@ def decode(train_vectors, train_xy, train_heading, test_vectors, spec=DecoderSpe
 
     # One regression of (x, y, cos theta, sin theta): the predicted mean of the unit
     # heading vectors is the circular mean's resultant.
+    from sklearn.neighbors import KNeighborsRegressor
+
     targets = np.column_stack([xy, heading_unit_vectors(heading)])
     model = KNeighborsRegressor(
         n_neighbors=spec.n_neighbors, weights=spec.weights, metric=spec.metric, algorithm="brute"
@@ -187,6 +189,8 @@ def nearest_match(train_vectors, test_vectors, metric="euclidean"):
     X_test = _as_matrix("test_vectors", test_vectors)
     if X_test.shape[0] == 0:
         return np.empty(0, dtype=np.int64)
+    from sklearn.neighbors import NearestNeighbors
+
     index = NearestNeighbors(n_neighbors=1, metric=metric, algorithm="brute").fit(X_train)
     return index.kneighbors(X_test, return_distance=False)[:, 0].astype(np.int64)
 
@@ -262,6 +266,8 @@ def random_centroid_cells(formation_features, n_cells, rng, **cell_options):
     the cells round-trip through ``cells_to_table``. ``cell_options`` go to the estimator
     (e.g. ``alpha``, ``normalize``, ``sparsity``).
     """
+    from vpce.encoding.place_cells import VisualPlaceCells
+
     seed = int(np.random.default_rng(rng).integers(2**31 - 1))
     model = VisualPlaceCells(n_cells=n_cells, centroids="random-sample", random_state=seed, **cell_options)
     return model.fit(formation_features)

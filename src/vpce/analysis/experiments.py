@@ -39,11 +39,12 @@ import numpy as np
 import pandas as pd
 from scipy.spatial.distance import cdist
 
+from vpce.world.headings import heading_difference_deg
+
 METRICS = ("cosine", "pearson", "euclidean")
 GROUPINGS = ("Close-Same", "Close-Different", "Distant-Same", "Distant-Different")
 
 _DISTANCE_TOL_M = 1e-9
-_HEADING_DECIMALS = 6
 
 
 # --------------------------------------------------------------------------- similarity
@@ -149,12 +150,6 @@ class GroupingSpec:
                 f"need 0 <= same_max_deg < different_min_deg <= 180 (disjoint groups), got "
                 f"{self.same_max_deg}, {self.different_min_deg}"
             )
-
-
-def heading_difference_deg(theta_a: np.ndarray, theta_b: np.ndarray) -> np.ndarray:
-    """Circular difference in degrees, 0..180, rounded so that k*45 deg compares exactly."""
-    diff = np.abs(np.degrees(theta_a[:, None] - theta_b[None, :])) % 360.0
-    return np.round(np.minimum(diff, 360.0 - diff), _HEADING_DECIMALS)
 
 
 def _grouping_masks(distance: np.ndarray, heading_diff: np.ndarray, spec: GroupingSpec) -> dict[str, np.ndarray]:

@@ -14,13 +14,6 @@ from vpce.analysis.model import ModelData
 from vpce.analysis.wall_statistics import dyads, position_permutation, position_sides
 from vpce.encoding.place_cells import active_fraction, population_sparsity
 
-DENSE = "dense"  # the unsparsified cells' name when no configured variant has sparsity `none`
-
-
-def dense_variant_name(variants: list[dict]) -> str:
-    """The name the dense cells go by in per-variant tables: the `none` variant's, else DENSE."""
-    return next((variant["name"] for variant in variants if variant["sparsity"] == "none"), DENSE)
-
 
 def variant_cells(cells, variant: dict):
     """A copy of the fitted cells with one variant's sparsity options; `cells` is untouched."""

@@ -75,13 +75,17 @@ def fit_cells(
     random_state: int,
     cells_output: str,
     quality_output: str,
+    evaluation_output: str,
 ) -> None:
-    """`model`: the arena, method, k and seed of the fit, recorded with its Table 1 metrics."""
+    """`model`: the arena, method, k and seed of the fit, recorded with its Table 1 metrics.
+    The evaluation split is encoded by the cells as read back from `cells_output`, so its
+    activations are those any later job computes from that file."""
     cells, quality = fitted_cells(features_file, observations_file, model, options, random_state)
     quality.update(model)
     write_table(cells_output, cells)
     with atomic_output(quality_output) as temporary:
         temporary.write_text(json.dumps(quality, sort_keys=True, indent=1))
+    encode(cells_output, features_file, observations_file, evaluation_output)
 
 
 def activations_table(cells_file: str, features_file: str, keep_obs_ids=None):

@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
-import yaml
 
 from vpce.analysis.model import ModelData
 from vpce.config import parse_model_label
 from vpce.encoding.clusterings import KMEANS
 from vpce.io import decode_rgb_png, read_aligned_vectors, read_metadata, read_vectors
+from vpce.validation import load_yaml
 
 # What names a model in a seed's tables; a model of a clustering other than k-means also
 # has `clustering` (the column appears only when such a model is configured, so that the
@@ -23,7 +23,7 @@ CLUSTERING = "clustering"
 def read_yaml(path: str):
     """A YAML resource the workflow reads (published values, literature)."""
     with open(path) as handle:
-        return yaml.safe_load(handle)
+        return load_yaml(handle.read())
 
 
 def model_of(wildcards) -> dict:

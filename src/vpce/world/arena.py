@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from vpce.validation import load_schema, validate_document
+from vpce.validation import load_schema, load_yaml, validate_document
 
 DEFAULT_WALL_RGBA = (0.75, 0.75, 0.75, 1.0)
 DEFAULT_FLOOR_RGBA = (0.55, 0.5, 0.45, 1.0)
@@ -165,7 +165,7 @@ def load_arena(path: str | Path) -> Arena:
         raise ArenaError(f"arena file {path} does not exist")
     raw_bytes = path.read_bytes()
     try:
-        document = yaml.safe_load(raw_bytes)
+        document = load_yaml(raw_bytes)
     except yaml.YAMLError as error:
         raise ArenaError(f"{path}: not valid YAML: {error}") from error
     arena = arena_from_dict(document, source=str(path))

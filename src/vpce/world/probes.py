@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from vpce.validation import load_schema, validate_document
+from vpce.validation import load_schema, load_yaml, validate_document
 from vpce.world.arena import Arena
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 
@@ -38,7 +38,7 @@ def load_probe_set(path: str | Path) -> ProbeSet:
     if not path.is_file():
         raise ProbeSetError(f"probe set file {path} does not exist")
     try:
-        document = yaml.safe_load(path.read_text())
+        document = load_yaml(path.read_text())
     except yaml.YAMLError as error:
         raise ProbeSetError(f"{path}: not valid YAML: {error}") from error
     validate_document(document, load_schema("probes"), str(path), ProbeSetError)

@@ -24,8 +24,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
-
+from vpce.validation import load_yaml
 from vpce.world.arena import Arena, arena_from_dict, load_arena, regular_apothem
 from vpce.world.free_space import free_space
 
@@ -81,7 +80,7 @@ def scale_design(
 ) -> dict[str, ScaledSize]:
     """Every size of the study (`sizes`: (name, circumradius) pairs), built once a process:
     the config check and the workflow's parameters read the same arenas."""
-    template = yaml.safe_load(Path(template_file).read_text())
+    template = load_yaml(Path(template_file).read_text())
     template_arena = load_arena(template_file)
     template_area = free_space(template_arena, radius).area_m2
     design = {}
