@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 
 def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> pd.DataFrame:
     """Mean, 95 % CI and number of seeds of every numeric column, per row key."""
+    from scipy import stats  # imported here: the report's other jobs import this module too
+
     if len(frames) != len(seeds):
         raise ValueError(f"{len(frames)} tables for {len(seeds)} seeds")
     stacked = stack_seeds(frames, seeds)

@@ -32,7 +32,6 @@ from vpce.analysis.place_fields import (
 )
 from vpce.analysis.remapping import REMAPPING_COLUMNS
 from vpce.analysis.remapping import remapping as remapping_table
-from vpce.analysis.sparsity import sparsity_rows, variant_cells
 from vpce.config import parse_model_label
 from vpce.encoding.clusterings import KMEANS
 from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
@@ -89,6 +88,8 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, s
     inference probes and their features of each wall experiment in `experiments`
     (keys `<name>.probes`, `<name>.features`).
     """
+    from vpce.analysis.sparsity import sparsity_rows  # scikit-learn and scipy.stats: this job's only
+
     decoder = decoder_spec(settings["decoder"])
     data = load_model(files["observations"], files["features"], files["cells"])
     cells = place_field_table(data, settings, model_rng(model, "shuffles", stream_name))
@@ -141,6 +142,8 @@ def variant_field_table(data, model: dict, settings: dict, stream_name: str) -> 
     """Per-cell rate-map statistics of every sparse variant's activations (columns
     `variant` and `mechanism`, its `sparsity` option, first), each variant its own shuffle stream; the place-cell
     criteria are applied to them, and to the dense cells', by `analysis_tables`."""
+    from vpce.analysis.sparsity import variant_cells
+
     tables = []
     for variant in settings["sparsity_variants"]:
         if variant["sparsity"] != "none":

@@ -12,8 +12,6 @@ import numpy as np
 import pandas as pd
 from threadpoolctl import threadpool_info
 
-from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table
-from vpce.encoding.place_cells import clustering_quality as quality_metrics
 from vpce.io import (
     atomic_output,
     read_aligned_vectors,
@@ -45,6 +43,9 @@ QUALITY_COLUMNS = ["arena", "method", "k", "silhouette", "davies_bouldin", "cali
 def fitted_cells(features_file: str, observations_file: str, model: dict, options: dict, random_state: int):
     """Form the place cells of `model` (arena, method, k, seed) on the formation split; return
     the cells table and the Table 1 metrics."""
+    from vpce.encoding.place_cells import VisualPlaceCells, cells_to_table
+    from vpce.encoding.place_cells import clustering_quality as quality_metrics
+
     stop, X = formation_features(features_file, observations_file)
     clustering = clustering_of(model)
     log.info("%s: %d formation observations x %d features, k = %d", clustering, *X.shape, model["k"])
