@@ -283,3 +283,18 @@ def test_a_run_of_render_workers_ended_early_or_fed_large_batches_neither_hangs_
     finally:
         signal.alarm(0)
         signal.signal(signal.SIGALRM, previous)
+
+
+def test_a_textured_floor_leaves_no_temporary_folder_behind_even_while_the_world_is_open(
+    open_arena, tmp_path, monkeypatch
+):
+    """The floor texture's file is read by pybullet as it loads, and its folder removed at
+    once: a process that ends without cleaning up (a watchdog's exit, SIGKILL) leaves none."""
+    import tempfile
+
+    assert open_arena.floor.texture is not None
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    with Simulator(open_arena, CameraSpec(width=16, height=16), LidarSpec(beams=16)) as sim:
+        rgb, _ = sim.render(0.0, 0.0, 0.0)
+        assert not list(tmp_path.iterdir())
+    assert rgb.std() > 0

@@ -123,7 +123,6 @@ class Simulator:
         self._face_normals, self._face_offsets = wall_face_planes(arena.all_walls())
         tops = [0.0, *(wall.height for wall in arena.all_walls()), *(landmark.height for landmark in arena.landmarks)]
         self._eye_height = off_planes(camera.mount_height, tops)
-        self._texture_dir = tempfile.TemporaryDirectory(prefix="vpce-texture-")
         self._projection = pybullet.computeProjectionMatrixFOV(
             fov=camera.vfov_deg,
             aspect=camera.width / camera.height,
@@ -143,7 +142,6 @@ class Simulator:
         if self._client is not None:
             pybullet.disconnect(self._client)
             self._client = None
-            self._texture_dir.cleanup()
 
     def render(self, x: float, y: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
         """RGB (H, W, 3) uint8 and depth (H, W) float32 metres along the optical axis."""
@@ -258,10 +256,13 @@ class Simulator:
         )
         body = pybullet.createMultiBody(0, -1, visual, [0, 0, -FLOOR_THICKNESS / 2], physicsClientId=self._client)
         if floor.texture is not None:
-            path = Path(self._texture_dir.name) / "floor.png"
-            image = floor_texture(floor.rgba, floor.texture, size)
-            cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
-            texture = pybullet.loadTexture(str(path), physicsClientId=self._client)
+            # pybullet reads the file when it loads it, so the folder goes at once: a process
+            # killed later (a watchdog's exit, SIGKILL) leaves nothing in the temporary folder.
+            with tempfile.TemporaryDirectory(prefix="vpce-texture-") as folder:
+                path = Path(folder) / "floor.png"
+                image = floor_texture(floor.rgba, floor.texture, size)
+                cv2.imwrite(str(path), cv2.cvtColor(image, cv2.COLOR_RGB2BGR))
+                texture = pybullet.loadTexture(str(path), physicsClientId=self._client)
             pybullet.changeVisualShape(body, -1, textureUniqueId=texture, physicsClientId=self._client)
 
 
