@@ -102,3 +102,39 @@ def test_rule_scripts_only_unpack_and_call_a_step():
             node.func.id for node in ast.walk(tree) if isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
         }
         assert not calls & {"open", "print"}, path.name
+
+
+# What a module loads on import, by the libraries whose import alone takes 0.3 to 2 s here:
+# scikit-learn (which loads scipy.stats), scipy.stats, torch, matplotlib, pybullet, OpenCV.
+HEAVY_LIBRARIES = ("sklearn", "scipy.stats", "torch", "matplotlib", "pybullet", "cv2")
+
+
+def heavy_libraries_loaded_by(*modules: str) -> list[str]:
+    import subprocess
+    import sys
+
+    probe = f"import sys, {', '.join(modules)}; print(' '.join(n for n in {HEAVY_LIBRARIES!r} if n in sys.modules))"
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    return result.stdout.split()
+
+
+def test_the_snakefiles_imports_load_neither_scikit_learn_nor_scipy_stats():
+    """Every `snakemake` command parses the Snakefile: its imports stay clear of the
+    libraries no config check needs (they were 1.1 s of a 3.5 s dry run)."""
+    snakefile_imports = set()
+    for path in [REPO / "workflow/Snakefile", *sorted((REPO / "workflow/rules").glob("*.smk"))]:
+        snakefile_imports |= set(re.findall(r"^from (vpce[\w.]*) import", path.read_text(), re.M))
+    assert {"vpce.config", "vpce.config_checks"} <= snakefile_imports
+    loaded = heavy_libraries_loaded_by(*sorted(snakefile_imports))
+    assert not {"sklearn", "scipy.stats", "torch", "matplotlib"} & set(loaded), loaded
+
+
+def test_the_steps_of_the_many_small_jobs_import_no_heavy_library():
+    """A job imports its step's module before its own work: the modules behind most jobs of
+    a run (`vpce/steps/__init__.py`) leave each heavy library to the functions that use it."""
+    small_job_steps = ["analysis", "cells", "experiments", "export", "files", "report", "sensitivity"]
+    assert heavy_libraries_loaded_by(*(f"vpce.steps.{name}" for name in small_job_steps)) == []
+
+
+def test_the_import_check_sees_a_heavy_library():
+    assert "sklearn" in heavy_libraries_loaded_by("vpce.encoding.place_cells")
