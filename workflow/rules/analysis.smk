@@ -11,7 +11,6 @@ rule analyse_model:
         f"{RUN_LOGS}/analyse_model/{{arena}}.{{method}}_k{{k}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/analyse_model/{{arena}}.{{method}}_k{{k}}.tsv"
-    priority: longest_first
     threads: 1
     resources:
         mem_mb=3000,

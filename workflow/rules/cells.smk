@@ -16,7 +16,6 @@ rule fit_cells:
         f"{RUN_LOGS}/fit_cells/{{arena}}.{{method}}_k{{k}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/fit_cells/{{arena}}.{{method}}_k{{k}}.tsv"
-    priority: longest_first
     threads: config["cells"]["threads"]
     resources:
         mem_mb=3000,

@@ -166,24 +166,6 @@ def exploration_settings(wildcards):
     return config["exploration"] | {"iterations": size.iterations}
 
 
-# The largest model any arena forms: the k that a walk and its features lead to.
-LARGEST_K = max(
-    parse_model_label(label)[0]
-    for label in [*model_labels(config), *map(str, SCALE.get("k", []))]
-)
-
-
-def longest_first(wildcards):
-    """A heavy job's `priority`: among the jobs ready at once, Snakemake starts the longest
-    chains first, so that the largest arena's walk or a k = 500 fit does not start last and
-    leave a core idle at the end. The weight is the arena's exploration iterations times the
-    model's k; a walk or its features, which every model of the arena waits on, weigh as the
-    largest model."""
-    iterations = exploration_settings(wildcards)["iterations"]
-    k = parse_model_label(wildcards.k)[0] if hasattr(wildcards, "k") else LARGEST_K
-    return iterations * k
-
-
 def one_of(names):
     """A wildcard constraint matching exactly these names (none: matching nothing)."""
     return "|".join(names) or "^$"

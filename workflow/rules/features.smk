@@ -8,7 +8,6 @@ rule extract_features:
         f"{RUN_LOGS}/extract_features/{{arena}}.{{method}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/extract_features/{{arena}}.{{method}}.tsv"
-    priority: longest_first
     threads: feature_threads
     resources:
         mem_mb=3000,
@@ -30,7 +29,6 @@ rule extract_held_out_features:
         f"{RUN_LOGS}/extract_held_out_features/{{arena}}.{{method}}.log",
     benchmark:
         f"{RUN_BENCHMARKS}/extract_held_out_features/{{arena}}.{{method}}.tsv"
-    priority: longest_first
     threads: feature_threads
     resources:
         mem_mb=3000,

@@ -10,7 +10,6 @@ rule simulate:
         f"{RUN_BENCHMARKS}/simulate/{{arena}}.tsv"
     wildcard_constraints:
         arena=one_of(SIMULATED),
-    priority: longest_first
     threads: config["render"]["threads"]
     resources:
         mem_mb=render_memory_mb,
@@ -38,7 +37,6 @@ rule simulate_held_out:
         f"{RUN_BENCHMARKS}/simulate_held_out/{{arena}}.tsv"
     wildcard_constraints:
         arena=one_of(SIMULATED),
-    priority: longest_first
     threads: config["render"]["threads"]
     resources:
         mem_mb=render_memory_mb,
