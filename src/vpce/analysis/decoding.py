@@ -20,7 +20,7 @@ k-means centroids) and raw features (call :func:`decode` on the feature vectors)
 Neighbours are found by brute force with scikit-learn, on the vectors as given (no
 scaling). The functions are pure: nothing is read or written. scikit-learn is imported
 by the functions that use it: the jobs that only read this module's constants and tables
-(the analysis tables, the place-field gallery, remapping) do not pay its 1 to 2 s import.
+(the analysis tables, remapping) do not pay its 1 to 2 s import.
 """
 
 from __future__ import annotations
