@@ -4,14 +4,18 @@ Usage: .venv/bin/python benchmarks/bench_simulation.py [--arena walls] [--config
 
 Runs (1) bare `getCameraImage` at the configured resolution on the
 arena's scene in this process, (2) the full simulate step (exploration, rendering, PNG encoding, Parquet)
-at the configured (paper) scale, rendered by `--processes` worker processes. Prints both
-rates, the ratio per process (issue 14's target >= 0.95) and the wall time of (2).
+at the configured (paper) scale, rendered by `--processes` worker processes, and (3) with
+more than one process, bare `getCameraImage` in that many processes at once: what two
+renderers sharing this host reach, so that the ratio per process can be told apart from the
+host's own loss. Prints the rates, the ratios per process (issue 14's target >= 0.95, against
+(1)) and the wall time of (2).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import multiprocessing
 import tempfile
 import time
 from pathlib import Path
@@ -49,6 +53,16 @@ def bare_camera_rate(arena, camera, lidar, poses) -> float:
         return len(poses) / (time.perf_counter() - started)
 
 
+def _bare_rate_of_arena_file(arena_file, camera, lidar, poses) -> float:
+    return bare_camera_rate(load_arena(arena_file), camera, lidar, poses)
+
+
+def concurrent_bare_rates(arena_file, camera, lidar, poses, processes: int) -> list[float]:
+    """Bare `getCameraImage` in `processes` fresh processes at once, each at the same poses."""
+    with multiprocessing.get_context("spawn").Pool(processes) as pool:
+        return pool.starmap(_bare_rate_of_arena_file, [(arena_file, camera, lidar, poses)] * processes)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--config", default="config/config.yaml")
@@ -75,6 +89,7 @@ def main() -> None:
         poses = pq.read_table(output, columns=["x", "y", "theta"]).to_pandas().to_numpy()[: args.bare_images]
         size_mb = output.stat().st_size / 1e6
     bare = bare_camera_rate(arena, camera, lidar, poses)
+    shared = concurrent_bare_rates(arena_file, camera, lidar, poses, args.processes) if args.processes > 1 else []
     rule_rate = n_images / elapsed
     print(f"arena {args.arena}, {camera.width}x{camera.height}, iterations {config['exploration']['iterations']}")
     print(f"bare getCameraImage      : {bare:8.1f} img/s ({len(poses)} of the same poses)")
@@ -82,6 +97,12 @@ def main() -> None:
     print(f"simulate rule code path  : {rule_rate:8.1f} img/s ({n_images} images in {elapsed:.1f} s, {size_mb:.1f} MB)")
     print(f"worker processes         : {args.processes:8d} ({per_process:.1f} img/s each)")
     print(f"ratio per process / bare : {per_process / bare:8.2f} (issue 14's target >= 0.95)")
+    if shared:
+        rates = ", ".join(f"{rate:.1f}" for rate in shared)
+        mean = sum(shared) / len(shared)
+        label = f"bare, {args.processes} at once"
+        print(f"{label:<25}: {rates} img/s ({mean / bare:.2f} of one alone)")
+        print(f"ratio per process / those: {per_process / mean:8.2f}")
     print(f"paper-scale wall time    : {elapsed:8.1f} s (target <= 180 s per arena)")
 
 

@@ -44,13 +44,21 @@ PROBES = _probes()
 
 def _pair_values(patterns: np.ndarray) -> pd.DataFrame:
     """Cosine similarity of every pair of positions at each heading; patterns (12, 8, k)."""
-    rows = []
-    for i, j in itertools.combinations(range(len(POSITIONS)), 2):
-        a, b = patterns[i], patterns[j]
-        cosine = (a * b).sum(1) / np.linalg.norm(a, axis=1) / np.linalg.norm(b, axis=1)
-        for h in range(HEADINGS):
-            rows.append((i * HEADINGS + h, j * HEADINGS + h, h, bool(SIDES[i] == SIDES[j]), "cosine", cosine[h]))
-    return pd.DataFrame(rows, columns=["obs_id_a", "obs_id_b", "heading", "same_side", "metric", "value"])
+    i, j = np.array(list(itertools.combinations(range(len(POSITIONS)), 2))).T
+    a, b = patterns[i], patterns[j]  # (n_pairs, HEADINGS, k)
+    cosine = (a * b).sum(2) / np.linalg.norm(a, axis=2) / np.linalg.norm(b, axis=2)
+    heading = np.arange(HEADINGS)
+    sides = SIDES.to_numpy()
+    return pd.DataFrame(
+        {
+            "obs_id_a": (i[:, None] * HEADINGS + heading).ravel(),
+            "obs_id_b": (j[:, None] * HEADINGS + heading).ravel(),
+            "heading": np.tile(heading, len(i)),
+            "same_side": np.repeat(sides[i] == sides[j], HEADINGS),
+            "metric": "cosine",
+            "value": cosine.ravel(),
+        }
+    )
 
 
 def _random_patterns(rng, proximity: float) -> np.ndarray:

@@ -66,11 +66,12 @@ def dyads(values: pd.DataFrame, probes: pd.DataFrame) -> pd.DataFrame:
     low = np.minimum(frame["position_a"], frame["position_b"])
     high = np.maximum(frame["position_a"], frame["position_b"])
     frame = frame.assign(position_a=low, position_b=high)
-    grouped = (
-        frame.groupby(["metric", "position_a", "position_b"], sort=True)
-        .agg(same_side=("same_side", "first"), value=("value", "mean"), n_headings=("value", "count"))
-        .reset_index()
-    )
+    # One aggregation per column: pandas' named aggregation costs several times more here.
+    groups = frame.groupby(["metric", "position_a", "position_b"], sort=True)
+    grouped = groups["same_side"].first().to_frame()
+    grouped["value"] = groups["value"].mean()
+    grouped["n_headings"] = groups["value"].count()
+    grouped = grouped.reset_index()
     xy = probes.drop_duplicates("stop").set_index("stop")[["x", "y"]]
     a, b = xy.loc[grouped["position_a"]].to_numpy(), xy.loc[grouped["position_b"]].to_numpy()
     grouped["separation_m"] = np.linalg.norm(a - b, axis=1)
@@ -88,9 +89,9 @@ def _labelings(sides: pd.Series, max_exact: int, n_random: int, rng) -> tuple[np
     observed = sides.to_numpy(dtype=bool)
     n, n_first = observed.size, int(observed.sum())
     if math.comb(n, n_first) <= max_exact:
-        rows = np.zeros((math.comb(n, n_first), n), dtype=bool)
-        for i, chosen in enumerate(itertools.combinations(range(n), n_first)):
-            rows[i, list(chosen)] = True
+        chosen = np.array(list(itertools.combinations(range(n), n_first)), dtype=np.intp).reshape(-1, n_first)
+        rows = np.zeros((len(chosen), n), dtype=bool)
+        rows[np.arange(len(chosen))[:, None], chosen] = True
         rows = rows[~(rows == observed).all(axis=1)]
         return np.vstack([observed, rows]), True
     if rng is None:
