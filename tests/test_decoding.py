@@ -155,6 +155,34 @@ def test_nearest_match_is_the_closest_training_vector(metric):
     np.testing.assert_allclose(decoded[["x_hat", "y_hat"]].to_numpy(), expected, rtol=1e-12)
 
 
+@pytest.mark.parametrize("weights", ["uniform", "distance"])
+def test_decode_gives_scikit_learns_regression_bit_for_bit(weights):
+    """decode() searches the neighbours once for the regression and the nearest match; its
+    means are those of KNeighborsRegressor.predict, to the last bit (a test vector equal to a
+    training vector takes the zero-distance branch of the distance weights)."""
+    from sklearn.neighbors import KNeighborsRegressor
+
+    rng = np.random.default_rng(11)
+    train = rng.normal(size=(200, 5))
+    test = np.vstack([rng.normal(size=(30, 5)), train[:3]])
+    xy = rng.uniform(0, ARENA_M, size=(200, 2))
+    decoded = decode(train, xy, np.zeros(200, int), test, DecoderSpec(n_neighbors=3, weights=weights))
+    expected = KNeighborsRegressor(n_neighbors=3, weights=weights, algorithm="brute").fit(train, xy).predict(test)
+    np.testing.assert_array_equal(decoded[["x_hat", "y_hat"]].to_numpy(), expected)
+
+
+def test_of_equally_near_training_vectors_the_first_is_the_nearest_match():
+    """Twins (the same image at two stops) are equally near a query: the nearest match, and
+    the heading where the neighbours' mean heading is undefined, are the first twin's."""
+    train = np.array([[0.0, 0.0], [5.0, 5.0], [1.0, 1.0], [1.0, 1.0], [5.0, 5.0]])
+    queries = np.array([[1.0, 1.0], [5.0, 5.0]])
+    np.testing.assert_array_equal(nearest_match(train, queries), [2, 1])
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [3.0, 0.0], [4.0, 0.0]])
+    # Two neighbours facing opposite ways (headings 2 and 6): the mean heading is undefined.
+    decoded = decode(train, xy, [0, 6, 2, 6, 2], queries, DecoderSpec(n_neighbors=2))
+    assert decoded["heading_hat"].tolist() == [2, 6]
+
+
 def test_recall_at_1_is_one_for_training_vectors_and_grows_with_radius(ideal):
     train_vectors, train_xy, train_h = ideal["train"]
     test_vectors, test_xy, test_h = ideal["test"]

@@ -141,6 +141,13 @@ def decode(train_vectors, train_xy, train_heading, test_vectors, spec=DecoderSpe
     (float64, metres) and ``heading_hat`` (int64, 0 .. 7); see the module docstring for
     the rules.
     """
+    return _decode_with_nearest(train_vectors, train_xy, train_heading, test_vectors, spec)[0]
+
+
+def _decode_with_nearest(train_vectors, train_xy, train_heading, test_vectors, spec):
+    """:func:`decode`'s frame and each test vector's single nearest training row, from one
+    neighbour search (the search is the decoder's cost: 7,364-d raw features against
+    thousands of images)."""
     X_train = _as_matrix("train_vectors", train_vectors)
     n_train = X_train.shape[0]
     xy = _as_xy("train_xy", train_xy, n_train)
@@ -151,24 +158,53 @@ def decode(train_vectors, train_xy, train_heading, test_vectors, spec=DecoderSpe
     if spec.n_neighbors > n_train:
         raise ValueError(f"n_neighbors={spec.n_neighbors} exceeds the {n_train} training observations.")
     if X_test.shape[0] == 0:
-        return _decoded_frame(np.empty((0, 2)), np.empty(0, dtype=np.int64))
+        return _decoded_frame(np.empty((0, 2)), np.empty(0, dtype=np.int64)), np.empty(0, dtype=np.int64)
 
     # One regression of (x, y, cos theta, sin theta): the predicted mean of the unit
     # heading vectors is the circular mean's resultant.
-    from sklearn.neighbors import KNeighborsRegressor
-
     targets = np.column_stack([xy, heading_unit_vectors(heading)])
-    model = KNeighborsRegressor(
-        n_neighbors=spec.n_neighbors, weights=spec.weights, metric=spec.metric, algorithm="brute"
-    ).fit(X_train, targets)
-    predicted = model.predict(X_test)
+    distances, neighbours = _neighbours(X_train, X_test, spec.n_neighbors, spec.metric)
+    predicted = _neighbour_mean(targets, distances, neighbours, spec.weights)
+    nearest = _nearest_of(distances, neighbours)
     resultant = predicted[:, 2:]
     heading_hat = nearest_heading(resultant)
     undefined = np.hypot(resultant[:, 0], resultant[:, 1]) < _RESULTANT_TOL
-    if undefined.any():
-        nearest = model.kneighbors(X_test[undefined], n_neighbors=1, return_distance=False)
-        heading_hat[undefined] = heading[nearest[:, 0]]
-    return _decoded_frame(predicted[:, :2], heading_hat)
+    heading_hat[undefined] = heading[nearest[undefined]]
+    return _decoded_frame(predicted[:, :2], heading_hat), nearest
+
+
+def _neighbours(X_train, X_test, n_neighbors: int, metric: str) -> tuple[np.ndarray, np.ndarray]:
+    """Distances and training rows (n_test, n_neighbors) of each test vector's nearest
+    neighbours, by brute force (scikit-learn)."""
+    from sklearn.neighbors import NearestNeighbors
+
+    index = NearestNeighbors(n_neighbors=n_neighbors, metric=metric, algorithm="brute").fit(X_train)
+    return index.kneighbors(X_test)
+
+
+def _neighbour_mean(targets, distances, neighbours, weights: str) -> np.ndarray:
+    """The neighbours' mean targets, with the arithmetic of scikit-learn's
+    `KNeighborsRegressor.predict`: a plain mean, or weights 1 / distance where a test vector
+    has no training vector at distance 0 (else only those count, equally)."""
+    if weights == "uniform":
+        return np.mean(targets[neighbours], axis=1)
+    with np.errstate(divide="ignore"):
+        inverse = 1.0 / distances
+    at_zero = np.isinf(inverse)
+    rows_at_zero = np.any(at_zero, axis=1)
+    inverse[rows_at_zero] = at_zero[rows_at_zero]
+    denominator = np.sum(inverse, axis=1)
+    predicted = np.empty((len(neighbours), targets.shape[1]), dtype=np.float64)
+    for column in range(targets.shape[1]):
+        predicted[:, column] = np.sum(targets[neighbours, column] * inverse, axis=1) / denominator
+    return predicted
+
+
+def _nearest_of(distances, neighbours) -> np.ndarray:
+    """Each row's nearest neighbour; among equally near ones the lowest training row (what a
+    one-neighbour search returns)."""
+    candidates = np.where(distances == distances.min(axis=1, keepdims=True), neighbours, np.iinfo(np.int64).max)
+    return candidates.min(axis=1).astype(np.int64)
 
 
 def _decoded_frame(xy, heading):
@@ -189,10 +225,7 @@ def nearest_match(train_vectors, test_vectors, metric="euclidean"):
     X_test = _as_matrix("test_vectors", test_vectors)
     if X_test.shape[0] == 0:
         return np.empty(0, dtype=np.int64)
-    from sklearn.neighbors import NearestNeighbors
-
-    index = NearestNeighbors(n_neighbors=1, metric=metric, algorithm="brute").fit(X_train)
-    return index.kneighbors(X_test, return_distance=False)[:, 0].astype(np.int64)
+    return _nearest_of(*_neighbours(X_train, X_test, 1, metric))
 
 
 def decoding_errors(true_xy, true_heading, decoded, nearest_xy, *, recall_radii_m=DecoderSpec.recall_radii_m):
@@ -323,24 +356,23 @@ def stop_blocks_split(stops, n_blocks: int) -> Split:
 
 
 def _fold_decodings(vectors, xy, heading, split: Split, spec, shuffle_rng=None):
-    """Each fold's (database rows, query rows, decoded frame); with
-    `shuffle_rng`, the database poses are permuted against its vectors (the chance level)."""
+    """Each fold's (database rows, query rows, decoded frame, each query's nearest database
+    row); with `shuffle_rng`, the database poses are permuted against its vectors (the
+    chance level)."""
     for database, queries in split.folds:
         db_xy, db_heading = xy[database], heading[database]
         if shuffle_rng is not None:
             db_xy, db_heading = shuffled_positions(db_xy, db_heading, shuffle_rng)
-        yield database, queries, decode(vectors[database], db_xy, db_heading, vectors[queries], spec)
+        yield database, queries, *_decode_with_nearest(vectors[database], db_xy, db_heading, vectors[queries], spec)
 
 
 def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuffle_rng=None) -> dict:
     """Decoding errors over a split's pooled queries. With `shuffle_rng`, each fold's
     database poses are permuted against its vectors (the chance level)."""
     decoded, nearest_xy, true_xy, true_heading = [], [], [], []
-    for database, queries, fold_decoded in _fold_decodings(vectors, xy, heading, split, spec, shuffle_rng):
+    for database, queries, fold_decoded, nearest in _fold_decodings(vectors, xy, heading, split, spec, shuffle_rng):
         decoded.append(fold_decoded)
-        nearest_xy.append(
-            np.asarray(xy[database], dtype=np.float64)[nearest_match(vectors[database], vectors[queries], spec.metric)]
-        )
+        nearest_xy.append(np.asarray(xy[database], dtype=np.float64)[nearest])
         true_xy.append(xy[queries])
         true_heading.append(heading[queries])
     return decoding_errors(
@@ -356,7 +388,7 @@ def query_position_errors(vectors, xy, heading, split: Split, spec=DecoderSpec()
     """Each query's decoded position error (metres) over a split's folds, and its row in
     the pool: what `evaluate_split` summarises, per query, for paired comparisons."""
     rows, errors = [], []
-    for _, queries, decoded in _fold_decodings(vectors, xy, heading, split, spec):
+    for _, queries, decoded, _ in _fold_decodings(vectors, xy, heading, split, spec):
         errors.append(np.hypot(*(decoded[["x_hat", "y_hat"]].to_numpy() - np.asarray(xy[queries], float)).T))
         rows.append(np.asarray(queries))
     return np.concatenate(errors), np.concatenate(rows)
