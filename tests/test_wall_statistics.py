@@ -167,6 +167,24 @@ def test_exact_permutation_enumerates_every_labeling_and_its_smallest_p():
     assert result["effect"] == pytest.approx(1.0) and result["p_value"] == pytest.approx(2 / 6)
 
 
+def test_positions_all_on_one_side_have_one_labeling_and_no_contrast():
+    """No position on the other side: the observed labeling is the only one, and a
+    same-side contrast is undefined (NaN), not an error."""
+    frame = pd.DataFrame(
+        {
+            "position_a": [0, 0, 1],
+            "position_b": [1, 2, 2],
+            "same_side": [True, True, True],
+            "separation_m": [1.0, 2.0, 1.0],
+            "value": [1.0, 0.5, 0.2],
+        }
+    )
+    for side in (True, False):
+        result = position_permutation(frame, pd.Series([side] * 3), False)
+        assert result["exact"] and result["n_labelings"] == 1
+        assert np.isnan(result["effect"]) and np.isnan(result["p_value"])
+
+
 def test_too_many_labelings_need_a_seeded_rng_and_then_reproduce():
     sides = pd.Series([True] * 10 + [False] * 10)
     pairs = list(itertools.combinations(range(20), 2))

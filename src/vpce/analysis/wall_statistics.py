@@ -88,14 +88,15 @@ def _labelings(sides: pd.Series, max_exact: int, n_random: int, rng) -> tuple[np
     """(m, n_positions) bool labelings with the observed side sizes; row 0 is the observed one."""
     observed = sides.to_numpy(dtype=bool)
     n, n_first = observed.size, int(observed.sum())
-    if math.comb(n, n_first) <= max_exact:
-        chosen = np.array(list(itertools.combinations(range(n), n_first)), dtype=np.intp).reshape(-1, n_first)
+    count = math.comb(n, n_first)
+    if count <= max_exact:
+        chosen = np.array(list(itertools.combinations(range(n), n_first)), dtype=np.intp).reshape(count, n_first)
         rows = np.zeros((len(chosen), n), dtype=bool)
         rows[np.arange(len(chosen))[:, None], chosen] = True
         rows = rows[~(rows == observed).all(axis=1)]
         return np.vstack([observed, rows]), True
     if rng is None:
-        raise ValueError(f"{math.comb(n, n_first)} labelings exceed max_exact={max_exact}: a seeded rng is needed")
+        raise ValueError(f"{count} labelings exceed max_exact={max_exact}: a seeded rng is needed")
     random = np.array([rng.permutation(observed) for _ in range(n_random - 1)])
     return np.vstack([observed, random]), False
 
