@@ -51,3 +51,19 @@ def test_bad_threads_and_a_directory_output_are_refused(files, capsys):
     assert "--threads 0" in refusal(capsys, "--cells", files["cells"], files["image"], "-o", out, "--threads", "0")
     assert "is a directory" in refusal(capsys, "--cells", files["cells"], files["image"], "-o", files["dir"])
     assert not out.exists()
+
+
+@pytest.mark.parametrize("recorded, given, expected", [(2, None, 2), (2, 1, 1), (None, None, 1)])
+def test_encode_runs_the_cnn_on_the_threads_its_features_were_computed_with(recorded, given, expected):
+    """float32 convolutions sum in an order set by the thread count, so `vpce encode`
+    reproduces the workflow's activations only on its thread count (the smoke run's
+    `test_vpce_encode_reproduces_the_workflow` fails by 1.3e-6 at one thread on a host
+    without bf16); `--threads` overrides it."""
+    from vpce.cli import recorded_extractor
+
+    extractor = {"backbone": "efficientnet_lite0", "precision": "fp32"}
+    if recorded is not None:
+        extractor["threads"] = recorded
+    options = {"backbone": "auto", "weights": "imagenet", "weights_path": None, "pool": "avg", "precision": "auto"}
+    metadata = {"features": {"method": "cnn", "options": options | {"batch_size": 32}, "extractor": extractor}}
+    assert recorded_extractor(metadata, given).metadata["threads"] == expected

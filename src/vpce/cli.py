@@ -25,20 +25,28 @@ from vpce.io import ImageInputError, load_image, read_metadata, vector_table, wr
 IMAGE_FIELD = pa.field("image", pa.string())  # activations of new images are keyed by their path
 
 
-def recorded_extractor(cells_metadata: dict, threads: int):
-    """The extractor the cells' features were computed with, pinned to what was actually used."""
+def recorded_extractor(cells_metadata: dict, threads: int | None):
+    """The extractor the cells' features were computed with, pinned to what was actually used.
+
+    `threads` None: the CPU threads the features were computed with. float32 convolutions
+    sum in an order that depends on the thread count, so another count changes the
+    activations in their last bits (about 1e-6, measured on the smoke run)."""
     from vpce.encoding.features import make_extractor
 
     features = cells_metadata["features"]
     options = dict(features["options"])
+    used = features["extractor"]
     if features["method"] == "cnn":
-        used = features["extractor"]
         options["backbone"] = used["backbone"]
         options["precision"] = used["precision"]
+    if threads is None:
+        threads = int(used.get("threads", 1))
     return make_extractor(features["method"], options, threads=threads)
 
 
-def encode_images(cells_file: Path, images: list[Path], resize: bool, drop_alpha: bool, threads: int) -> pa.Table:
+def encode_images(
+    cells_file: Path, images: list[Path], resize: bool, drop_alpha: bool, threads: int | None
+) -> pa.Table:
     cells_table = pq.read_table(cells_file)
     model = cells_from_table(cells_table)
     metadata_of_cells = read_metadata(cells_file)
@@ -95,7 +103,7 @@ def check_arguments(parser: argparse.ArgumentParser, args) -> None:
         if args.output.suffix != ".nwb":
             parser.error(f"-o {args.output}: an NWB file name ends in .nwb")
         return
-    if args.threads < 1:
+    if args.threads is not None and args.threads < 1:
         parser.error(f"--threads {args.threads}: must be at least 1")
     check_output(parser, args.output, [args.cells, *args.images])
 
@@ -109,7 +117,12 @@ def main(argv: list[str] | None = None) -> int:
     encode.add_argument("-o", "--output", required=True, type=Path, help="output Parquet file")
     encode.add_argument("--resize", action="store_true", help="resize images to the formation camera size")
     encode.add_argument("--drop-alpha", action="store_true", help="discard an alpha channel")
-    encode.add_argument("--threads", type=int, default=1, help="CPU threads for the CNN")
+    encode.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="CPU threads for the CNN (default: those its features were computed with)",
+    )
     nwb = commands.add_parser("export-nwb", help="one fitted model with its walk as an NWB file")
     nwb.add_argument("--cells", required=True, type=Path, help="a cells Parquet file of the workflow")
     nwb.add_argument("--observations", required=True, type=Path, help="the observations of the cells' arena")
