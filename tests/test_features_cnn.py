@@ -101,7 +101,7 @@ def test_efficientnet_metadata(effnet_fp32):
         "input_size",
         "device",
         "torch_version",
-        "torchvision_version",
+        "efficientnet_lite_pytorch_version",
         "dim",
     ):
         assert key in md
@@ -109,7 +109,28 @@ def test_efficientnet_metadata(effnet_fp32):
     assert md["weights"] == "imagenet" and md["weights_source"] == "package"
     assert md["precision"] == "fp32" and md["pool"] == "avg" and md["input_size"] == 224
     assert md["device"] == "cpu" and md["dim"] == 1280
-    assert md["torch_version"] == torch.__version__ and md["torchvision_version"] == torchvision.__version__
+    assert md["torch_version"] == torch.__version__ and "torchvision_version" not in md  # not used
+
+
+def test_efficientnet_features_leave_torchvision_unimported(empty_torch_home):
+    """torchvision's import alone took 3 s here (it loads torch._dynamo), half of a smoke
+    CNN job, and only the ResNet50 path uses it: `auto` (the default) looks for its weights,
+    finds none and runs EfficientNet-Lite0 without importing it."""
+    import os
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys, numpy as np; from vpce.encoding.features import make_extractor; "
+        "options = {'input_size': 32, 'precision': 'fp32', 'device': 'cpu', 'download': False}; "
+        "e = make_extractor('cnn', options, threads=1); "
+        "e.transform(np.zeros((2, 32, 32, 3), np.uint8)); e.metadata; "
+        "print('torch' in sys.modules, 'torchvision' in sys.modules)"
+    )
+    environment = {**os.environ, "TORCH_HOME": str(empty_torch_home)}
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=environment)
+    assert result.stdout.split() == ["True", "False"], result.stdout
+    assert "backbone auto -> efficientnet_lite0" in result.stderr
 
 
 def test_deterministic_output(effnet_fp32, natural):
@@ -170,6 +191,7 @@ def test_resnet50_weights_path_is_loaded(tmp_path, empty_torch_home, natural):
     md = ext.metadata
     assert md["backbone"] == "resnet50" and md["weights_source"] == "path" and md["weights"] == "imagenet"
     assert md["weights_file"] == path.name and len(md["weights_sha256"]) == 64
+    assert md["torchvision_version"] == torchvision.__version__
     assert ext.dim == 2048
     feats = ext.transform(natural)
     ref_model.fc = torch.nn.Identity()
@@ -189,6 +211,13 @@ def test_resnet50_weights_path_is_loaded(tmp_path, empty_torch_home, natural):
         threads=THREADS,
     )
     assert not np.allclose(other.transform(natural), feats, rtol=1e-2)
+
+
+def test_the_resnet50_weights_url_is_torchvisions():
+    from vpce.encoding.features.cnn.weights import RESNET50_IMAGENET_URL
+
+    assert RESNET50_IMAGENET_URL == torchvision.models.ResNet50_Weights.IMAGENET1K_V2.url
+    assert resnet50_cache_path().name == "resnet50-11ad3fa6.pth"
 
 
 def test_resnet50_missing_weights_raise_documented_error(tmp_path, empty_torch_home):

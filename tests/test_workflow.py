@@ -315,42 +315,48 @@ def test_vpce_encode_reproduces_the_workflow(smoke_run, tmp_path):
 def test_bf16_features_stay_within_the_stated_tolerance_of_the_fp32_reference(smoke_run):
     """`precision: auto` runs bf16 where the device has it natively and fp32 elsewhere, so two
     hosts can give different features. Both precisions forced on the CPU (bf16 emulated
-    where not native), on the smoke run's open-arena images, against the README's
-    tolerance: every bf16 feature within cosine 0.98 of fp32 (median 0.995), the same
-    strongest cell for at least 95 % of the images, Table 2's cosine and Pearson means
-    within 0.06 (measured: up to 0.051 over the four smoke CNN models). The run's own
-    features are the forced run of the precision `auto` chose, byte for byte."""
+    where not native) at the paper's 224 px network input, on the smoke run's open-arena
+    images, against the README's tolerance: every bf16 feature within cosine 0.98 of fp32
+    (median 0.995), the same strongest cell for at least 95 % of the images and Table 2's
+    cosine and Pearson means within 0.06 (measured: up to 0.051 over the four smoke CNN
+    models), with cells formed here as `fit_cells` forms them, on the fp32 features. The
+    run's own features (at the smoke config's input size) are the forced run of the
+    precision `auto` chose, byte for byte."""
     from vpce.analysis.experiments import spatial_encoding
     from vpce.encoding.features import make_extractor
     from vpce.encoding.features.cnn.runtime import resolve_device, resolve_precision
-    from vpce.steps.files import read_cells
+    from vpce.encoding.place_cells import VisualPlaceCells
+    from vpce.seeds import integer_seed
 
     workdir, config = smoke_run
     model = config["spatial_encoding"]["figure"]
     base = seed_dir(workdir, config) / model["arena"]
     features_file = base / "features/cnn.parquet"
     recorded = read_metadata(features_file)["extractor"]
-    observations = pq.read_table(base / "observations.parquet", columns=["obs_id", "rgb_png", "split"]).to_pandas()
+    columns = ["obs_id", "stop", "rgb_png", "split"]
+    observations = pq.read_table(base / "observations.parquet", columns=columns).to_pandas()
     obs_ids, run_features = read_vectors(features_file, "feature")
     assert np.array_equal(obs_ids, observations["obs_id"].to_numpy())
     pixels = np.stack([decode_rgb_png(png) for png in observations["rgb_png"]])
-    forced = {
-        precision: make_extractor(
-            "cnn",
-            {**config["features"]["cnn"], "backbone": recorded["backbone"], "precision": precision, "device": "cpu"},
-            threads=config["features"]["threads"],
-        ).transform(pixels)
-        for precision in ("fp32", "bf16")
-    }
+
+    def forced(precision, **options):
+        settings = {**config["features"]["cnn"], "backbone": recorded["backbone"], "device": "cpu", **options}
+        extractor = make_extractor("cnn", {**settings, "precision": precision}, threads=config["features"]["threads"])
+        return extractor.transform(pixels)
+
     device = resolve_device("auto")
     assert recorded["precision"] == resolve_precision("auto", device)
     if device.type == "cpu":
-        assert forced[recorded["precision"]].tobytes() == run_features.tobytes()
-    reference, bf16 = forced["fp32"], forced["bf16"]
+        assert forced(recorded["precision"]).tobytes() == run_features.tobytes()
+    reference, bf16 = forced("fp32", input_size=224), forced("bf16", input_size=224)
     assert not np.array_equal(reference, bf16)  # bf16 really ran
     cosine = np.sum(reference * bf16, axis=1) / (np.linalg.norm(reference, axis=1) * np.linalg.norm(bf16, axis=1))
     assert cosine.min() >= 0.98 and np.median(cosine) >= 0.995, (cosine.min(), np.median(cosine))
-    cells = read_cells(base / f"cells/cnn_k{model['k']}.parquet")
+    formation = (observations["split"] == "formation").to_numpy()
+    options = {key: config["cells"][key] for key in ("alpha", "normalize", "n_init", "max_iter", "tol")}
+    random_state = integer_seed(config["seeds"][0], "kmeans", model["arena"], "cnn", str(model["k"]))
+    cells = VisualPlaceCells(n_cells=model["k"], random_state=random_state, **options)
+    cells.fit(reference[formation], stop=observations["stop"].to_numpy()[formation])
     same_cell = cells.transform(reference).argmax(axis=1) == cells.transform(bf16).argmax(axis=1)
     assert same_cell.mean() >= 0.95, same_cell.mean()
     groups = pq.read_table(base / "experiments/spatial_groups.parquet").to_pandas()

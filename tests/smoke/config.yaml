@@ -23,7 +23,9 @@ features:
   threads: 2
   read_batch_size: 32
   multimodal: {blocks: [hog, color, spatial], block_scaling: none}
-  cnn: {backbone: efficientnet_lite0, weights: imagenet, weights_path: null, pool: avg, precision: auto, batch_size: 32}
+  # the CNN at the 64 px images' own size (the paper's 224 px input would upsample them;
+  # the bf16 tolerance test forces 224 itself)
+  cnn: {backbone: efficientnet_lite0, weights: imagenet, weights_path: null, pool: avg, precision: auto, batch_size: 32, input_size: 64}
 cells:
   arenas: [open, walls]
   k: [3, 5]

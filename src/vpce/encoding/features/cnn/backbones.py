@@ -1,4 +1,7 @@
-"""The networks, classifier removed: torchvision's ResNet50 and the EfficientNet-Lite0 port."""
+"""The networks, classifier removed: torchvision's ResNet50 and the EfficientNet-Lite0 port.
+
+torchvision is imported by the ResNet50 path alone: its import costs about 3 s (it loads
+`torch._dynamo`), more than an EfficientNet job's own work at small scale."""
 
 from __future__ import annotations
 
@@ -6,7 +9,6 @@ import contextlib
 import io
 
 import torch
-import torchvision
 from torch import nn
 
 from .weights import efficientnet_lite0_weights_file
@@ -37,6 +39,8 @@ class _EfficientNetFeatures(nn.Module):
 
 
 def resnet50_features(state_dict: dict | None, seed: int, pool: str) -> nn.Module:
+    import torchvision
+
     if state_dict is None:
         with _seeded(seed):
             model = torchvision.models.resnet50(weights=None)

@@ -10,7 +10,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 import torch
-import torchvision
 
 from ..images import validate_images
 from .backbones import efficientnet_features, resnet50_features
@@ -127,11 +126,14 @@ class CNNExtractor:
             "threads": self._threads,
             "malloc_tuned": self.malloc_tuned,
             "torch_version": torch.__version__,
-            "torchvision_version": torchvision.__version__,
             "dim": self.dim,
         }
         if self.options.weights == "random":
             md["seed"] = self.options.seed
+        if self.backbone == "resnet50":  # the package that built the network
+            import torchvision
+
+            md["torchvision_version"] = torchvision.__version__
         if self.backbone == "efficientnet_lite0":
             try:
                 md["efficientnet_lite_pytorch_version"] = version("efficientnet-lite-pytorch")

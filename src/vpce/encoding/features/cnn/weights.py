@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 import torch
-import torchvision
 
 from vpce.io import file_sha256
 
@@ -40,14 +39,14 @@ class Weights:
     sha256: str | None = None
 
 
-def _resnet50_weights_enum():
-    return torchvision.models.ResNet50_Weights.IMAGENET1K_V2
+# torchvision's `ResNet50_Weights.IMAGENET1K_V2.url` (tests/test_features_cnn.py checks it),
+# written out so that looking for the weights (backbone auto) does not import torchvision.
+RESNET50_IMAGENET_URL = "https://download.pytorch.org/models/resnet50-11ad3fa6.pth"
 
 
 def resnet50_cache_path() -> Path:
     """Where torchvision caches the ResNet50 IMAGENET1K_V2 weights (follows $TORCH_HOME)."""
-    url = _resnet50_weights_enum().url
-    name = os.path.basename(urllib.parse.urlparse(url).path)
+    name = os.path.basename(urllib.parse.urlparse(RESNET50_IMAGENET_URL).path)
     return Path(torch.hub.get_dir()) / "checkpoints" / name
 
 
@@ -106,11 +105,10 @@ def _resolve_host(host: str, timeout: float) -> None:
 
 
 def _download_resnet50(timeout: float) -> dict:
-    url = _resnet50_weights_enum().url
-    _resolve_host(urllib.parse.urlparse(url).hostname, timeout)
+    _resolve_host(urllib.parse.urlparse(RESNET50_IMAGENET_URL).hostname, timeout)
     with _socket_timeout(timeout):
         return torch.hub.load_state_dict_from_url(
-            url,
+            RESNET50_IMAGENET_URL,
             model_dir=str(resnet50_cache_path().parent),
             progress=False,
             check_hash=True,
@@ -121,11 +119,10 @@ def _download_resnet50(timeout: float) -> dict:
 
 def _missing_resnet50_message(reasons: list[str]) -> str:
     cache = resnet50_cache_path()
-    url = _resnet50_weights_enum().url
     return (
         "ResNet50 ImageNet weights (torchvision ResNet50_Weights.IMAGENET1K_V2) are not available: "
         + "; ".join(reasons)
-        + f". Put the file {os.path.basename(cache)} (from {url}) at {cache} "
+        + f". Put the file {os.path.basename(cache)} (from {RESNET50_IMAGENET_URL}) at {cache} "
         "(torchvision's cache: torch.hub.get_dir()/checkpoints, which follows $TORCH_HOME), "
         "or give its path with the feature option 'weights_path'; "
         "or use backbone 'efficientnet_lite0' (ImageNet weights shipped with the installed package)."
