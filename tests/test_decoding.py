@@ -422,3 +422,63 @@ def test_a_twin_in_the_database_is_what_the_held_out_walk_removes():
         pool_vectors, pool_xy, np.zeros(140, dtype=int), held_out_walk_split(100, 40), DecoderSpec(n_neighbors=1)
     )
     assert held["median_error_m"] > 0.1 and held["n_queries"] == 40
+
+
+def test_the_chance_level_is_the_decoder_on_each_folds_permuted_poses_recall_included():
+    """`evaluate_split_with_chance` shares each fold's neighbour search between the true and
+    the permuted poses: its chance row equals decoding every fold with its database's
+    poses permuted (one draw per fold, in fold order), and its Recall@1 reads the permuted
+    pose of the nearest match. (Before, the chance level's Recall@1 read the true pose and
+    so equalled the decoder's own.)"""
+    from vpce.analysis.decoding import evaluate_split, evaluate_split_with_chance, stop_blocks_split
+
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(-2, 2, size=(240, 2))
+    heading = rng.integers(0, 8, 240)
+    vectors = np.column_stack([xy, rng.normal(scale=0.3, size=(240, 2))])
+    split = stop_blocks_split(np.repeat(np.arange(60), 4), 3)
+    spec = DecoderSpec(n_neighbors=3)
+    place_cells, chance = evaluate_split_with_chance(vectors, xy, heading, split, spec, np.random.default_rng(9))
+    assert place_cells == evaluate_split(vectors, xy, heading, split, spec)
+
+    draws = np.random.default_rng(9)
+    decoded, nearest_xy, true_xy, true_heading = [], [], [], []
+    for database, queries in split.folds:
+        db_xy, db_heading = shuffled_positions(xy[database], heading[database], draws)
+        decoded.append(decode(vectors[database], db_xy, db_heading, vectors[queries], spec))
+        nearest_xy.append(db_xy[nearest_match(vectors[database], vectors[queries])])
+        true_xy.append(xy[queries])
+        true_heading.append(heading[queries])
+    expected = decoding_errors(
+        np.concatenate(true_xy),
+        np.concatenate(true_heading),
+        pd.concat(decoded, ignore_index=True),
+        np.concatenate(nearest_xy),
+        recall_radii_m=spec.recall_radii_m,
+    )
+    assert {key: chance[key] for key in expected} == expected
+    assert chance["n_queries"] == 240 and chance["n_folds"] == 3
+    recall = recall_key(spec.recall_radii_m[0])
+    assert chance[recall] < place_cells[recall], "position-coding vectors beat permuted poses at Recall@1"
+
+
+def test_chance_evaluations_are_the_decoder_on_each_permutation_from_one_search():
+    from vpce.analysis.decoding import chance_evaluations
+
+    rng = np.random.default_rng(4)
+    xy = rng.uniform(-2, 2, size=(150, 2))
+    heading = rng.integers(0, 8, 150)
+    vectors = np.column_stack([xy, rng.normal(scale=0.3, size=(150, 2))])
+    database, queries = np.arange(120), np.arange(120, 150)
+    spec = DecoderSpec(n_neighbors=4, weights="distance")
+    shared = chance_evaluations(
+        vectors[database], xy[database], heading[database], vectors[queries], xy[queries], heading[queries],
+        spec, 5, np.random.default_rng(2),
+    )  # fmt: skip
+    draws = np.random.default_rng(2)
+    one_by_one = []
+    for _ in range(5):
+        db_xy, db_heading = shuffled_positions(xy[database], heading[database], draws)
+        query_poses = (xy[queries], heading[queries])
+        one_by_one.append(evaluate_decoder(vectors[database], db_xy, db_heading, vectors[queries], *query_poses, spec))
+    assert shared == one_by_one and len({row["median_error_m"] for row in shared}) > 1

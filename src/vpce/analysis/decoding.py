@@ -149,21 +149,37 @@ def _decode_with_nearest(train_vectors, train_xy, train_heading, test_vectors, s
     neighbour search (the search is the decoder's cost: 7,364-d raw features against
     thousands of images)."""
     X_train = _as_matrix("train_vectors", train_vectors)
-    n_train = X_train.shape[0]
-    xy = _as_xy("train_xy", train_xy, n_train)
-    heading = _as_headings("train_heading", train_heading, n_train)
+    xy, heading = _training_poses(train_xy, train_heading, X_train.shape[0])
+    distances, neighbours = _search(X_train, test_vectors, spec)
+    return _decoded(distances, neighbours, xy, heading, spec)
+
+
+def _training_poses(train_xy, train_heading, n_train: int) -> tuple[np.ndarray, np.ndarray]:
+    return _as_xy("train_xy", train_xy, n_train), _as_headings("train_heading", train_heading, n_train)
+
+
+def _search(X_train: np.ndarray, test_vectors, spec) -> tuple[np.ndarray, np.ndarray]:
+    """The checked neighbour search of the test vectors among the training vectors: all a
+    decoding needs besides the training poses, so decoders that differ only in the poses
+    (the shuffled-position chance level) share it."""
     X_test = _as_matrix("test_vectors", test_vectors)
     if X_test.shape[1] != X_train.shape[1]:
         raise ValueError(f"test_vectors have {X_test.shape[1]} features, train_vectors {X_train.shape[1]}.")
-    if spec.n_neighbors > n_train:
-        raise ValueError(f"n_neighbors={spec.n_neighbors} exceeds the {n_train} training observations.")
+    if spec.n_neighbors > X_train.shape[0]:
+        raise ValueError(f"n_neighbors={spec.n_neighbors} exceeds the {X_train.shape[0]} training observations.")
     if X_test.shape[0] == 0:
-        return _decoded_frame(np.empty((0, 2)), np.empty(0, dtype=np.int64)), np.empty(0, dtype=np.int64)
+        return np.empty((0, spec.n_neighbors)), np.empty((0, spec.n_neighbors), dtype=np.int64)
+    return _neighbours(X_train, X_test, spec.n_neighbors, spec.metric)
 
+
+def _decoded(distances, neighbours, xy, heading, spec):
+    """The decoded frame and each test vector's nearest training row, from its neighbours
+    (`_search`) and the checked training poses (`_training_poses`)."""
+    if len(neighbours) == 0:
+        return _decoded_frame(np.empty((0, 2)), np.empty(0, dtype=np.int64)), np.empty(0, dtype=np.int64)
     # One regression of (x, y, cos theta, sin theta): the predicted mean of the unit
     # heading vectors is the circular mean's resultant.
     targets = np.column_stack([xy, heading_unit_vectors(heading)])
-    distances, neighbours = _neighbours(X_train, X_test, spec.n_neighbors, spec.metric)
     predicted = _neighbour_mean(targets, distances, neighbours, spec.weights)
     nearest = _nearest_of(distances, neighbours)
     resultant = predicted[:, 2:]
@@ -275,6 +291,24 @@ def evaluate_decoder(train_vectors, train_xy, train_heading, test_vectors, test_
     return decoding_errors(test_xy, test_heading, decoded, nearest_xy, recall_radii_m=spec.recall_radii_m)
 
 
+def chance_evaluations(
+    train_vectors, train_xy, train_heading, test_vectors, test_xy, test_heading, spec, n_shuffles: int, rng
+) -> list[dict]:
+    """:func:`evaluate_decoder` with the training poses permuted against the vectors
+    (:func:`shuffled_positions`, `n_shuffles` permutations drawn from `rng` in turn), from one
+    neighbour search: the neighbours depend on the vectors alone."""
+    X_train = _as_matrix("train_vectors", train_vectors)
+    xy, heading = _training_poses(train_xy, train_heading, X_train.shape[0])
+    distances, neighbours = _search(X_train, test_vectors, spec)
+    evaluations = []
+    for _ in range(n_shuffles):
+        shuffled_xy, shuffled_heading = _training_poses(*shuffled_positions(xy, heading, rng), len(xy))
+        decoded, nearest = _decoded(distances, neighbours, shuffled_xy, shuffled_heading, spec)
+        radii = spec.recall_radii_m
+        evaluations.append(decoding_errors(test_xy, test_heading, decoded, shuffled_xy[nearest], recall_radii_m=radii))
+    return evaluations
+
+
 def shuffled_positions(train_xy, train_heading, rng):
     """Chance-level training poses: one random permutation applied to positions and headings.
 
@@ -356,39 +390,58 @@ def stop_blocks_split(stops, n_blocks: int) -> Split:
 
 
 def _fold_decodings(vectors, xy, heading, split: Split, spec, shuffle_rng=None):
-    """Each fold's (database rows, query rows, decoded frame, each query's nearest database
-    row); with `shuffle_rng`, the database poses are permuted against its vectors (the
-    chance level)."""
+    """Each fold's (query rows, [(decoded frame, the position of each query's nearest
+    database row)]): decoded with the database's poses, then, with `shuffle_rng`, with them
+    permuted against its vectors (the chance level), from the same neighbour search."""
     for database, queries in split.folds:
-        db_xy, db_heading = xy[database], heading[database]
+        X_train = _as_matrix("train_vectors", vectors[database])
+        poses = [_training_poses(xy[database], heading[database], len(database))]
         if shuffle_rng is not None:
-            db_xy, db_heading = shuffled_positions(db_xy, db_heading, shuffle_rng)
-        yield database, queries, *_decode_with_nearest(vectors[database], db_xy, db_heading, vectors[queries], spec)
+            poses.append(_training_poses(*shuffled_positions(*poses[0], shuffle_rng), len(database)))
+        distances, neighbours = _search(X_train, vectors[queries], spec)
+        decodings = []
+        for database_xy, database_heading in poses:
+            decoded, nearest = _decoded(distances, neighbours, database_xy, database_heading, spec)
+            decodings.append((decoded, database_xy[nearest]))
+        yield queries, decodings
 
 
-def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec(), shuffle_rng=None) -> dict:
-    """Decoding errors over a split's pooled queries. With `shuffle_rng`, each fold's
-    database poses are permuted against its vectors (the chance level)."""
-    decoded, nearest_xy, true_xy, true_heading = [], [], [], []
-    for database, queries, fold_decoded, nearest in _fold_decodings(vectors, xy, heading, split, spec, shuffle_rng):
-        decoded.append(fold_decoded)
-        nearest_xy.append(np.asarray(xy[database], dtype=np.float64)[nearest])
-        true_xy.append(xy[queries])
-        true_heading.append(heading[queries])
-    return decoding_errors(
-        np.concatenate(true_xy),
-        np.concatenate(true_heading),
-        pd.concat(decoded, ignore_index=True),
-        np.concatenate(nearest_xy),
-        recall_radii_m=spec.recall_radii_m,
-    ) | {"n_queries": int(sum(len(q) for _, q in split.folds)), "n_folds": len(split.folds)}
+def _split_evaluations(vectors, xy, heading, split: Split, spec, shuffle_rng=None) -> list[dict]:
+    folds = list(_fold_decodings(vectors, xy, heading, split, spec, shuffle_rng))
+    true_xy = np.concatenate([xy[queries] for queries, _ in folds])
+    true_heading = np.concatenate([heading[queries] for queries, _ in folds])
+    counts = {"n_queries": int(len(true_xy)), "n_folds": len(split.folds)}
+    return [
+        decoding_errors(
+            true_xy,
+            true_heading,
+            pd.concat([decodings[decoder][0] for _, decodings in folds], ignore_index=True),
+            np.concatenate([decodings[decoder][1] for _, decodings in folds]),
+            recall_radii_m=spec.recall_radii_m,
+        )
+        | counts
+        for decoder in range(1 if shuffle_rng is None else 2)
+    ]
+
+
+def evaluate_split(vectors, xy, heading, split: Split, spec=DecoderSpec()) -> dict:
+    """Decoding errors over a split's pooled queries."""
+    return _split_evaluations(vectors, xy, heading, split, spec)[0]
+
+
+def evaluate_split_with_chance(vectors, xy, heading, split: Split, spec, shuffle_rng) -> tuple[dict, dict]:
+    """:func:`evaluate_split`, and the chance level: each fold's database poses permuted
+    against its vectors by `shuffle_rng` (a permutation per fold, in fold order), decoded
+    from the same neighbour search, its Recall@1 read at the permuted poses."""
+    place_cells, chance = _split_evaluations(vectors, xy, heading, split, spec, shuffle_rng)
+    return place_cells, chance
 
 
 def query_position_errors(vectors, xy, heading, split: Split, spec=DecoderSpec()) -> tuple[np.ndarray, np.ndarray]:
     """Each query's decoded position error (metres) over a split's folds, and its row in
     the pool: what `evaluate_split` summarises, per query, for paired comparisons."""
     rows, errors = [], []
-    for _, queries, decoded, _ in _fold_decodings(vectors, xy, heading, split, spec):
+    for queries, [(decoded, _)] in _fold_decodings(vectors, xy, heading, split, spec):
         errors.append(np.hypot(*(decoded[["x_hat", "y_hat"]].to_numpy() - np.asarray(xy[queries], float)).T))
         rows.append(np.asarray(queries))
     return np.concatenate(errors), np.concatenate(rows)
@@ -419,16 +472,12 @@ def decoding_with_baselines(data, splits: list[Split], spec: DecoderSpec, rng, h
     random_activations = random_cells.transform(features)
     rows = []
     for split in splits:
-        for decoder, vectors, shuffle in (
-            ("place_cells", activations, None),
-            ("random_centroids", random_activations, None),
-            ("shuffled_positions", activations, rng),
+        place_cells, chance = evaluate_split_with_chance(activations, xy, heading, split, spec, rng)
+        random_centroids = evaluate_split(random_activations, xy, heading, split, spec)
+        for decoder, errors in (
+            ("place_cells", place_cells),
+            ("random_centroids", random_centroids),
+            ("shuffled_positions", chance),
         ):
-            rows.append(
-                {
-                    "split": split.name,
-                    "decoder": decoder,
-                    **evaluate_split(vectors, xy, heading, split, spec, shuffle_rng=shuffle),
-                }
-            )
+            rows.append({"split": split.name, "decoder": decoder, **errors})
     return rows

@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from vpce.analysis.decoding import evaluate_decoder, shuffled_positions
+from vpce.analysis.decoding import chance_evaluations, evaluate_decoder
 from vpce.analysis.experiments import similarity
 from vpce.analysis.wall_statistics import ALPHA
 
@@ -60,11 +60,10 @@ def pattern_change(reference: np.ndarray, perturbed: np.ndarray) -> dict:
 
 def chance_errors(database, database_xy, database_heading, queries, query_xy, query_heading, spec, n_shuffles, rng):
     """The decoder's median error with the database's poses shuffled, ``n_shuffles`` times."""
-    errors = []
-    for _ in range(n_shuffles):
-        xy, heading = shuffled_positions(database_xy, database_heading, rng)
-        errors.append(evaluate_decoder(database, xy, heading, queries, query_xy, query_heading, spec)["median_error_m"])
-    return np.asarray(errors)
+    evaluations = chance_evaluations(
+        database, database_xy, database_heading, queries, query_xy, query_heading, spec, n_shuffles, rng
+    )
+    return np.asarray([evaluation["median_error_m"] for evaluation in evaluations])
 
 
 def robustness_row(reference, perturbed, database, database_xy, database_heading, xy, heading, spec, chance) -> dict:
