@@ -284,9 +284,9 @@ def decoding_errors(true_xy, true_heading, decoded, nearest_xy, *, recall_radii_
 
 
 def evaluate_decoder(train_vectors, train_xy, train_heading, test_vectors, test_xy, test_heading, spec=DecoderSpec()):
-    """:func:`decode`, :func:`nearest_match` and :func:`decoding_errors` in one call."""
-    decoded = decode(train_vectors, train_xy, train_heading, test_vectors, spec)
-    nearest = nearest_match(train_vectors, test_vectors, spec.metric)
+    """:func:`decode`, :func:`nearest_match` and :func:`decoding_errors` in one call, from one
+    neighbour search."""
+    decoded, nearest = _decode_with_nearest(train_vectors, train_xy, train_heading, test_vectors, spec)
     nearest_xy = np.asarray(train_xy, dtype=np.float64)[nearest]
     return decoding_errors(test_xy, test_heading, decoded, nearest_xy, recall_radii_m=spec.recall_radii_m)
 
@@ -302,7 +302,7 @@ def chance_evaluations(
     distances, neighbours = _search(X_train, test_vectors, spec)
     evaluations = []
     for _ in range(n_shuffles):
-        shuffled_xy, shuffled_heading = _training_poses(*shuffled_positions(xy, heading, rng), len(xy))
+        shuffled_xy, shuffled_heading = shuffled_positions(xy, heading, rng)
         decoded, nearest = _decoded(distances, neighbours, shuffled_xy, shuffled_heading, spec)
         radii = spec.recall_radii_m
         evaluations.append(decoding_errors(test_xy, test_heading, decoded, shuffled_xy[nearest], recall_radii_m=radii))
@@ -397,7 +397,7 @@ def _fold_decodings(vectors, xy, heading, split: Split, spec, shuffle_rng=None):
         X_train = _as_matrix("train_vectors", vectors[database])
         poses = [_training_poses(xy[database], heading[database], len(database))]
         if shuffle_rng is not None:
-            poses.append(_training_poses(*shuffled_positions(*poses[0], shuffle_rng), len(database)))
+            poses.append(shuffled_positions(*poses[0], shuffle_rng))
         distances, neighbours = _search(X_train, vectors[queries], spec)
         decodings = []
         for database_xy, database_heading in poses:
