@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,29 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 SMOKE_CONFIG = REPO / "tests" / "smoke" / "config.yaml"
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+
+
+def pytest_collection_modifyitems(items):
+    """The workflow tests first: they are the longest work units of the worker processes
+    (pyproject.toml), so they must start at once, not be dealt out last."""
+    items.sort(key=lambda item: item.get_closest_marker("workflow") is None)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_xdist_make_scheduler(config, log):
+    """Each test file to one worker process (its module fixtures built once), except the
+    workflow tests, which go to the group their file names (`xdist_group`). The two groups
+    take about as long; file by file, xdist would deal the workflow files out by their
+    number of tests, and the longest ones, of one test each, gathered on one worker."""
+    from xdist.scheduler import LoadGroupScheduling
+
+    class FilesAndGroups(LoadGroupScheduling):
+        def _split_scope(self, nodeid: str) -> str:
+            if nodeid.rfind("@") > nodeid.rfind("]"):
+                return nodeid.split("@")[-1]
+            return nodeid.split("::", 1)[0]
+
+    return FilesAndGroups(config, log)
 
 
 @pytest.fixture(scope="session")
@@ -66,3 +90,56 @@ def workdir_factory(tmp_path):
         return make_workdir(tmp_path / name, config)
 
     return factory
+
+
+@pytest.fixture(scope="session")
+def smoke_run(tmp_path_factory):
+    """(working directory, config) of the smoke config run from empty, once for the whole
+    test run: the first worker process that asks builds it under a lock, in the directory
+    this run's workers share, and the others wait for it. Read it, or copy it
+    (`copy_of_smoke_run`) to run Snakemake in it: other workers copy it meanwhile."""
+    from filelock import FileLock
+
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # the run's own directory, above each worker's
+    workdir, done = root / "smoke", root / "smoke.done"
+    with FileLock(str(root / "smoke.lock")):
+        if not done.exists():
+            shutil.rmtree(workdir, ignore_errors=True)  # a build that failed in another worker
+            run_snakemake(make_workdir(workdir, load_smoke_config()))
+            done.touch()
+    return workdir, load_smoke_config()
+
+
+def seed_dir(workdir, config):
+    """The branch of the smoke run's (only) seed."""
+    return workdir / "results" / f"seed{config['seeds'][0]}"
+
+
+def rules_run(result) -> set[str]:
+    """The rules of the jobs a Snakemake run finished, read from its log."""
+    log = result.stdout + result.stderr
+    return {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+
+
+def copy_of_smoke_run(smoke_run, path, config=None):
+    """A copy of the shared smoke run (copy2 keeps mtimes: nothing reruns unless the config
+    changes), with `config` as its config.yaml when given; the shared run stays as it was."""
+    shutil.copytree(smoke_run[0], path, symlinks=True)
+    if config is not None:
+        (path / "config.yaml").write_text(yaml.safe_dump(config, sort_keys=False))
+    return path
+
+
+def rerun_with(smoke_run, path, **sections):
+    """A copy of the shared smoke run with `sections` added to its config, run again:
+    (the copy, its config, the rules whose jobs ran)."""
+    config = dict(smoke_run[1], **sections)
+    copy = copy_of_smoke_run(smoke_run, path, config)
+    return copy, config, rules_run(run_snakemake(copy))
+
+
+# Per-seed tables of the models, compared row for row between a simulated arena and its
+# recording (tables/coverage.csv differs in what only a simulation knows: refused moves).
+ROUND_TRIP_TABLES = ["clustering_quality", "spatial_encoding", "place_fields", "decoding", "sparsity", "place_cells"]
