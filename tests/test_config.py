@@ -118,6 +118,27 @@ def test_experiment_probes_must_be_rendered(config):
         check_config(config)
 
 
+def test_each_probe_render_a_wall_experiment_reads_is_encoded_once_by_its_cells(smoke_config):
+    """Two experiments that share cells and a render (walls, wall_removal) encode it once;
+    the features are those of the renders' methods, in `probe_renders` order."""
+    from vpce.config import probe_encodings, probe_features, probe_renders
+
+    expected = set()
+    for experiment in smoke_config["wall_experiments"].values():
+        for arena in {experiment["before"], experiment.get("after", experiment["before"])}:
+            for key in ("probe_set", "inference_probe_set"):
+                model = (experiment["cells_arena"], experiment["method"], experiment["k"])
+                expected.add((*model, arena, experiment[key]))
+    encodings = probe_encodings(smoke_config)
+    assert len(encodings) == len(set(encodings)) and set(encodings) == expected
+    assert len(encodings) < 2 * 2 * len(smoke_config["wall_experiments"])  # shared ones once
+    renders = probe_renders(smoke_config)
+    assert [render for render in dict.fromkeys(e[3:] for e in encodings)] == renders
+    assert probe_features(smoke_config) == [(*render, "multimodal") for render in renders]
+    smoke_config["wall_experiments"]["walls"]["method"] = "cnn"
+    assert (("walls", "wall1", "cnn") in probe_features(smoke_config)) and len(probe_features(smoke_config)) == 10
+
+
 def test_k_larger_than_the_data_is_caught_before_running(config):
     config["exploration"]["iterations"] = 10
     with pytest.raises(ConfigError, match=r"cells.k: \[100, 500\] exceed"):

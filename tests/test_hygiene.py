@@ -37,10 +37,13 @@ def test_lint_has_only_the_documented_findings():
     output = result.stdout + result.stderr
     findings = {line.strip()[2:].rstrip(":") for line in output.splitlines() if line.strip().startswith("* ")}
     linted = set(re.findall(r"^Lints for rule (\w+) ", output, re.M))
-    rules_with_scripts = set()
+    listed = subprocess.run(
+        [str(SNAKEMAKE), "--list-rules", "--configfile", str(SMOKE_CONFIG)], cwd=REPO, capture_output=True, text=True
+    ).stdout.split()
+    rules_with_scripts = set()  # those the smoke config defines (some rules only exist with an opt-in study)
     for path in (REPO / "workflow/rules").glob("*.smk"):
-        for block in re.split(r"^rule ", path.read_text(), flags=re.M)[1:]:
-            if "script:" in block:
+        for block in re.split(r"^\s*rule ", path.read_text(), flags=re.M)[1:]:
+            if "script:" in block and block.split(":", 1)[0] in listed:
                 rules_with_scripts.add(block.split(":", 1)[0])
     assert findings == ACCEPTED_LINTS, (findings, output[-2000:])
     assert linted == rules_with_scripts, linted ^ rules_with_scripts
@@ -67,7 +70,7 @@ def test_the_readme_names_the_rules_with_benchmarks():
     named = set(re.findall(r"`(\w+)`", row.split("heavy rules only:")[1]))
     benchmarked = set()
     for path in (REPO / "workflow/rules").glob("*.smk"):
-        for block in re.split(r"^rule ", path.read_text(), flags=re.M)[1:]:
+        for block in re.split(r"^\s*rule ", path.read_text(), flags=re.M)[1:]:
             if "    benchmark:" in block:
                 benchmarked.add(block.split(":", 1)[0])
     assert named == benchmarked

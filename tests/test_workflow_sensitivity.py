@@ -36,7 +36,8 @@ def test_a_sensitivity_setting_is_the_workflow_again_and_a_threshold_setting_reu
     grouping_rules = {f"sensitivity_{GROUPING_RULES}_{rule}" for rule in ("draw_groups", "paper_comparison")}
     assert grouping_rules <= ran, ran
     assert not {rule for rule in ran if rule.startswith(("sensitivity_closer_", "sensitivity_same_close_"))}, ran
-    assert not {rule for rule in ran if rule.endswith("held_out") or rule.endswith("held_out_features")}, ran
+    left_out = ("held_out", "held_out_features", "decode_raw_features", "remapping")  # no claim reads them
+    assert not {rule for rule in ran if rule.startswith("sensitivity_") and rule.endswith(left_out)}, ran
     assert not ran & {"simulate", "extract_features"}, "the default run's walks are left as they were"
     seed = config["seeds"][0]
     default_run = seed_dir(workdir, config)
@@ -45,6 +46,9 @@ def test_a_sensitivity_setting_is_the_workflow_again_and_a_threshold_setting_reu
         return copy / f"results/sensitivity/{name}/results/seed{seed}"
 
     assert not (setting_run("fov_closer") / "open/held_out").exists()
+    module_decoding = pd.read_csv(setting_run("fov_closer") / "tables/decoding.csv")
+    assert len(module_decoding) and "raw_features" not in set(module_decoding["decoder"])
+    assert pd.read_csv(setting_run("fov_closer") / "tables/remapping.csv").empty
     assert not (setting_run("closer") / "open/observations.parquet").exists(), "the default run's walk is reused"
     comparison = ("paper_vs_run_table1", "paper_vs_run_table2", "paper_vs_run_wall_tests", "paper_df_inference")
     for table in ("spatial_encoding", "claims", *comparison):

@@ -241,6 +241,26 @@ def probe_renders(config: dict) -> list[tuple[str, str]]:
     return [(arena, probe) for probe, arenas in config["probes"].items() for arena in arenas if (arena, probe) in used]
 
 
+def probe_encodings(config: dict) -> list[tuple[str, str, int, str, str]]:
+    """(cells arena, method, k, probe arena, probe set): every probe render a wall experiment
+    encodes with its cells, in `probe_renders` order and each once (two experiments can
+    share a model and a render)."""
+    encodings = {}
+    for experiment in config["wall_experiments"].values():
+        model = (experiment["cells_arena"], experiment["method"], experiment["k"])
+        for _, key in PROBE_FILES.values():
+            for arena in wall_conditions(experiment).values():
+                encodings[(*model, arena, experiment[key])] = None
+    order = {render: index for index, render in enumerate(probe_renders(config))}
+    return sorted(encodings, key=lambda encoding: (order[encoding[3:]], encoding[:3]))
+
+
+def probe_features(config: dict) -> list[tuple[str, str, str]]:
+    """(probe arena, probe set, method): the probe features some wall experiment reads (its
+    cells encode them, and `analyse_model` decodes the inference set's), each once."""
+    return list(dict.fromkeys((arena, probe_set, method) for _, method, _, arena, probe_set in probe_encodings(config)))
+
+
 # Sections of named entries that a user's config file merges into the default's; an entry
 # set to null there is dropped (Snakemake merges mappings key by key, so without this a
 # user could only add entries, never remove the default's).

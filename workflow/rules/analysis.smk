@@ -71,13 +71,13 @@ rule analysis_tables:
         literature=config["report"]["ca1_literature"],
         raw=expand(
             f"{RUN}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
-            arena=FIT_ARENAS,
+            arena=[] if SETTING_RUN else FIT_ARENAS,
             method=METHODS,
             allow_missing=True,
         ),
         remapping=expand(
             f"{RUN}/experiments/walls/{{experiment}}.remapping.csv",
-            experiment=CHANGE_EXPERIMENTS,
+            experiment=[] if SETTING_RUN else CHANGE_EXPERIMENTS,
             allow_missing=True,
         ),
     output:

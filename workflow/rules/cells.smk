@@ -30,21 +30,30 @@ rule fit_cells:
         "../scripts/fit_cells.py"
 
 
-rule encode_probes:
-    """Activations of a probe set rendered in `probe_arena`, by cells formed in `arena` (no refit)."""
-    input:
-        cells=f"{RUN}/{{arena}}/cells/{{method}}_k{{k}}.parquet",
-        features=f"{RESULTS}/{{probe_arena}}/probes/{{probe_set}}.{{method}}.parquet",
-    output:
-        f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/probes/{{probe_arena}}.{{probe_set}}.parquet",
-    log:
-        f"{RUN_LOGS}/encode_probes/{{arena}}.{{method}}_k{{k}}.{{probe_arena}}.{{probe_set}}.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    script:
-        "../scripts/encode.py"
+if PROBE_ENCODINGS:
+
+    rule encode_probes:
+        """Activations of every probe render a wall experiment reads, by the experiment's cells
+        (formed in `cells_arena`, not refitted to the probes)."""
+        input:
+            cells=[
+                f"{RUN}/{cells_arena}/cells/{method}_k{k}.parquet"
+                for cells_arena, method, k, *_ in PROBE_ENCODINGS
+            ],
+            features=[
+                probe_render(arena, probe_set, method)
+                for _, method, _, arena, probe_set in PROBE_ENCODINGS
+            ],
+        output:
+            [probe_activations(*encoding) for encoding in PROBE_ENCODINGS],
+        log:
+            f"{RUN_LOGS}/encode_probes.log",
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
+        script:
+            "../scripts/encode_probes.py"
 
 
 rule clustering_quality:

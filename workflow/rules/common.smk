@@ -15,6 +15,8 @@ from vpce.config import (
     SETTING_KEY,
     primary_condition,
     reuses_default_run,
+    probe_encodings,
+    probe_features,
     probe_path,
     probe_renders,
     scaled_arenas,
@@ -89,7 +91,10 @@ GROUPING_SETTINGS = [
 MODULE_SETTINGS = [
     name for name in SENSITIVITY_SETTINGS if name not in GROUPING_SETTINGS
 ]
-if SETTING_KEY in config:
+# A sensitivity setting's module builds what its claims read: of the analysis, the place-
+# cell table; not the raw-feature decoders or the remapping (no claim reads them).
+SETTING_RUN = SETTING_KEY in config
+if SETTING_RUN:
     # This run is a sensitivity setting's module: its files stay out of the report, which
     # is the default run's (the settings' verdicts are in its Sensitivity section).
 
@@ -102,6 +107,12 @@ MODEL_LABELS = model_labels(config)
 CLUSTERINGS_COMPARED = bool(extra_clusterings(config))
 SPATIAL_FIGURE = config["spatial_encoding"]["figure"]
 WALL_EXPERIMENTS = list(config["wall_experiments"])
+# What the wall experiments read of the probe sets: renders and their features (seed-
+# independent), and their activations under each experiment's cells (per seed). Each is one
+# job for all of them: a render, a features file or an encoding takes about a job's start-up.
+PROBE_RENDERS = probe_renders(config)
+PROBE_FEATURES = probe_features(config)
+PROBE_ENCODINGS = probe_encodings(config)
 CHANGE_EXPERIMENTS = [
     n for n, e in config["wall_experiments"].items() if primary_condition(e) == "after"
 ]
@@ -171,8 +182,15 @@ def one_of(names):
     return "|".join(names) or "^$"
 
 
-def probe_file(wildcards):
-    return str(probe_path(config, wildcards.probe_set))
+def probe_render(arena, probe_set, method=None):
+    """A probe set rendered in an arena; with `method`, its features."""
+    suffix = f".{method}" if method else ""
+    return f"{RESULTS}/{arena}/probes/{probe_set}{suffix}.parquet"
+
+
+def probe_activations(cells_arena, method, k, arena, probe_set):
+    """A probe render's features encoded by a model's cells (the seed stays a wildcard)."""
+    return f"{RUN}/{cells_arena}/activations/{method}_k{k}/probes/{arena}.{probe_set}.parquet"
 
 
 def render_memory_mb(wildcards, threads):
@@ -181,9 +199,13 @@ def render_memory_mb(wildcards, threads):
     return 1000 + 300 * (threads - 1)
 
 
-def feature_threads(wildcards):
+def method_threads(method):
     """The CNN uses every thread given; the multimodal extractor is single-threaded."""
-    return config["features"]["threads"] if wildcards.method == "cnn" else 1
+    return config["features"]["threads"] if method == "cnn" else 1
+
+
+def feature_threads(wildcards):
+    return method_threads(wildcards.method)
 
 
 def model_files(pattern):
@@ -191,6 +213,16 @@ def model_files(pattern):
     return expand(
         pattern, arena=FIT_ARENAS, method=METHODS, k=MODEL_LABELS, allow_missing=True
     )
+
+
+def arena_model_files(pattern, labels=MODEL_LABELS):
+    """`pattern` for every model of one arena (arena and seed stay wildcards)."""
+    return expand(pattern, method=METHODS, k=labels, allow_missing=True)
+
+
+def arena_models(labels=MODEL_LABELS):
+    """(method, model label) of every model of one arena, in `arena_model_files` order."""
+    return [(method, label) for method in METHODS for label in labels]
 
 
 # A threshold setting's own files (rules/sensitivity.smk), in a module's layout.
@@ -214,15 +246,22 @@ def grouping_spec(wildcards):
     )
 
 
+# A threshold setting's models: the default run's k-means ones (a setting has no other
+# clusterings, and a threshold setting changes no `cells` key).
+GROUPING_MODEL_LABELS = (
+    model_labels(SENSITIVITY_CONFIGS[GROUPING_SETTINGS[0]]) if GROUPING_SETTINGS else []
+)
+
+
 def grouping_table_inputs(wildcards):
-    """The setting's Table 2 rows of every k-means model (a setting has no others)."""
+    """The setting's Table 2 rows of every k-means model."""
     return expand(
         f"{GROUPING_RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
         setting=wildcards.setting,
         seed=wildcards.seed,
         arena=FIT_ARENAS,
         method=METHODS,
-        k=model_labels(SENSITIVITY_CONFIGS[wildcards.setting]),
+        k=GROUPING_MODEL_LABELS,
     )
 
 
@@ -370,13 +409,11 @@ def wall_files(wildcards, name):
     for prefix, key in PROBE_FILES.values():
         probe_set = experiment[key]
         for condition, arena in wall_conditions(experiment).items():
-            files[f"{prefix}{condition}_probes"] = (
-                f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
-            )
-            files[f"{prefix}{condition}_activations"] = (
-                f"{run_dir(wildcards)}/{experiment['cells_arena']}/activations/"
-                f"{experiment['method']}_k{experiment['k']}/probes/{arena}.{probe_set}.parquet"
-            )
+            files[f"{prefix}{condition}_probes"] = probe_render(arena, probe_set)
+            model = [experiment[key] for key in ("cells_arena", "method", "k")]
+            files[f"{prefix}{condition}_activations"] = probe_activations(
+                *model, arena, probe_set
+            ).format(seed=wildcards.seed)
     return files
 
 
@@ -445,10 +482,8 @@ def analysis_inputs(wildcards):
     inputs.update(held_out_inputs(wildcards))
     for name, arena in experiments_of_model(wildcards).items():
         probe_set = config["wall_experiments"][name]["inference_probe_set"]
-        inputs[f"{name}.probes"] = f"{RESULTS}/{arena}/probes/{probe_set}.parquet"
-        inputs[f"{name}.features"] = (
-            f"{RESULTS}/{arena}/probes/{probe_set}.{wildcards.method}.parquet"
-        )
+        inputs[f"{name}.probes"] = probe_render(arena, probe_set)
+        inputs[f"{name}.features"] = probe_render(arena, probe_set, wildcards.method)
     return inputs
 
 
@@ -601,10 +636,7 @@ def seed_targets():
 
 def all_targets():
     targets = [t for seed in SEEDS for t in expand(seed_targets(), seed=seed)]
-    targets += [
-        f"{RESULTS}/{arena}/probes/{probe}.parquet"
-        for arena, probe in probe_renders(config)
-    ]
+    targets += [probe_render(arena, probe_set) for arena, probe_set in PROBE_RENDERS]
     targets += expand(f"{RESULTS}/figures/arenas/{{arena}}.png", arena=DRAWN_ARENAS)
     targets += [f"{RESULTS}/tables/{name}.csv" for name in summary_keys()]
     targets += [f"{RESULTS}/tables/claims.csv", f"{RESULTS}/tables/run_info.csv"]

@@ -19,18 +19,25 @@ rule draw_groups:
 
 
 rule spatial_encoding:
-    """Paper Table 2 for one model: similarity of activation patterns by grouping."""
+    """Paper Table 2 for each model of one arena: similarity of activation patterns by
+    grouping (one job for the arena's models, as each takes about a job's start-up)."""
     input:
         groups=f"{RUN}/{{arena}}/experiments/spatial_groups.parquet",
-        activations=f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
+        activations=arena_model_files(
+            f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet"
+        ),
     output:
-        f"{RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+        arena_model_files(
+            f"{RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv"
+        ),
     log:
-        f"{RUN_LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
+        f"{RUN_LOGS}/spatial_encoding/{{arena}}.log",
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
+    params:
+        models=arena_models(),
     script:
         "../scripts/spatial_encoding.py"
 

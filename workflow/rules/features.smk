@@ -40,22 +40,28 @@ rule extract_held_out_features:
         "../scripts/extract_features.py"
 
 
-rule extract_probe_features:
-    """Feature vectors of a probe set rendered in one arena."""
-    input:
-        f"{RESULTS}/{{arena}}/probes/{{probe_set}}.parquet",
-    output:
-        f"{RESULTS}/{{arena}}/probes/{{probe_set}}.{{method}}.parquet",
-    log:
-        f"{LOGS}/extract_probe_features/{{arena}}.{{probe_set}}.{{method}}.log",
-    benchmark:
-        f"{BENCHMARKS}/extract_probe_features/{{arena}}.{{probe_set}}.{{method}}.tsv"
-    threads: feature_threads
-    resources:
-        mem_mb=3000,
-        runtime=10,
-    params:
-        options=lambda wildcards: config["features"][wildcards.method],
-        read_batch_size=config["features"]["read_batch_size"],
-    script:
-        "../scripts/extract_features.py"
+if PROBE_FEATURES:
+
+    rule extract_probe_features:
+        """Feature vectors of every probe render, by each method a wall experiment uses it with."""
+        input:
+            [probe_render(arena, probe_set) for arena, probe_set, _ in PROBE_FEATURES],
+        output:
+            [probe_render(*features) for features in PROBE_FEATURES],
+        log:
+            f"{LOGS}/extract_probe_features.log",
+        benchmark:
+            f"{BENCHMARKS}/extract_probe_features.tsv"
+        threads: max(method_threads(method) for *_, method in PROBE_FEATURES)
+        resources:
+            mem_mb=3000,
+            runtime=10,
+        params:
+            methods=[method for *_, method in PROBE_FEATURES],
+            options={
+                method: config["features"][method] for *_, method in PROBE_FEATURES
+            },
+            threads={method: method_threads(method) for *_, method in PROBE_FEATURES},
+            read_batch_size=config["features"]["read_batch_size"],
+        script:
+            "../scripts/extract_probe_features.py"

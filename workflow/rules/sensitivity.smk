@@ -36,11 +36,19 @@ if GROUPING_SETTINGS:
     use rule spatial_encoding as sensitivity_grouping_spatial_encoding with:
         input:
             groups=f"{GROUPING_RUN}/{{arena}}/experiments/spatial_groups.parquet",
-            activations=f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
+            activations=arena_model_files(
+                f"{RUN}/{{arena}}/activations/{{method}}_k{{k}}/evaluation.parquet",
+                GROUPING_MODEL_LABELS,
+            ),
         output:
-            f"{GROUPING_RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+            arena_model_files(
+                f"{GROUPING_RUN}/{{arena}}/experiments/spatial_encoding/{{method}}_k{{k}}.csv",
+                GROUPING_MODEL_LABELS,
+            ),
         log:
-            f"{GROUPING_LOGS}/spatial_encoding/{{arena}}.{{method}}_k{{k}}.log",
+            f"{GROUPING_LOGS}/spatial_encoding/{{arena}}.log",
+        params:
+            models=arena_models(GROUPING_MODEL_LABELS),
 
     use rule spatial_encoding_table as sensitivity_grouping_spatial_encoding_table with:
         input:

@@ -105,30 +105,32 @@ rule import_held_out_dataset:
         "../scripts/import_dataset.py"
 
 
-rule render_probes:
-    """Render a probe set's positions at 8 headings in one arena (paper 4.4-4.5)."""
-    input:
-        arena=arena_file,
-        probes=probe_file,
-    output:
-        f"{RESULTS}/{{arena}}/probes/{{probe_set}}.parquet",
-    log:
-        f"{LOGS}/render_probes/{{arena}}.{{probe_set}}.log",
-    benchmark:
-        f"{BENCHMARKS}/render_probes/{{arena}}.{{probe_set}}.tsv"
-    wildcard_constraints:
-        arena=one_of(SIMULATED),
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=10,
-    params:
-        camera=config["camera"],
-        lidar=config["lidar"],
-        robot=config["robot"],
-        batch_size=config["render"]["batch_size"],
-    script:
-        "../scripts/render_probes.py"
+if PROBE_RENDERS:
+
+    rule render_probes:
+        """Render every probe set a wall experiment reads, at its positions and 8
+        headings in its arena (paper 4.4-4.5): one job, as each is a job's start-up.
+        """
+        input:
+            arenas=[source_arena_file(config, arena) for arena, _ in PROBE_RENDERS],
+            probes=[probe_path(config, probe_set) for _, probe_set in PROBE_RENDERS],
+        output:
+            [probe_render(arena, probe_set) for arena, probe_set in PROBE_RENDERS],
+        log:
+            f"{LOGS}/render_probes.log",
+        benchmark:
+            f"{BENCHMARKS}/render_probes.tsv"
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=10,
+        params:
+            camera=config["camera"],
+            lidar=config["lidar"],
+            robot=config["robot"],
+            batch_size=config["render"]["batch_size"],
+        script:
+            "../scripts/render_probes.py"
 
 
 rule draw_arena:

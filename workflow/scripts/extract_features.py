@@ -1,4 +1,4 @@
-"""Rules extract_features / extract_probe_features: images in Parquet -> feature vectors."""
+"""Rules extract_features / extract_held_out_features: images in Parquet -> feature vectors."""
 
 from vpce.io import log_to_file
 from vpce.steps.features import extract_features

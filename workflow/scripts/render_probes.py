@@ -1,7 +1,10 @@
-"""Rule render_probes: render one probe set in one arena to Parquet."""
+"""Rule render_probes: every probe render of the run, each to its Parquet file."""
 
 from vpce.io import log_to_file
-from vpce.steps.simulation import render_probes
+from vpce.steps.simulation import render_probe_sets
 
 log_to_file(snakemake.log[0])
-render_probes(snakemake.input.arena, snakemake.input.probes, dict(snakemake.params), snakemake.output[0])
+render_probe_sets(
+    list(zip(snakemake.input.arenas, snakemake.input.probes, snakemake.output, strict=True)),
+    dict(snakemake.params),
+)

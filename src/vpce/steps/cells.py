@@ -112,6 +112,13 @@ def encode(cells_file: str, features_file: str, observations_file: str | None, o
     write_table(output, activations_table(cells_file, features_file, keep))
 
 
+def encode_each(encodings: list[tuple[str, str, str]]) -> None:
+    """Each (cells, features, output) in turn: all probe activations of a seed in one job,
+    as each takes about a job's start-up."""
+    for cells_file, features_file, output in encodings:
+        encode(cells_file, features_file, None, output)
+
+
 def quality_table(rows: list[dict]) -> pd.DataFrame:
     """Table 1 rows, sorted by model; with a clustering column when any model has one."""
     table = with_clustering_column(pd.DataFrame(rows))

@@ -57,8 +57,11 @@ def spatial_encoding_rows(groups_file: str, activations_file: str, model: dict) 
     return with_model_columns_first(spatial_encoding(groups, *read_activations(activations_file)), model)
 
 
-def spatial_encoding_table(groups_file: str, activations_file: str, model: dict, output: str) -> None:
-    write_csv(output, spatial_encoding_rows(groups_file, activations_file, model))
+def spatial_encoding_tables(groups_file: str, models: list[tuple[dict, str, str]]) -> None:
+    """Table 2 rows of each (model, activations file, output) of one arena: one job for its
+    models, as each takes about a job's start-up."""
+    for model, activations_file, output in models:
+        write_csv(output, spatial_encoding_rows(groups_file, activations_file, model))
 
 
 def concat_tables(tables: list[str], output: str) -> None:

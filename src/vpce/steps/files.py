@@ -29,11 +29,17 @@ def read_yaml(path: str):
 def model_of(wildcards) -> dict:
     """A per-model job's model: its arena, method, k (and clustering, when not k-means) and
     seed, recorded in what it writes. The `k` wildcard is the model's label."""
-    k, clustering = parse_model_label(wildcards.k)
-    model = {"arena": wildcards.arena, "method": wildcards.method, "k": k}
+    return labelled_model(wildcards.arena, wildcards.method, wildcards.k, wildcards.seed)
+
+
+def labelled_model(arena: str, method: str, label: str, seed) -> dict:
+    """The model of an arena, a method and a model label (k, and the clustering when not
+    k-means), in one seed."""
+    k, clustering = parse_model_label(label)
+    model = {"arena": arena, "method": method, "k": k}
     if clustering != KMEANS:
         model[CLUSTERING] = clustering
-    return {**model, "seed": int(wildcards.seed)}
+    return {**model, "seed": int(seed)}
 
 
 def clustering_of(model: dict) -> str:

@@ -127,6 +127,13 @@ def render_probes(arena_file: str, probe_file: str, params: dict, output: str) -
     write_parquet_batches(output, *probe_observations(arena_file, probe_file, params))
 
 
+def render_probe_sets(renders: list[tuple[str, str, str]], params: dict) -> None:
+    """Each (arena file, probe file, output) in turn: all probe renders in one job, as each
+    takes about a job's start-up."""
+    for arena_file, probe_file, output in renders:
+        render_probes(arena_file, probe_file, params, output)
+
+
 def _closing(simulator: Simulator, batches):
     with simulator:
         yield from batches

@@ -1,0 +1,12 @@
+"""Rule extract_probe_features: every probe render's feature vectors, by its method."""
+
+from vpce.io import log_to_file
+from vpce.steps.features import extract_each
+
+log_to_file(snakemake.log[0])
+extract_each(
+    list(zip(snakemake.input, snakemake.params.methods, snakemake.output, strict=True)),
+    options={method: dict(options) for method, options in snakemake.params.options.items()},
+    threads=snakemake.params.threads,
+    batch_size=snakemake.params.read_batch_size,
+)
