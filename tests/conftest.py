@@ -64,20 +64,16 @@ def make_workdir(path: Path, config: dict) -> Path:
     return path
 
 
+def snakemake_command(workdir: Path, *args: str) -> tuple[list[str], dict]:
+    """(command, environment) of Snakemake on the repository's workflow in `workdir`, with its
+    config.yaml, on 2 cores."""
+    command = [str(SNAKEMAKE), "--snakefile", str(REPO / "Snakefile"), "--directory", str(workdir)]
+    command += ["--configfile", str(workdir / "config.yaml"), "--cores", "2", *args]
+    return command, {**os.environ, "PYTHONHASHSEED": "0"}
+
+
 def run_snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
-    command = [
-        str(SNAKEMAKE),
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(workdir),
-        "--configfile",
-        str(workdir / "config.yaml"),
-        "--cores",
-        "2",
-        *args,
-    ]
-    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    command, env = snakemake_command(workdir, *args)
     result = subprocess.run(command, capture_output=True, text=True, env=env)
     if check and result.returncode != 0:
         raise AssertionError(f"snakemake failed ({result.returncode}):\n{result.stdout}\n{result.stderr}")

@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from conftest import REPO, SNAKEMAKE, copy_of_smoke_run, make_workdir, run_snakemake, seed_dir
+from conftest import copy_of_smoke_run, make_workdir, run_snakemake, seed_dir, snakemake_command
 
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_b")]
 
@@ -21,18 +21,7 @@ def start_killed_run(workdir, wait_for):
     import signal
     import time
 
-    command = [
-        str(SNAKEMAKE),
-        "--snakefile",
-        str(REPO / "Snakefile"),
-        "--directory",
-        str(workdir),
-        "--configfile",
-        str(workdir / "config.yaml"),
-        "--cores",
-        "2",
-    ]
-    env = {**os.environ, "PYTHONHASHSEED": "0"}
+    command, env = snakemake_command(workdir)
     process = subprocess.Popen(
         command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True, env=env
     )
