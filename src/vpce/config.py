@@ -229,15 +229,18 @@ def primary_condition(experiment: dict) -> str:
     return "after" if "after" in experiment else "before"
 
 
+def experiment_renders(experiment: dict) -> list[tuple[str, str]]:
+    """(arena, probe set) of every probe render one wall experiment reads: each probe role's
+    set, in each condition's arena."""
+    return [
+        (arena, experiment[key]) for _, key in PROBE_FILES.values() for arena in wall_conditions(experiment).values()
+    ]
+
+
 def probe_renders(config: dict) -> list[tuple[str, str]]:
     """(arena, probe set) pairs that some wall experiment reads, in `probes` order: a render
     nothing reads is not scheduled, so a config that drops experiments drops their renders."""
-    used = {
-        (arena, experiment[key])
-        for experiment in config["wall_experiments"].values()
-        for _, key in PROBE_FILES.values()
-        for arena in wall_conditions(experiment).values()
-    }
+    used = {render for experiment in config["wall_experiments"].values() for render in experiment_renders(experiment)}
     return [(arena, probe) for probe, arenas in config["probes"].items() for arena in arenas if (arena, probe) in used]
 
 
@@ -245,12 +248,11 @@ def probe_encodings(config: dict) -> list[tuple[str, str, int, str, str]]:
     """(cells arena, method, k, probe arena, probe set): every probe render a wall experiment
     encodes with its cells, in `probe_renders` order and each once (two experiments can
     share a model and a render)."""
-    encodings = {}
-    for experiment in config["wall_experiments"].values():
-        model = (experiment["cells_arena"], experiment["method"], experiment["k"])
-        for _, key in PROBE_FILES.values():
-            for arena in wall_conditions(experiment).values():
-                encodings[(*model, arena, experiment[key])] = None
+    encodings = {
+        (experiment["cells_arena"], experiment["method"], experiment["k"], *render): None
+        for experiment in config["wall_experiments"].values()
+        for render in experiment_renders(experiment)
+    }
     order = {render: index for index, render in enumerate(probe_renders(config))}
     return sorted(encodings, key=lambda encoding: (order[encoding[3:]], encoding[:3]))
 

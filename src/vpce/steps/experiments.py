@@ -51,17 +51,14 @@ def draw_spatial_groups(
     write_table(output, spatial_groups(observations_file, spec, seed, arena, stream_name))
 
 
-def spatial_encoding_rows(groups_file: str, activations_file: str, model: dict) -> pd.DataFrame:
-    """Table 2 rows of one model (`model`: its arena, method and k, and its clustering if not k-means)."""
-    groups = pq.read_table(groups_file).to_pandas()
-    return with_model_columns_first(spatial_encoding(groups, *read_activations(activations_file)), model)
-
-
 def spatial_encoding_tables(groups_file: str, models: list[tuple[dict, str, str]]) -> None:
-    """Table 2 rows of each (model, activations file, output) of one arena: one job for its
-    models, as each takes about a job's start-up."""
+    """Table 2 rows of each (model, activations file, output) of one arena, on the arena's
+    groups (`model`: its arena, method and k, and its clustering if not k-means): one job for
+    its models, as each takes about a job's start-up."""
+    groups = pq.read_table(groups_file).to_pandas()
     for model, activations_file, output in models:
-        write_csv(output, spatial_encoding_rows(groups_file, activations_file, model))
+        rows = spatial_encoding(groups, *read_activations(activations_file))
+        write_csv(output, with_model_columns_first(rows, model))
 
 
 def concat_tables(tables: list[str], output: str) -> None:
