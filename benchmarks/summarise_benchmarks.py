@@ -3,7 +3,7 @@
 Usage: .venv/bin/python benchmarks/summarise_benchmarks.py [results]
 
 Reads every `benchmarks/<rule>/<job>.tsv` below the folder (the shared ones and each
-seed's).
+seed's), and `benchmarks/<rule>.tsv` of the rules that run one job for all their files.
 
 Prints one row per rule: jobs, total wall seconds, the largest max RSS of its jobs (MB)
 and its share of the summed job time (jobs run two at a time under --cores 2, so the
@@ -20,11 +20,11 @@ import pandas as pd
 
 def summarise(folder: Path) -> pd.DataFrame:
     rows = []
-    for path in sorted(folder.rglob("benchmarks/*/*.tsv")):
+    per_job = [(path, path.parent.name) for path in folder.rglob("benchmarks/*/*.tsv")]
+    one_job = [(path, path.stem) for path in folder.rglob("benchmarks/*.tsv")]
+    for path, rule in sorted(per_job + one_job):
         bench = pd.read_csv(path, sep="\t")
-        rows.append(
-            {"rule": path.parent.name, "job": path.stem, "s": bench["s"].iloc[-1], "max_rss": bench["max_rss"].iloc[-1]}
-        )
+        rows.append({"rule": rule, "job": str(path), "s": bench["s"].iloc[-1], "max_rss": bench["max_rss"].iloc[-1]})
     jobs = pd.DataFrame(rows)
     table = jobs.groupby("rule").agg(jobs=("job", "count"), wall_s=("s", "sum"), max_rss_mb=("max_rss", "max"))
     table["share"] = table["wall_s"] / table["wall_s"].sum()

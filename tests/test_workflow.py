@@ -482,9 +482,11 @@ def test_clean_checkout_dry_run_lists_every_job(tmp_path, smoke_config):
     assert "export_nwb" not in text  # export.nwb is off by default: it schedules nothing
     jobs = dict(line.split() for line in text.splitlines() if re.fullmatch(r"\w+\s+\d+", line.strip()))
     assert jobs["summarise_replicates"] == "1"  # every across-seed table in one job
-    # The probes' renders, features and (per seed) activations in one job each, Table 2 in
-    # one per arena: each file takes about a job's start-up (README, logs and benchmarks).
+    # The probes' renders, features and (per seed) activations and wall experiments in one
+    # job each, the arena drawings in one, Table 2 in one per arena: each file takes about
+    # a job's start-up (README, logs and benchmarks).
     assert jobs["render_probes"] == jobs["extract_probe_features"] == jobs["encode_probes"] == "1"
+    assert jobs["draw_arena"] == jobs["wall_experiment"] == "1"  # every drawing; every wall experiment
     assert jobs["spatial_encoding"] == str(len(smoke_config["cells"]["arenas"]))
 
 

@@ -421,12 +421,18 @@ def wall_experiment_inputs(wildcards):
     return wall_files(wildcards, wildcards.experiment)
 
 
+def all_wall_experiment_inputs(wildcards):
+    """Every wall experiment's probe files, keyed `<experiment>.<key>`."""
+    return {
+        f"{name}.{key}": path
+        for name in WALL_EXPERIMENTS
+        for key, path in wall_files(wildcards, name).items()
+    }
+
+
 def wall_figure_inputs(wildcards):
-    inputs = {}
+    inputs = all_wall_experiment_inputs(wildcards)
     for name in WALL_EXPERIMENTS:
-        inputs.update(
-            {f"{name}.{key}": path for key, path in wall_files(wildcards, name).items()}
-        )
         inputs[f"{name}.values"] = (
             f"{run_dir(wildcards)}/experiments/walls/{name}.values.parquet"
         )

@@ -91,24 +91,36 @@ rule grouping_figure:
         "../scripts/grouping_figure.py"
 
 
-rule wall_experiment:
-    """Paper 4.4-4.5: same- vs opposite-side similarity of probe activations, t-tests."""
-    input:
-        unpack(wall_experiment_inputs),
-    output:
-        values=f"{RUN}/experiments/walls/{{experiment}}.values.parquet",
-        tests=f"{RUN}/experiments/walls/{{experiment}}.tests.csv",
-    log:
-        f"{RUN_LOGS}/wall_experiment/{{experiment}}.log",
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    params:
-        seed=lambda wildcards: int(wildcards.seed),
-        experiment=lambda wildcards: config["wall_experiments"][wildcards.experiment],
-    script:
-        "../scripts/wall_experiment.py"
+if WALL_EXPERIMENTS:
+
+    rule wall_experiment:
+        """Paper 4.4-4.5: same- vs opposite-side similarity of probe activations, t-tests,
+        for every wall experiment (one job per seed, as each takes about a job's start-up).
+        """
+        input:
+            unpack(all_wall_experiment_inputs),
+        output:
+            values=expand(
+                f"{RUN}/experiments/walls/{{experiment}}.values.parquet",
+                experiment=WALL_EXPERIMENTS,
+                allow_missing=True,
+            ),
+            tests=expand(
+                f"{RUN}/experiments/walls/{{experiment}}.tests.csv",
+                experiment=WALL_EXPERIMENTS,
+                allow_missing=True,
+            ),
+        log:
+            f"{RUN_LOGS}/wall_experiment.log",
+        threads: 1
+        resources:
+            mem_mb=1000,
+            runtime=5,
+        params:
+            seed=lambda wildcards: int(wildcards.seed),
+            experiments=config["wall_experiments"],
+        script:
+            "../scripts/wall_experiment.py"
 
 
 rule wall_tests_table:

@@ -133,25 +133,31 @@ if PROBE_RENDERS:
             "../scripts/render_probes.py"
 
 
-rule draw_arena:
-    """Top view of one arena: perimeter, walls and landmarks in their colours."""
-    input:
-        arena=arena_file,
-    output:
-        report(
-            f"{RESULTS}/figures/arenas/{{arena}}.png",
-            caption="../report/arena.rst",
-            category="Arenas",
-            labels={"arena": "{arena}"},
-        ),
-    log:
-        f"{LOGS}/draw_arena/{{arena}}.log",
-    threads: 1
-    resources:
-        mem_mb=500,
-        runtime=5,
-    script:
-        "../scripts/draw_arena.py"
+if DRAWN_ARENAS:
+
+    rule draw_arena:
+        """Top view of every arena with an arena file: perimeter, walls and landmarks in
+        their colours (one job, as each drawing takes about a job's start-up)."""
+        input:
+            arenas=[source_arena_file(config, arena) for arena in DRAWN_ARENAS],
+        output:
+            [
+                report(
+                    f"{RESULTS}/figures/arenas/{arena}.png",
+                    caption="../report/arena.rst",
+                    category="Arenas",
+                    labels={"arena": arena},
+                )
+                for arena in DRAWN_ARENAS
+            ],
+        log:
+            f"{LOGS}/draw_arena.log",
+        threads: 1
+        resources:
+            mem_mb=500,
+            runtime=5,
+        script:
+            "../scripts/draw_arena.py"
 
 
 rule arena_views:

@@ -1,7 +1,7 @@
-"""Rule draw_arena: top view of one arena."""
+"""Rule draw_arena: the top view of every drawn arena, each to its PNG."""
 
 from vpce.io import log_to_file
-from vpce.steps.simulation import draw_arena
+from vpce.steps.simulation import draw_arenas
 
 log_to_file(snakemake.log[0])
-draw_arena(snakemake.input.arena, snakemake.output[0])
+draw_arenas(list(zip(snakemake.input.arenas, snakemake.output, strict=True)))

@@ -1,14 +1,13 @@
-"""Rule wall_experiment: same- vs opposite-side similarities and tests of one experiment."""
+"""Rule wall_experiment: same- vs opposite-side similarities and tests of every wall experiment."""
 
 from vpce.io import log_to_file
-from vpce.steps.experiments import wall_experiment
+from vpce.steps.experiments import wall_experiments
 
 log_to_file(snakemake.log[0])
-wall_experiment(
-    snakemake.wildcards.experiment,
-    snakemake.params.experiment,
+wall_experiments(
+    snakemake.params.experiments,
     dict(snakemake.input.items()),
     snakemake.params.seed,
-    snakemake.output["values"],
-    snakemake.output.tests,
+    list(snakemake.output["values"]),
+    list(snakemake.output.tests),
 )

@@ -112,6 +112,16 @@ def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_
     write_csv(tests_output, tests)
 
 
+def wall_experiments(
+    experiments: dict, files: dict, seed: int, values_outputs: list[str], tests_outputs: list[str]
+) -> None:
+    """Every wall experiment in turn (files keyed `<experiment>.<key>`, the keys of
+    `wall_experiment`): all of them in one job, as each takes about a job's start-up."""
+    for name, values_output, tests_output in zip(experiments, values_outputs, tests_outputs, strict=True):
+        own = {key.removeprefix(f"{name}."): path for key, path in files.items() if key.startswith(f"{name}.")}
+        wall_experiment(name, experiments[name], own, seed, values_output, tests_output)
+
+
 def wall_tests_table(tests_files: list[str], published_file: str, output: str) -> None:
     """Every wall experiment's tests, with the paper's effects (`published_file`) beside them;
     a config without wall experiments gets the table's header only."""

@@ -139,10 +139,13 @@ def _closing(simulator: Simulator, batches):
         yield from batches
 
 
-def draw_arena(arena_file: str, output: str) -> None:
+def draw_arenas(drawings: list[tuple[str, str]]) -> None:
+    """Each (arena file, output) in turn: every arena drawing in one job, as each takes
+    about a job's start-up."""
     from vpce.figures import arena_figure, save_figure
 
-    save_figure(arena_figure(load_arena(arena_file)), output)
+    for arena_file, output in drawings:
+        save_figure(arena_figure(load_arena(arena_file)), output)
 
 
 def arena_views(arena_file: str | None, observations_file: str, output: str) -> None:
