@@ -14,6 +14,12 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 SMOKE_CONFIG = REPO / "tests" / "smoke" / "config.yaml"
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+# The two worker processes run DAG tests side by side, each Snakemake on 2 cores, so the
+# cores are oversubscribed by design. OpenMP threads (torch's, scikit-learn's) that spin
+# while they wait would take the CPU the other worker needs; waiting passively changes
+# only what an idle thread does, not how the work is split, so no result changes. Set
+# before torch loads, and inherited by every Snakemake run the tests start.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
 def pytest_collection_modifyitems(items):
