@@ -3,6 +3,7 @@ deployment."""
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import re
 import subprocess
@@ -285,59 +286,42 @@ def test_bf16_features_stay_within_the_stated_tolerance_of_the_fp32_reference(sm
     """`precision: auto` runs bf16 where the device has it natively and fp32 elsewhere, so two
     hosts can give different features. Both precisions forced on the CPU (bf16 emulated
     where not native) at the paper's 224 px network input, on the smoke run's open-arena
-    images, against the README's tolerance: every bf16 feature within cosine 0.98 of fp32
-    (median 0.995), the same strongest cell for at least 95 % of the images and Table 2's
-    cosine and Pearson means within 0.06 (measured: up to 0.051 over the four smoke CNN
-    models), with cells formed here as `fit_cells` forms them, on the fp32 features. The
-    run's own features (at the smoke config's input size) are the forced run of the
+    evaluation images (those Table 2 and the decoders read), against the README's
+    tolerance: every bf16 feature within cosine 0.98 of fp32 (median 0.995), the same
+    strongest cell for at least 95 % of the images and Table 2's cosine and Pearson means
+    within 0.06, for each k, with cells formed as `fit_cells` forms them on the fp32
+    formation features (`benchmarks/bf16_tolerance.py`, which prints the README's numbers).
+    The run's own features (at the smoke config's input size) are the forced run of the
     precision `auto` chose, byte for byte."""
-    from vpce.analysis.experiments import spatial_encoding
     from vpce.encoding.features import make_extractor
     from vpce.encoding.features.cnn.runtime import resolve_device, resolve_precision
-    from vpce.encoding.place_cells import VisualPlaceCells
-    from vpce.seeds import integer_seed
 
     workdir, config = smoke_run
-    model = config["spatial_encoding"]["figure"]
-    base = seed_dir(workdir, config) / model["arena"]
+    seed, arena = config["seeds"][0], config["spatial_encoding"]["figure"]["arena"]
+    base = seed_dir(workdir, config) / arena
     features_file = base / "features/cnn.parquet"
     recorded = read_metadata(features_file)["extractor"]
-    columns = ["obs_id", "stop", "rgb_png", "split"]
-    observations = pq.read_table(base / "observations.parquet", columns=columns).to_pandas()
-    obs_ids, run_features = read_vectors(features_file, "feature")
-    assert np.array_equal(obs_ids, observations["obs_id"].to_numpy())
-    pixels = np.stack([decode_rgb_png(png) for png in observations["rgb_png"]])
-
-    def forced(precision, **options):
-        settings = {**config["features"]["cnn"], "backbone": recorded["backbone"], "device": "cpu", **options}
-        extractor = make_extractor("cnn", {**settings, "precision": precision}, threads=config["features"]["threads"])
-        return extractor.transform(pixels)
-
     device = resolve_device("auto")
     assert recorded["precision"] == resolve_precision("auto", device)
+    observations = pq.read_table(base / "observations.parquet", columns=["obs_id", "rgb_png", "split"]).to_pandas()
     if device.type == "cpu":
-        assert forced(recorded["precision"]).tobytes() == run_features.tobytes()
-    reference, bf16 = forced("fp32", input_size=224), forced("bf16", input_size=224)
-    assert not np.array_equal(reference, bf16)  # bf16 really ran
-    cosine = np.sum(reference * bf16, axis=1) / (np.linalg.norm(reference, axis=1) * np.linalg.norm(bf16, axis=1))
-    assert cosine.min() >= 0.98 and np.median(cosine) >= 0.995, (cosine.min(), np.median(cosine))
-    formation = (observations["split"] == "formation").to_numpy()
-    options = {key: config["cells"][key] for key in ("alpha", "normalize", "n_init", "max_iter", "tol")}
-    random_state = integer_seed(config["seeds"][0], "kmeans", model["arena"], "cnn", str(model["k"]))
-    cells = VisualPlaceCells(n_cells=model["k"], random_state=random_state, **options)
-    cells.fit(reference[formation], stop=observations["stop"].to_numpy()[formation])
-    same_cell = cells.transform(reference).argmax(axis=1) == cells.transform(bf16).argmax(axis=1)
-    assert same_cell.mean() >= 0.95, same_cell.mean()
-    groups = pq.read_table(base / "experiments/spatial_groups.parquet").to_pandas()
-    evaluation = (observations["split"] == "evaluation").to_numpy()
-    tables = [
-        spatial_encoding(groups, obs_ids[evaluation], cells.transform(features[evaluation])).set_index(
-            ["grouping", "metric", "pairs"]
-        )["mean"]
-        for features in (bf16, reference)
-    ]
-    difference = (tables[0] - tables[1]).abs().drop("euclidean", level="metric")
-    assert difference.max() <= 0.06, difference.sort_values().tail()
+        obs_ids, run_features = read_vectors(features_file, "feature")
+        assert np.array_equal(obs_ids, observations["obs_id"].to_numpy())
+        pixels = np.stack([decode_rgb_png(png) for png in observations["rgb_png"]])
+        settings = {**config["features"]["cnn"], "backbone": recorded["backbone"], "precision": recorded["precision"]}
+        extractor = make_extractor("cnn", {**settings, "device": "cpu"}, threads=config["features"]["threads"])
+        assert extractor.transform(pixels).tobytes() == run_features.tobytes()
+
+    spec = importlib.util.spec_from_file_location("bf16_tolerance", REPO / "benchmarks/bf16_tolerance.py")
+    bf16_tolerance = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bf16_tolerance)
+    measured = bf16_tolerance.compare_precisions(base, config, seed, arena).set_index("k")
+    assert list(measured.index) == config["cells"]["k"]
+    assert (measured["images"] == (observations["split"] == "evaluation").sum()).all()
+    assert (measured["identical_features"] == 0).all()  # bf16 really ran
+    assert (measured["cosine_min"] >= 0.98).all() and (measured["cosine_median"] >= 0.995).all(), measured
+    assert (measured["same_strongest_cell"] >= 0.95).all(), measured
+    assert (measured[["table2_cosine", "table2_pearson"]] <= 0.06).all(axis=None), measured
 
 
 def test_nwb_export_runs_only_its_own_jobs_and_its_files_pass_the_inspector(smoke_run, tmp_path):
