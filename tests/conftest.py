@@ -18,7 +18,8 @@ SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 # cores are oversubscribed by design. OpenMP threads (torch's, scikit-learn's) that spin
 # while they wait would take the CPU the other worker needs; waiting passively changes
 # only what an idle thread does, not how the work is split, so no result changes. Set
-# before torch loads, and inherited by every Snakemake run the tests start.
+# before torch loads, and inherited by every Snakemake run the tests start
+# (`benchmarks/bench_wait_policy.py` measures what it saves).
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 
