@@ -27,6 +27,8 @@ import pyarrow.parquet as pq
 import yaml
 
 from vpce.analysis.experiments import METRICS, spatial_encoding
+from vpce.config import fit_options, stream_name
+from vpce.encoding.clusterings import KMEANS
 from vpce.encoding.features import make_extractor
 from vpce.encoding.place_cells import VisualPlaceCells
 from vpce.io import decode_rgb_png, read_metadata
@@ -66,11 +68,10 @@ def compare_precisions(branch: Path, config: dict, seed: int, arena: str, images
     groups = pq.read_table(branch / "experiments/spatial_groups.parquet").to_pandas()
     obs_ids = observations["obs_id"].to_numpy()
     evaluated = evaluation[compared]  # the compared images that Table 2 reads
-    options = {key: config["cells"][key] for key in ("alpha", "normalize", "n_init", "max_iter", "tol")}
     rows = []
     for k in config["cells"]["k"]:
-        random_state = integer_seed(seed, "kmeans", arena, "cnn", str(k))
-        cells = VisualPlaceCells(n_cells=k, random_state=random_state, **options)
+        random_state = integer_seed(seed, KMEANS, stream_name(config, arena), "cnn", str(k))  # as fit_random_state
+        cells = VisualPlaceCells(n_cells=k, random_state=random_state, **fit_options(config))
         cells.fit(reference[formation], stop=observations["stop"].to_numpy()[formation])
         fp32_cells, bf16_cells = cells.transform(reference_compared), cells.transform(bf16)
         same = fp32_cells.argmax(axis=1) == bf16_cells.argmax(axis=1)

@@ -70,6 +70,12 @@ def stream_name(config: dict, name: str) -> str:
     return name
 
 
+def fit_options(config: dict) -> dict:
+    """The `cells` settings every fit passes to `VisualPlaceCells` (the other `cells` keys
+    say which models to fit and with how many threads)."""
+    return {key: config["cells"][key] for key in ("alpha", "normalize", "n_init", "max_iter", "tol")}
+
+
 def has_held_out_walk(config: dict, name: str) -> bool:
     """Whether decoding gets a held-out walk of the source: simulated, or a dataset's `held_out`."""
     if not config["analysis"]["held_out_walk"]:

@@ -21,10 +21,7 @@ rule fit_cells:
         mem_mb=3000,
         runtime=30,
     params:
-        options={
-            key: config["cells"][key]
-            for key in ("alpha", "normalize", "n_init", "max_iter", "tol")
-        },
+        options=fit_options(config),
         random_state=fit_random_state,
     script:
         "../scripts/fit_cells.py"

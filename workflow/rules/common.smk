@@ -4,6 +4,7 @@ from vpce.config import (
     arena_path,
     compared_model_labels,
     extra_clusterings,
+    fit_options,
     has_held_out_walk,
     is_dataset,
     model_config_sha256,

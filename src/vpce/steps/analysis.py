@@ -37,6 +37,7 @@ from vpce.encoding.clusterings import KMEANS
 from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
+    files_under,
     kmeans_rows,
     load_model,
     model_columns,
@@ -322,7 +323,7 @@ def clustering_claims(
     rows = []
     for source in sources:
         arena, method = source.split(".")
-        walk = {key.removeprefix(f"{source}."): path for key, path in files.items() if key.startswith(f"{source}.")}
+        walk = files_under(files, source)
         model = {"seed": seed, "method": method}
         for row in _source_claims(walk, labels, decoder_spec(decoders[arena]), model, stream_names[arena]):
             rows.append({"arena": arena, "method": method} | row)

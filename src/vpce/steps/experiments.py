@@ -16,6 +16,7 @@ from vpce.io import frame_table, read_metadata, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
     evaluation_poses,
+    files_under,
     probe_activations,
     read_activations,
     read_poses,
@@ -118,8 +119,7 @@ def wall_experiments(
     """Every wall experiment in turn (files keyed `<experiment>.<key>`, the keys of
     `wall_experiment`): all of them in one job, as each takes about a job's start-up."""
     for name, values_output, tests_output in zip(experiments, values_outputs, tests_outputs, strict=True):
-        own = {key.removeprefix(f"{name}."): path for key, path in files.items() if key.startswith(f"{name}.")}
-        wall_experiment(name, experiments[name], own, seed, values_output, tests_output)
+        wall_experiment(name, experiments[name], files_under(files, name), seed, values_output, tests_output)
 
 
 def wall_tests_table(tests_files: list[str], published_file: str, output: str) -> None:

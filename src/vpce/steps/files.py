@@ -20,6 +20,12 @@ MODEL_COLUMNS = ("arena", "method", "k")
 CLUSTERING = "clustering"
 
 
+def files_under(files: dict, prefix: str) -> dict:
+    """The inputs of one group of a job that reads several (its keys `<prefix>.<key>`, as the
+    workflow names them), keyed by `<key>`."""
+    return {key.removeprefix(f"{prefix}."): path for key, path in files.items() if key.startswith(f"{prefix}.")}
+
+
 def read_yaml(path: str):
     """A YAML resource the workflow reads (published values, literature)."""
     with open(path) as handle:
