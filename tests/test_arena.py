@@ -148,3 +148,30 @@ def test_overlapping_landmarks(walls_doc):
     walls_doc["landmarks"][1]["position"] = [0.95 * x, 0.95 * y + 0.05]  # 0.13 m away, radii 0.2 each
     with pytest.raises(ArenaError, match="overlap"):
         arena_from_dict(walls_doc)
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_the_arena_figures_wall_labels_do_not_overlap(repo, name):
+    """Each wall's name is drawn just past its end: crossing walls (the walled arena's
+    diagonals) share a midpoint, where labels at the middle overlapped."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from vpce.figures import arena_figure
+
+    arena = load_arena(repo / f"resources/arenas/{name}.yaml")
+    figure = arena_figure(arena)
+    renderer = figure.canvas.get_renderer()
+    labels = [text for text in figure.axes[0].texts if text.get_text() in {wall.name for wall in arena.walls}]
+    assert len(labels) == len(arena.walls)
+    boxes = [label.get_window_extent(renderer) for label in labels]
+    overlapping = [
+        (labels[i].get_text(), labels[j].get_text())
+        for i in range(len(boxes))
+        for j in range(i + 1, len(boxes))
+        if boxes[i].overlaps(boxes[j])
+    ]
+    plt.close(figure)
+    assert not overlapping, overlapping

@@ -50,8 +50,19 @@ def arena_figure(arena: Arena):
     fig, ax = plt.subplots(figsize=(5, 5))
     draw_arena(ax, arena)
     for wall in arena.walls:
-        label_at = 0.75 * np.array(wall.start) + 0.25 * np.array(wall.end)
-        ax.annotate(wall.name, label_at, fontsize=7, ha="center", va="bottom", color="0.2")
+        # Just past the wall's end, along it: walls that cross (the walled arena's diagonals)
+        # share a midpoint but not an end, so their labels stay apart.
+        end = np.array(wall.end)
+        direction = (end - np.array(wall.start)) / np.linalg.norm(end - np.array(wall.start))
+        dx, dy = np.round(direction, 6)
+        ax.annotate(
+            wall.name,
+            end + 0.08 * direction,
+            fontsize=7,
+            ha="left" if dx > 0 else "right" if dx < 0 else "center",
+            va="bottom" if dy > 0 else "top" if dy < 0 else "center",
+            color="0.2",
+        )
     ax.set_title(f"arena: {arena.name}")
     return fig
 
