@@ -39,6 +39,21 @@ def test_lidar_reads_landmark_distance(open_arena):
     assert ranges[0] == pytest.approx(math.hypot(*red.position) - red.radius, abs=0.01)
 
 
+def test_lidar_ranges_are_the_same_on_any_number_of_threads(walls):
+    """The simulate rule casts its exploration's rays on its job's threads: every range must
+    be the one a single thread gives, bit for bit, or the walk would depend on the host."""
+    positions = np.random.default_rng(0).uniform(-2.0, 2.0, size=(40, 2))
+    scans = {}
+    for threads in (1, 2, 3):
+        with Simulator(walls, CameraSpec(width=8, height=8), LidarSpec(), scan_threads=threads) as sim:
+            scans[threads] = np.array([sim.scan(x, y) for x, y in positions])
+    assert (scans[1] < LidarSpec().max_range).any()
+    np.testing.assert_array_equal(scans[2], scans[1])
+    np.testing.assert_array_equal(scans[3], scans[1])
+    with pytest.raises(ValueError, match="scan_threads must be at least 1, not 0"):
+        Simulator(walls, CameraSpec(width=8, height=8), LidarSpec(), scan_threads=0)
+
+
 def test_wall_between_two_points_blocks_the_move(walls, open_arena):
     spec = ExplorationSpec()
     south = 6  # heading 3 pi / 2

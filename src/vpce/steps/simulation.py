@@ -64,14 +64,15 @@ def software_versions() -> dict:
 
 def simulated_observations(arena_file: str, params: dict, walk: str = "fitted", processes: int = 1):
     """Explore the arena with the seeded policy; return the schema and a generator of rendered
-    batches (rendered by `processes` worker processes when more than one).
+    batches (rendered by `processes` worker processes when more than one; the exploration
+    before them casts its LiDAR rays on as many threads).
 
     The `held_out` walk (an independent exploration, for decoding) has no formation split:
     every row's split is `held_out`.
     """
     arena = load_arena(arena_file)
     camera, lidar, spec = camera_spec(params), lidar_spec(params), exploration_spec(params)
-    simulator = Simulator(arena, camera, lidar)
+    simulator = Simulator(arena, camera, lidar, scan_threads=processes)
     _, trace, summary = explore_arena(arena, simulator.scan, spec, params["seed"], walk)
     poses = observation_table(
         trace.stops, params["exploration"]["formation_fraction"], stream(params["seed"], "split", arena.name)

@@ -115,10 +115,25 @@ class Lighting:
 
 
 class Simulator:
-    """One arena loaded in its own pybullet DIRECT client; use as a context manager."""
+    """One arena loaded in its own pybullet DIRECT client; use as a context manager.
 
-    def __init__(self, arena: Arena, camera: CameraSpec, lidar: LidarSpec, lighting: Lighting = Lighting()):
+    `scan_threads`: threads of pybullet's batched ray test per LiDAR scan. Each ray is cast
+    on its own, so the ranges are the same at any count (tested); the simulate rule gives
+    the exploration its job's threads, which the render workers only use after it.
+    """
+
+    def __init__(
+        self,
+        arena: Arena,
+        camera: CameraSpec,
+        lidar: LidarSpec,
+        lighting: Lighting = Lighting(),
+        scan_threads: int = 1,
+    ):
+        if scan_threads < 1:
+            raise ValueError(f"scan_threads must be at least 1, not {scan_threads}")
         self.arena, self.camera, self.lidar, self.lighting = arena, camera, lidar, lighting
+        self.scan_threads = scan_threads
         self._client = pybullet.connect(pybullet.DIRECT)
         self._face_normals, self._face_offsets = wall_face_planes(arena.all_walls())
         tops = [0.0, *(wall.height for wall in arena.all_walls()), *(landmark.height for landmark in arena.landmarks)]
@@ -205,6 +220,7 @@ class Simulator:
         hits = pybullet.rayTestBatch(
             np.hstack([starts, z]).tolist(),
             np.hstack([ends, z]).tolist(),
+            numThreads=self.scan_threads,
             physicsClientId=self._client,
         )
         fractions = np.array([1.0 if h[0] < 0 else h[2] for h in hits])
