@@ -52,8 +52,8 @@ def arena_figure(arena: Arena):
     for wall in arena.walls:
         # Just past the wall's end, along it: walls that cross (the walled arena's diagonals)
         # share a midpoint but not an end, so their labels stay apart.
-        end = np.array(wall.end)
-        direction = (end - np.array(wall.start)) / np.linalg.norm(end - np.array(wall.start))
+        start, end = np.array(wall.start), np.array(wall.end)
+        direction = (end - start) / np.linalg.norm(end - start)
         dx, dy = np.round(direction, 6)
         ax.annotate(
             wall.name,
