@@ -6,9 +6,11 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
+from sklearn.cluster import KMeans, kmeans_plusplus
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
+from vpce.encoding.kmeans_seeding import kmeans_plusplus_rows
 from vpce.encoding.place_cells import (
     VisualPlaceCells,
     _k_winners_take_all,
@@ -194,6 +196,50 @@ def test_same_random_state_gives_identical_cells():
     second = VisualPlaceCells(n_cells=6, random_state=7).fit(X)
     np.testing.assert_array_equal(first.cluster_centers_, second.cluster_centers_)
     np.testing.assert_array_equal(first.alpha_, second.alpha_)
+
+
+def appearance_like(n_samples, n_features, seed, n_duplicates=0):
+    """float32 features in clusters of uneven spread, the last rows exact repeats of earlier
+    ones (a robot that sees the same view twice)."""
+    rng = np.random.default_rng(seed)
+    centres = 4.0 * rng.standard_normal((12, n_features))
+    members = rng.integers(len(centres), size=n_samples - n_duplicates)
+    spread = rng.uniform(0.2, 2.0, size=len(centres))[members, None]
+    X = (centres[members] + spread * rng.standard_normal((len(members), n_features)) + 3.0).astype(np.float32)
+    return np.concatenate([X, X[rng.integers(len(X), size=n_duplicates)]])
+
+
+# (samples, features, k, seed): one chunk; several chunks of scikit-learn's float64 copies
+# (1,500 rows of 700 features are 3); k = n; exact repeats of rows
+SEEDING_CASES = [(300, 50, 40, 0), (1500, 700, 30, 3), (40, 6, 40, 2), (400, 16, 120, 11)]
+
+
+@pytest.mark.parametrize(("n_samples", "n_features", "k", "seed"), SEEDING_CASES)
+def test_kmeans_plusplus_rows_are_the_rows_scikit_learn_picks(n_samples, n_features, k, seed):
+    X = appearance_like(n_samples, n_features, seed, n_duplicates=n_samples // 10)
+    centred = X - X.mean(axis=0)
+    _, expected = kmeans_plusplus(centred, k, random_state=seed)
+    np.testing.assert_array_equal(kmeans_plusplus_rows(centred, k, np.random.RandomState(seed)), expected)
+
+
+def test_kmeans_plusplus_rows_refuses_what_scikit_learn_would_not_upcast():
+    with pytest.raises(ValueError, match="float32"):
+        kmeans_plusplus_rows(np.zeros((5, 2)), 2, np.random.RandomState(0))
+
+
+@pytest.mark.parametrize("n_init", [1, 2])
+@pytest.mark.parametrize("order", ["C", "F"])
+@pytest.mark.parametrize("dtype", [np.float32, np.float64])
+def test_kmeans_cells_are_scikit_learns_kmeans_bit_for_bit(dtype, order, n_init):
+    """The seeding found here (float32, one init) or scikit-learn's own (otherwise) gives
+    scikit-learn's k-means exactly: centres, labels, inertia, iterations."""
+    X = np.asarray(appearance_like(1500, 700, seed=5).astype(dtype), order=order)
+    cells = VisualPlaceCells(n_cells=30, n_init=n_init, random_state=9).fit(X)
+    kmeans = KMeans(n_clusters=30, n_init=n_init, random_state=9, algorithm="lloyd", max_iter=300, tol=1e-4).fit(X)
+    assert cells.cluster_centers_.dtype == dtype
+    np.testing.assert_array_equal(cells.cluster_centers_, kmeans.cluster_centers_)
+    np.testing.assert_array_equal(cells.labels_, kmeans.labels_)
+    assert (cells.inertia_, cells.n_iter_) == (kmeans.inertia_, kmeans.n_iter_)
 
 
 def test_clustering_quality_matches_sklearn_and_is_nan_when_undefined():

@@ -43,6 +43,7 @@ from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
 from vpce.encoding.clusterings import CLUSTERINGS
+from vpce.encoding.kmeans_seeding import kmeans_plusplus_rows
 from vpce.io import METADATA_KEY
 
 _ALPHAS = ("max", "mean")
@@ -75,7 +76,9 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
     normalize : {"minmax", "none"}, default="minmax"
         ``"minmax"`` applies eq. 5 per observation; ``"none"`` returns eq. 4 as is.
     n_init, max_iter, tol, random_state
-        Passed to :class:`sklearn.cluster.KMeans` (Lloyd's algorithm). With
+        Passed to :class:`sklearn.cluster.KMeans` (Lloyd's algorithm, k-means++ seeding;
+        for one init of float32 features the seeding's rows are found here, the same as
+        scikit-learn's and faster: :mod:`vpce.encoding.kmeans_seeding`). With
         ``centroids="random-sample"`` only ``random_state`` is used.
     clustering : {"kmeans", "agglomerative", "gmm", "motion"}, default="kmeans"
         How the formation samples are grouped into cells. ``"kmeans"``: k-means (the
@@ -180,6 +183,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             return self._fit_gmm(X)
         kmeans = KMeans(
             n_clusters=self.n_cells,
+            init=self._kmeans_init(X),
             n_init=self.n_init,
             max_iter=self.max_iter,
             tol=self.tol,
@@ -193,6 +197,17 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         self.counts_ = np.bincount(self.labels_, minlength=self.n_cells).astype(np.int64)
         self.alpha_ = self._cell_widths(X)
         return self
+
+    def _kmeans_init(self, X):
+        """What `KMeans` seeds from: scikit-learn's own k-means++, or for a single float32
+        init the rows that it would pick, found faster (`kmeans_plusplus_rows`). `KMeans`
+        seeds on the data minus its column means and subtracts them from rows passed in,
+        so the centres it starts from are the same bit for bit."""
+        if self.n_init != 1 or X.dtype != np.float32:
+            return "k-means++"
+        X = np.ascontiguousarray(X)  # as KMeans copies it, so the means are summed alike
+        rows = kmeans_plusplus_rows(X - X.mean(axis=0), self.n_cells, check_random_state(self.random_state))
+        return X[rows]
 
     def _fit_labels(self, X, labels):
         """Cells from a hard clustering: centroids the members' means, alpha from the members."""
