@@ -10,6 +10,7 @@ from sklearn.cluster import KMeans, kmeans_plusplus
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
 from sklearn.utils.estimator_checks import parametrize_with_checks
 
+from vpce.encoding import kmeans_seeding
 from vpce.encoding.kmeans_seeding import kmeans_plusplus_rows
 from vpce.encoding.place_cells import (
     VisualPlaceCells,
@@ -227,14 +228,22 @@ def test_kmeans_plusplus_rows_refuses_what_scikit_learn_would_not_upcast():
         kmeans_plusplus_rows(np.zeros((5, 2)), 2, np.random.RandomState(0))
 
 
+@pytest.mark.parametrize("copy_budget", ["default", "too small"])
 @pytest.mark.parametrize("n_init", [1, 2])
 @pytest.mark.parametrize("order", ["C", "F"])
 @pytest.mark.parametrize("dtype", [np.float32, np.float64])
-def test_kmeans_cells_are_scikit_learns_kmeans_bit_for_bit(dtype, order, n_init):
-    """The seeding found here (float32, one init) or scikit-learn's own (otherwise) gives
-    scikit-learn's k-means exactly: centres, labels, inertia, iterations."""
+def test_kmeans_cells_are_scikit_learns_kmeans_bit_for_bit(dtype, order, n_init, copy_budget, monkeypatch):
+    """The seeding found here (float32, one init, a float64 copy within its budget) or
+    scikit-learn's own (otherwise) gives scikit-learn's k-means exactly: centres, labels,
+    inertia, iterations."""
+    if copy_budget == "too small":
+        monkeypatch.setattr(kmeans_seeding, "MAX_COPY_BYTES", 1500 * 700 * 8 - 1)
+    calls = []
+    seeding = kmeans_seeding.kmeans_plusplus_rows
+    monkeypatch.setattr(kmeans_seeding, "kmeans_plusplus_rows", lambda *args: calls.append(1) or seeding(*args))
     X = np.asarray(appearance_like(1500, 700, seed=5).astype(dtype), order=order)
     cells = VisualPlaceCells(n_cells=30, n_init=n_init, random_state=9).fit(X)
+    assert len(calls) == (dtype == np.float32 and n_init == 1 and copy_budget == "default")
     kmeans = KMeans(n_clusters=30, n_init=n_init, random_state=9, algorithm="lloyd", max_iter=300, tol=1e-4).fit(X)
     assert cells.cluster_centers_.dtype == dtype
     np.testing.assert_array_equal(cells.cluster_centers_, kmeans.cluster_centers_)

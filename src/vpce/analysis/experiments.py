@@ -37,7 +37,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.spatial.distance import cdist
 
 from vpce.world.headings import heading_difference_deg
 
@@ -72,6 +71,8 @@ def similarity(A, B) -> dict[str, np.ndarray]:
     pattern has cosine NaN; a pair involving a constant pattern has Pearson NaN. These
     are set explicitly (not left to scipy) and no RuntimeWarning escapes.
     """
+    from scipy.spatial.distance import cdist  # here, as in `draw_groups`: the other steps skip scipy.spatial's 0.3 s
+
     A = _as_matrix(A, "A")
     B = _as_matrix(B, "B")
     if A.shape[1] != B.shape[1]:
@@ -180,6 +181,8 @@ def draw_groups(poses: pd.DataFrame, spec: GroupingSpec, rng: np.random.Generato
     n_references_requested, n_references_drawn, n_references_used, n_references_skipped,
     fewer_poses_than_requested and skipped_by_grouping ({grouping: references lacking it}).
     """
+    from scipy.spatial.distance import cdist  # here, as in `similarity`
+
     _require_columns(poses, ["obs_id", "x", "y", "theta"], "poses")
     rng = np.random.default_rng(rng)
     obs_id = poses["obs_id"].to_numpy()

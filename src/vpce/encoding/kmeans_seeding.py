@@ -9,7 +9,9 @@ computed once; each step then runs the same float64 products on the same chunks
 (scikit-learn's chunk size), stores the distances in float32 as scikit-learn does, and
 draws from the random state in the same order, so the chosen rows are the same, bit for
 bit (``tests/test_place_cells.py`` compares them with ``sklearn.cluster.kmeans_plusplus``).
-It holds one float64 copy of the data (8 bytes a value: 308 MB for that matrix).
+It holds one float64 copy of the data (8 bytes a value: 308 MB for that matrix), so it is
+for matrices whose copy fits `MAX_COPY_BYTES`; larger ones are left to scikit-learn, which
+picks the same rows in more time.
 """
 
 import math
@@ -17,6 +19,10 @@ import math
 import numpy as np
 from sklearn.utils import gen_batches
 from sklearn.utils.extmath import row_norms
+
+# 1 GiB: the paper-scale matrices take a third of it; a recording of 18,000 images of
+# multimodal features (7,364 values each) fills it.
+MAX_COPY_BYTES = 2**30
 
 
 def _upcast_chunk_rows(n_rows, n_other_rows, n_features):

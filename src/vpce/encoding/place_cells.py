@@ -42,8 +42,8 @@ from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
+from vpce.encoding import kmeans_seeding
 from vpce.encoding.clusterings import CLUSTERINGS
-from vpce.encoding.kmeans_seeding import kmeans_plusplus_rows
 from vpce.io import METADATA_KEY
 
 _ALPHAS = ("max", "mean")
@@ -200,13 +200,15 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
 
     def _kmeans_init(self, X):
         """What `KMeans` seeds from: scikit-learn's own k-means++, or for a single float32
-        init the rows that it would pick, found faster (`kmeans_plusplus_rows`). `KMeans`
-        seeds on the data minus its column means and subtracts them from rows passed in,
-        so the centres it starts from are the same bit for bit."""
-        if self.n_init != 1 or X.dtype != np.float32:
+        init whose float64 copy fits `MAX_COPY_BYTES` the rows that it would pick, found
+        faster (`kmeans_plusplus_rows`). `KMeans` seeds on the data minus its column means
+        and subtracts them from rows passed in, so it starts from the same centres, bit
+        for bit, either way."""
+        if self.n_init != 1 or X.dtype != np.float32 or X.size * 8 > kmeans_seeding.MAX_COPY_BYTES:
             return "k-means++"
         X = np.ascontiguousarray(X)  # as KMeans copies it, so the means are summed alike
-        rows = kmeans_plusplus_rows(X - X.mean(axis=0), self.n_cells, check_random_state(self.random_state))
+        random_state = check_random_state(self.random_state)
+        rows = kmeans_seeding.kmeans_plusplus_rows(X - X.mean(axis=0), self.n_cells, random_state)
         return X[rows]
 
     def _fit_labels(self, X, labels):
