@@ -8,7 +8,9 @@ import pyarrow.parquet as pq
 import pytest
 from sklearn.cluster import KMeans, kmeans_plusplus
 from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+from sklearn.metrics.pairwise import _euclidean_distances
 from sklearn.utils.estimator_checks import parametrize_with_checks
+from sklearn.utils.extmath import row_norms
 
 from vpce.encoding import kmeans_seeding
 from vpce.encoding.kmeans_seeding import kmeans_plusplus_rows
@@ -223,9 +225,35 @@ def test_kmeans_plusplus_rows_are_the_rows_scikit_learn_picks(n_samples, n_featu
     np.testing.assert_array_equal(kmeans_plusplus_rows(centred, k, np.random.RandomState(seed)), expected)
 
 
-def test_kmeans_plusplus_rows_refuses_what_scikit_learn_would_not_upcast():
+@pytest.mark.parametrize("n_rows", [1, 8])
+def test_seeding_distances_are_scikit_learns_bit_for_bit(n_rows):
+    """The distances a seeding step compares, not only the rows it picks: a last-bit
+    difference would change a pick only rarely. One row (the first centre) and eight (a
+    step's candidates), on data scikit-learn splits into three chunks."""
+    X = appearance_like(1500, 700, seed=4)
+    X -= X.mean(axis=0)
+    rows = np.random.default_rng(1).choice(len(X), size=n_rows, replace=False)
+    data64 = X.astype(np.float64)
+    ours = kmeans_seeding._squared_distances(data64, row_norms(data64, squared=True), rows)
+    theirs = _euclidean_distances(X[rows], X, Y_norm_squared=row_norms(X, squared=True), squared=True)
+    assert ours.dtype == theirs.dtype == np.float32
+    np.testing.assert_array_equal(ours, theirs)
+
+
+def test_kmeans_plusplus_rows_refuses_what_scikit_learn_would_seed_otherwise():
     with pytest.raises(ValueError, match="float32"):
         kmeans_plusplus_rows(np.zeros((5, 2)), 2, np.random.RandomState(0))
+    with pytest.raises(ValueError, match="C order"):
+        kmeans_plusplus_rows(np.zeros((5, 2), dtype=np.float32, order="F"), 2, np.random.RandomState(0))
+
+
+def test_a_random_state_instance_is_drawn_from_as_kmeans_draws_from_it():
+    X = appearance_like(300, 20, seed=6)
+    ours, theirs = np.random.RandomState(3), np.random.RandomState(3)
+    cells = VisualPlaceCells(n_cells=12, random_state=ours).fit(X)
+    kmeans = KMeans(n_clusters=12, n_init=1, random_state=theirs, algorithm="lloyd").fit(X)
+    np.testing.assert_array_equal(cells.cluster_centers_, kmeans.cluster_centers_)
+    assert ours.uniform() == theirs.uniform(), "the same draws were taken from both"
 
 
 @pytest.mark.parametrize("copy_budget", ["default", "too small"])

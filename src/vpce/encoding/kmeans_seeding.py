@@ -3,8 +3,8 @@ in a third of the time.
 
 For float32 data scikit-learn computes each seeding step's distances in float64 from chunks
 of the data that it converts to float64 again at every step (with their squared norms). At
-k = 500 on the paper-scale multimodal features (5,222 x 7,364) that conversion is two
-thirds of the seeding and of the whole fit. Here the data is converted and its norms
+k = 500 on the paper-scale multimodal features (5,222 x 7,364) the seeding is nine tenths
+of the k-means fit, and that conversion two thirds of the seeding. Here the data is converted and its norms
 computed once; each step then runs the same float64 products on the same chunks
 (scikit-learn's chunk size), stores the distances in float32 as scikit-learn does, and
 draws from the random state in the same order, so the chosen rows are the same, bit for
@@ -20,8 +20,8 @@ import numpy as np
 from sklearn.utils import gen_batches
 from sklearn.utils.extmath import row_norms
 
-# 1 GiB: the paper-scale matrices take a third of it; a recording of 18,000 images of
-# multimodal features (7,364 values each) fills it.
+# 1 GiB: the paper-scale matrices take a third of it; a formation split of about 18,200
+# images of multimodal features (7,364 values each) fills it.
 MAX_COPY_BYTES = 2**30
 
 
@@ -55,8 +55,11 @@ def kmeans_plusplus_rows(data, n_clusters, random_state):
     means) that greedy k-means++ seeding picks with `random_state` (a ``RandomState``, whose
     draws it consumes as scikit-learn's does): each centre the best of ``2 + log(k)``
     candidates drawn in proportion to the squared distance to the nearest centre so far."""
-    if data.dtype != np.float32 or data.ndim != 2:
-        raise ValueError(f"k-means++ seeding here is for 2-d float32 data, not {data.ndim}-d {data.dtype}")
+    if data.dtype != np.float32 or data.ndim != 2 or not data.flags.c_contiguous:
+        order = "C" if data.flags.c_contiguous else "non-C"
+        raise ValueError(
+            f"k-means++ seeding here is for 2-d float32 data in C order, not {data.ndim}-d {data.dtype} {order}"
+        )
     n_samples = data.shape[0]
     data64 = data.astype(np.float64)
     norms64 = row_norms(data64, squared=True)

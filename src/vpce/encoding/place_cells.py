@@ -31,6 +31,7 @@ sparse a pattern is.
 """
 
 import json
+import numbers
 
 import numpy as np
 import pyarrow as pa
@@ -204,7 +205,8 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         faster (`kmeans_plusplus_rows`). `KMeans` seeds on the data minus its column means
         and subtracts them from rows passed in, so it starts from the same centres, bit
         for bit, either way."""
-        if self.n_init != 1 or X.dtype != np.float32 or X.size * 8 > kmeans_seeding.MAX_COPY_BYTES:
+        one_init = isinstance(self.n_init, numbers.Integral) and self.n_init == 1
+        if not one_init or X.dtype != np.float32 or X.size * 8 > kmeans_seeding.MAX_COPY_BYTES:
             return "k-means++"
         X = np.ascontiguousarray(X)  # as KMeans copies it, so the means are summed alike
         random_state = check_random_state(self.random_state)
