@@ -4,11 +4,12 @@ in a third of the time.
 For float32 data scikit-learn computes each seeding step's distances in float64 from chunks
 of the data that it converts to float64 again at every step (with their squared norms). At
 k = 500 on the paper-scale multimodal features (5,222 x 7,364) the seeding is nine tenths
-of the k-means fit, and that conversion two thirds of the seeding. Here the data is converted and its norms
-computed once; each step then runs the same float64 products on the same chunks
-(scikit-learn's chunk size), stores the distances in float32 as scikit-learn does, and
-draws from the random state in the same order, so the chosen rows are the same, bit for
-bit (``tests/test_place_cells.py`` compares them with ``sklearn.cluster.kmeans_plusplus``).
+of the k-means fit, and that conversion two thirds of the seeding. Here the data is
+converted and its norms computed once; each step then runs the same float64 products on
+the same chunks (scikit-learn's chunk size), stores the distances in float32 as
+scikit-learn does, and draws from the random state in the same order, so the chosen rows
+are the same, bit for bit (``tests/test_place_cells.py`` compares them with
+``sklearn.cluster.kmeans_plusplus``).
 It holds one float64 copy of the data (8 bytes a value: 308 MB for that matrix), so it is
 for matrices whose copy fits `MAX_COPY_BYTES`; larger ones are left to scikit-learn, which
 picks the same rows in more time.
@@ -63,6 +64,9 @@ def kmeans_plusplus_rows(data, n_clusters, random_state):
     n_samples = data.shape[0]
     data64 = data.astype(np.float64)
     norms64 = row_norms(data64, squared=True)
+    # Unit weights in float32, as scikit-learn's: its weighted sums and its weighted first
+    # draw are reproduced as it computes them, which keeps the rows and the random state's
+    # draws the same.
     weights = np.ones(n_samples, dtype=data.dtype)
     n_trials = 2 + int(np.log(n_clusters))
 
