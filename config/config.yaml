@@ -60,6 +60,7 @@ features:
     weights_path: null
     pool: avg
     precision: auto
+    runtime: auto
     batch_size: 32
 
 cells:

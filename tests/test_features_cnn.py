@@ -171,6 +171,59 @@ def test_bf16_close_to_fp32(effnet_fp32, natural):
 
 
 # --------------------------------------------------------------------------------------
+# Runtimes: ONNX Runtime for fp32 on the CPU, torch otherwise
+
+
+def test_fp32_on_the_cpu_runs_in_onnx_runtime_within_rounding_of_torch(effnet_fp32, natural):
+    """The default fp32 CPU extractor is ONNX Runtime's; torch's eager network, the same
+    weights, gives the same features up to rounding (not bit for bit: ONNX Runtime really ran)."""
+    assert effnet_fp32.runtime == "onnxruntime"
+    md = effnet_fp32.metadata
+    assert md["runtime"] == "onnxruntime" and md["runtime_requested"] == "auto"
+    assert md["onnxruntime_version"] and md["memory_format"] == "NCHW"
+    eager = CNNExtractor(
+        backbone="efficientnet_lite0", precision="fp32", device="cpu", threads=THREADS, runtime="torch"
+    )
+    assert eager.metadata["runtime"] == "torch" and eager.metadata["onnxruntime_version"] is None
+    ours, torchs = effnet_fp32.transform(natural), eager.transform(natural)
+    assert ours.dtype == np.float32 and ours.shape == torchs.shape
+    assert not np.array_equal(ours, torchs)
+    np.testing.assert_allclose(ours, torchs, rtol=0, atol=1e-4)
+    cosine = np.sum(ours * torchs, axis=1) / (np.linalg.norm(ours, axis=1) * np.linalg.norm(torchs, axis=1))
+    assert cosine.min() > 1 - 1e-6, cosine
+
+
+def test_onnx_runtime_features_do_not_change_with_threads_or_batch_size(effnet_fp32, natural):
+    one_thread = CNNExtractor(backbone="efficientnet_lite0", precision="fp32", device="cpu", threads=1, batch_size=3)
+    assert one_thread.runtime == "onnxruntime"
+    assert one_thread.transform(natural).tobytes() == effnet_fp32.transform(natural).tobytes()
+
+
+@pytest.mark.parametrize(
+    "requested, device, precision, expected",
+    [
+        ("auto", "cpu", "fp32", "onnxruntime"),
+        ("auto", "cpu", "bf16", "torch"),
+        ("auto", "cuda", "fp32", "torch"),
+        ("torch", "cpu", "fp32", "torch"),
+        ("onnxruntime", "cpu", "fp32", "onnxruntime"),
+        ("onnxruntime", "cuda", "fp32", None),
+        ("onnxruntime", "cpu", "bf16", None),
+    ],
+)
+def test_runtime_auto_is_onnx_runtime_for_fp32_on_the_cpu_and_a_forced_one_elsewhere_is_refused(
+    requested, device, precision, expected
+):
+    from vpce.encoding.features.cnn.runtime import resolve_runtime
+
+    if expected is None:
+        with pytest.raises(ValueError, match="option 'runtime' is 'onnxruntime'"):
+            resolve_runtime(requested, torch.device(device), precision)
+    else:
+        assert resolve_runtime(requested, torch.device(device), precision) == expected
+
+
+# --------------------------------------------------------------------------------------
 # ResNet50
 
 
@@ -343,6 +396,8 @@ def test_resnet50_pool_none_at_224_is_100352_d():
         ({"device": "tpu"}, "device"),
         ({"weights_path": 3}, "weights_path"),
         ({"download_timeout": 0}, "download_timeout"),
+        ({"runtime": "tensorrt"}, "runtime"),
+        ({"runtime": "onnxruntime", "precision": "bf16", "device": "cpu"}, "runtime"),
     ],
 )
 def test_bad_options_raise_value_error_naming_the_key(options, key):

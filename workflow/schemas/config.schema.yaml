@@ -201,6 +201,7 @@ properties:
           precision: {enum: [auto, fp32, bf16]}
           batch_size: {type: integer, minimum: 1}
           device: {enum: [auto, cpu, cuda]}
+          runtime: {enum: [auto, torch, onnxruntime]}
           tune_malloc: {type: boolean}
   cells:
     type: object

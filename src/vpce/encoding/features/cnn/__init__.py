@@ -2,7 +2,8 @@
 
 The package by concern: `options` (the extractor's options and their checks, no torch),
 `weights` (where the ImageNet weights come from), `backbones` (the networks), `runtime`
-(precision, threads, allocator, determinism) and `extractor` (:class:`CNNExtractor`).
+(precision, which runtime, threads, allocator, determinism), `onnx_runtime` (the network
+in ONNX Runtime) and `extractor` (:class:`CNNExtractor`).
 
 Backbones
 ---------
@@ -52,16 +53,25 @@ it and on CPUs with native bf16 (``amx_bf16`` or ``avx512_bf16`` in ``/proc/cpui
 otherwise. ``"bf16"`` forces autocast (slow emulation on CPUs without native bf16, with a
 warning); ``"fp32"`` disables it. Features are always returned as float32.
 
-The model is in ``eval()`` mode and runs under ``torch.inference_mode()`` (on CUDA with
-cuDNN benchmarking off and deterministic cuDNN algorithms). The same input gives
+``runtime="auto"`` (default) runs fp32 on the CPU in ONNX Runtime: the same network and
+weights, exported in memory (`onnx_runtime`), about twice torch's eager speed on a 2-core
+CPU, features within about 2e-5 of torch's (cosine above 1 - 1e-6); bf16 and CUDA run in
+torch. ``"torch"`` forces torch's eager network, ``"onnxruntime"`` ONNX Runtime (fp32 on the
+CPU only; refused otherwise).
+
+The torch model is in ``eval()`` mode and runs under ``torch.inference_mode()`` (on CUDA
+with cuDNN benchmarking off and deterministic cuDNN algorithms). The same input gives
 byte-identical features on the same machine with the same ``threads`` and ``batch_size``;
-the last bits may change with the thread count, the batch composition or the CPU type.
+in torch the last bits may change with the thread count, the batch composition or the CPU
+type; in ONNX Runtime they do not change with the thread count or the batch size (tested),
+and may with the CPU type.
 ``torch.use_deterministic_algorithms`` is not set (process-wide; not needed for CPU
 inference).
 
 Speed (CPU)
 -----------
-``threads`` sets torch's intra-op threads and the number of threads resizing images.
+``threads`` sets torch's (or ONNX Runtime's) intra-op threads and the number of threads
+resizing images.
 With ``tune_malloc=True`` (default) the extractor calls :func:`tune_cpu_allocator` once per
 process: glibc otherwise maps and unmaps the tens of MB of activations of every forward
 pass, and the page faults cost about half the CPU time on a 2-core machine (measured:

@@ -12,6 +12,7 @@ import numpy as np
 import torch
 
 from ..images import validate_images
+from . import onnx_runtime
 from .backbones import efficientnet_features, resnet50_features
 from .options import CNNOptions
 from .runtime import (
@@ -19,6 +20,7 @@ from .runtime import (
     inference_context,
     resolve_device,
     resolve_precision,
+    resolve_runtime,
     set_threads,
     tune_cpu_allocator,
 )
@@ -67,6 +69,7 @@ class CNNExtractor:
         del found
         self.model = model.eval().requires_grad_(False).to(self.device, memory_format=torch.channels_last)
         self.precision = resolve_precision(options.precision, self.device)
+        self.runtime = resolve_runtime(options.runtime, self.device, self.precision)
 
         mean = torch.tensor(IMAGENET_MEAN, dtype=torch.float32)
         std = torch.tensor(IMAGENET_STD, dtype=torch.float32)
@@ -78,8 +81,12 @@ class CNNExtractor:
         with inference_context(self.device, self.precision):
             probe = self.model(torch.zeros(1, 3, size, size, device=self.device).to(memory_format=torch.channels_last))
         self.dim = int(probe.shape[1])
+        self._session = None
+        if self.runtime == "onnxruntime":
+            graph = onnx_runtime.export_onnx(self.model, size)
+            self._session = onnx_runtime.inference_session(graph, self._threads)
         log.info(
-            "CNN features: %s (%s weights, %s), pool=%s, %d-d, %s, %s",
+            "CNN features: %s (%s weights, %s), pool=%s, %d-d, %s, %s, %s",
             self.backbone,
             options.weights,
             self._weights.source,
@@ -87,6 +94,7 @@ class CNNExtractor:
             self.dim,
             self.precision,
             self.device,
+            self.runtime,
         )
 
     @property
@@ -119,13 +127,16 @@ class CNNExtractor:
             "input_size": self.input_size,
             "resize_interpolation": INTERPOLATION_NAME,
             "normalisation": {"mean": list(IMAGENET_MEAN), "std": list(IMAGENET_STD), "input": "pixel / 255"},
-            "memory_format": "channels_last",
+            "runtime": self.runtime,
+            "runtime_requested": self.options.runtime,
+            "memory_format": "channels_last" if self.runtime == "torch" else "NCHW",
             "device": str(self.device),
             "device_name": torch.cuda.get_device_name(self.device) if self.device.type == "cuda" else "cpu",
             "batch_size": self.batch_size,
             "threads": self._threads,
             "malloc_tuned": self.malloc_tuned,
             "torch_version": torch.__version__,
+            "onnxruntime_version": onnx_runtime.version() if self.runtime == "onnxruntime" else None,
             "dim": self.dim,
         }
         if self.options.weights == "random":
@@ -179,6 +190,9 @@ class CNNExtractor:
         for start in range(0, n, self.batch_size):
             stop = min(n, start + self.batch_size)
             x = self.preprocess(images[start:stop])
+            if self._session is not None:
+                out[start:stop] = onnx_runtime.run(self._session, x)
+                continue
             with inference_context(self.device, self.precision):
                 y = self.model(x)
             out[start:stop] = y.float().cpu().numpy()

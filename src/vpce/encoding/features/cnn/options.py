@@ -19,6 +19,7 @@ CHOICES = {
     "pool": ("avg", "none"),
     "precision": ("auto", "fp32", "bf16"),
     "device": ("auto", "cpu", "cuda"),
+    "runtime": ("auto", "torch", "onnxruntime"),
 }
 INTEGER_MINIMUM = {"seed": 0, "input_size": 32, "batch_size": 1}
 BOOLEANS = ("download", "tune_malloc")
@@ -40,6 +41,8 @@ class CNNOptions:
     precision: ``auto`` (bf16 where native, else fp32) | ``fp32`` | ``bf16``.
     batch_size: images per forward pass.
     device: ``auto`` (CUDA when available, else CPU) | ``cpu`` | ``cuda``.
+    runtime: ``auto`` (ONNX Runtime for fp32 on the CPU, else torch) | ``torch`` |
+        ``onnxruntime`` (fp32 on the CPU only).
     tune_malloc: on the CPU, keep glibc from unmapping the activations of every forward
         pass (`vpce.encoding.features.cnn.runtime.tune_cpu_allocator`; process-wide).
     """
@@ -55,6 +58,7 @@ class CNNOptions:
     precision: str = "auto"
     batch_size: int = 32
     device: str = "auto"
+    runtime: str = "auto"
     tune_malloc: bool = True
 
     def __post_init__(self):

@@ -1,5 +1,6 @@
 """Running the CNN fast and reproducibly on the machine at hand: bf16 where it is native,
-torch's thread pools, glibc's allocator, deterministic cuDNN."""
+ONNX Runtime for fp32 on the CPU, torch's thread pools, glibc's allocator, deterministic
+cuDNN."""
 
 from __future__ import annotations
 
@@ -43,6 +44,20 @@ def resolve_precision(requested: str, device: torch.device) -> str:
         return "bf16" if native else "fp32"
     if requested == "bf16" and not native:
         log.warning("bf16 requested on %s without native bf16 support: emulated and slow", device)
+    return requested
+
+
+def resolve_runtime(requested: str, device: torch.device, precision: str) -> str:
+    """``auto`` -> ONNX Runtime for fp32 on the CPU (about twice torch's eager speed there),
+    torch for bf16 autocast and CUDA; a forced ``onnxruntime`` anywhere else is refused."""
+    fp32_on_cpu = device.type == "cpu" and precision == "fp32"
+    if requested == "auto":
+        return "onnxruntime" if fp32_on_cpu else "torch"
+    if requested == "onnxruntime" and not fp32_on_cpu:
+        raise ValueError(
+            f"option 'runtime' is 'onnxruntime', which runs fp32 on the CPU, but the CNN would run "
+            f"{precision} on {device.type}: set 'precision' to fp32 and 'device' to cpu, or 'runtime' to torch"
+        )
     return requested
 
 
