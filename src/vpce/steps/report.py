@@ -62,7 +62,8 @@ def run_info_table(observation_files: list[str], feature_files: list[str], seed:
             if isinstance(value, (str, int, float, bool)) or value is None:
                 rows.append((f"features.{path}.{key}", value))
     rows += [
-        (f"versions.{name}", version(name)) for name in ("torch", "torchvision", "scikit-learn", "scipy", "snakemake")
+        (f"versions.{name}", version(name))
+        for name in ("torch", "torchvision", "onnxruntime", "scikit-learn", "scipy", "snakemake")
     ]
     return pd.DataFrame(rows, columns=["key", "value"]).drop_duplicates()
 
