@@ -67,3 +67,17 @@ def test_encode_runs_the_cnn_on_the_threads_its_features_were_computed_with(reco
     options = {"backbone": "auto", "weights": "imagenet", "weights_path": None, "pool": "avg", "precision": "auto"}
     metadata = {"features": {"method": "cnn", "options": options | {"batch_size": 32}, "extractor": extractor}}
     assert recorded_extractor(metadata, given).metadata["threads"] == expected
+
+
+@pytest.mark.parametrize("recorded, expected", [("onnxruntime", "onnxruntime"), ("torch", "torch"), (None, "torch")])
+def test_encode_runs_the_cnn_in_the_runtime_its_features_were_computed_in(recorded, expected):
+    """The two runtimes' features differ by rounding, so `vpce encode` runs the recorded one;
+    a features file from before ONNX Runtime records none and was computed in torch."""
+    from vpce.cli import recorded_extractor
+
+    extractor = {"backbone": "efficientnet_lite0", "precision": "fp32", "threads": 1}
+    if recorded is not None:
+        extractor["runtime"] = recorded
+    options = {"backbone": "auto", "weights": "imagenet", "pool": "avg", "precision": "auto", "input_size": 32}
+    metadata = {"features": {"method": "cnn", "options": options, "extractor": extractor}}
+    assert recorded_extractor(metadata, None).runtime == expected

@@ -28,9 +28,10 @@ IMAGE_FIELD = pa.field("image", pa.string())  # activations of new images are ke
 def recorded_extractor(cells_metadata: dict, threads: int | None):
     """The extractor the cells' features were computed with, pinned to what was actually used.
 
-    `threads` None: the CPU threads the features were computed with. float32 convolutions
-    sum in an order that depends on the thread count, so another count changes the
-    activations in their last bits (about 1e-6, measured on the smoke run)."""
+    `threads` None: the CPU threads the features were computed with. torch's float32
+    convolutions sum in an order that depends on the thread count, so another count changes
+    the activations in their last bits (about 1e-6, measured on the smoke run); ONNX
+    Runtime's do not."""
     from vpce.encoding.features import make_extractor
 
     features = cells_metadata["features"]
@@ -39,6 +40,7 @@ def recorded_extractor(cells_metadata: dict, threads: int | None):
     if features["method"] == "cnn":
         options["backbone"] = used["backbone"]
         options["precision"] = used["precision"]
+        options["runtime"] = used.get("runtime", "torch")  # files from before ONNX Runtime: torch
     if threads is None:
         threads = int(used.get("threads", 1))
     return make_extractor(features["method"], options, threads=threads)
