@@ -65,11 +65,10 @@ def bare_forward_rate(options: dict, threads: int, n_batches: int = 8) -> tuple[
     batch = options.get("batch_size", 32)
     size = extractor.metadata["input_size"]
     x = torch.randn(batch, 3, size, size).contiguous(memory_format=torch.channels_last)
-    with extractor._inference_context():
-        extractor.model(x)  # warm-up
-        started = time.perf_counter()
-        for _ in range(n_batches):
-            extractor.model(x)
+    extractor.forward(x)  # warm-up
+    started = time.perf_counter()
+    for _ in range(n_batches):
+        extractor.forward(x)
     return n_batches * batch / (time.perf_counter() - started), extractor.metadata
 
 

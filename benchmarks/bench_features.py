@@ -3,8 +3,9 @@
     .venv/bin/python benchmarks/bench_features.py [--threads 2] [--batch 32] [--repeats 3]
         [--resnet] [--input-hw 224] [--no-tune-malloc]
 
-Prints, for EfficientNet-Lite0 at 224x224: (1) images/s of the bare model forward pass on
-random, already normalised channels_last tensors and (2) images/s of ``transform()`` on
+Prints, for EfficientNet-Lite0 at 224x224: (1) images/s of the bare network, in the
+extractor's runtime (ONNX Runtime for fp32 on the CPU, torch for bf16), on random, already
+normalised tensors and (2) images/s of ``transform()`` on
 uint8 images of the same count (so resize + normalise overhead shows), both at fp32 and
 bf16 (bf16 only where supported natively), and the ratio (2)/(1). Then the multimodal
 extractor's images/s, optionally ResNet50 (random weights) fp32 vs bf16, and the per-image
@@ -117,17 +118,12 @@ def bench_cnn(
         x = torch.randn(batch, 3, ext.input_size, ext.input_size, device=ext.device)
         x = x.contiguous(memory_format=torch.channels_last)
 
-        def forward():
-            with ext._inference_context():
-                y = ext.model(x)
-            y.float().cpu()
-
-        fwd = _best_rate(forward, batch, repeats)
+        fwd = _best_rate(lambda: ext.forward(x), batch, repeats)
         tr = _best_rate(lambda: ext.transform(images), batch, repeats)
         pre = _best_rate(lambda: ext.preprocess(images), batch, repeats)
         rows.append((backbone, precision, fwd, tr, tr / fwd, pre, ext.metadata["device"]))
         print(
-            f"  {backbone:<18} {precision:<5} forward {fwd:8.1f} img/s   transform {tr:8.1f} img/s   "
+            f"  {backbone:<18} {precision:<5} {ext.runtime:<11} forward {fwd:8.1f} img/s   transform {tr:8.1f} img/s   "
             f"ratio {tr / fwd:5.3f}   (preprocess alone {pre:8.0f} img/s = {100 * fwd / pre:4.1f} % of forward time)"
             f"  [{ext.metadata['device']}]",
             flush=True,

@@ -199,6 +199,17 @@ def test_onnx_runtime_features_do_not_change_with_threads_or_batch_size(effnet_f
     assert one_thread.transform(natural).tobytes() == effnet_fp32.transform(natural).tobytes()
 
 
+def test_the_runtime_benchmark_runs_and_finds_onnx_runtime_thread_invariant(repo):
+    import subprocess
+    import sys
+
+    script = repo / "benchmarks/bench_cnn_runtime.py"
+    command = [sys.executable, str(script), "--n", "6", "--input-size", "32", "--batch", "4", "--rounds", "2"]
+    out = subprocess.run(command, capture_output=True, text=True, check=True).stdout
+    assert out.count("images/s torch") == 2, out
+    assert "the same bytes every round True, with 1 thread True" in out, out
+
+
 @pytest.mark.parametrize(
     "requested, device, precision, expected",
     [

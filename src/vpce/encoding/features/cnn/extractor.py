@@ -189,11 +189,12 @@ class CNNExtractor:
         out = np.empty((n, self.dim), dtype=np.float32)
         for start in range(0, n, self.batch_size):
             stop = min(n, start + self.batch_size)
-            x = self.preprocess(images[start:stop])
-            if self._session is not None:
-                out[start:stop] = onnx_runtime.run(self._session, x)
-                continue
-            with inference_context(self.device, self.precision):
-                y = self.model(x)
-            out[start:stop] = y.float().cpu().numpy()
+            out[start:stop] = self.forward(self.preprocess(images[start:stop]))
         return out
+
+    def forward(self, batch: torch.Tensor) -> np.ndarray:
+        """The network on one preprocessed batch, in this extractor's runtime -> float32 features."""
+        if self._session is not None:
+            return onnx_runtime.run(self._session, batch)
+        with inference_context(self.device, self.precision):
+            return self.model(batch).float().cpu().numpy()
