@@ -55,7 +55,7 @@ warning); ``"fp32"`` disables it. Features are always returned as float32.
 
 ``runtime="auto"`` (default) runs fp32 on the CPU in ONNX Runtime: the same network and
 weights, exported in memory (`onnx_runtime`), about twice torch's eager speed on a 2-core
-CPU, features within about 2e-5 of torch's (cosine above 1 - 1e-6); bf16 and CUDA run in
+CPU, features within 7e-5 of torch's (cosine above 1 - 1e-6); bf16 and CUDA run in
 torch. ``"torch"`` forces torch's eager network, ``"onnxruntime"`` ONNX Runtime (fp32 on the
 CPU only; refused otherwise).
 

@@ -3,7 +3,7 @@ speed on a CPU (EfficientNet-Lite0, 224 px, 2 threads: `benchmarks/bench_cnn_run
 
 The network is exported in memory with torch's TorchScript-based exporter (`dynamo=False`:
 no onnxscript, about 1.4 s at 224 px), so no model file is written or shipped. Its outputs
-differ from torch's by rounding (about 1e-5 on features of magnitude up to 6); they do not
+differ from torch's by rounding (up to 7e-5 on features of magnitude up to 6); they do not
 change with the number of threads or the batch size (tested).
 """
 
