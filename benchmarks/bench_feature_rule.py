@@ -6,8 +6,8 @@ Usage:
 Prints, in one run:
 1. images/s of the CNN rule's code path (Parquet read, PNG decode, resize/normalise,
    forward pass, Parquet write; the one-off model construction is printed apart) against
-   the bare model forward pass on random tensors at the same batch, precision and threads
-   (target ratio >= 0.9);
+   the bare network (`CNNExtractor.forward`, in the extractor's runtime) on random tensors
+   at the same batch, precision and threads (target ratio >= 0.9);
 2. images/s of the multimodal rule's code path;
 3. peak RSS of the CNN rule on all images and on a quarter of them (each in its own
    process), to show that memory does not grow with the number of images;

@@ -81,3 +81,19 @@ def test_encode_runs_the_cnn_in_the_runtime_its_features_were_computed_in(record
     options = {"backbone": "auto", "weights": "imagenet", "pool": "avg", "precision": "auto", "input_size": 32}
     metadata = {"features": {"method": "cnn", "options": options, "extractor": extractor}}
     assert recorded_extractor(metadata, None).runtime == expected
+
+
+def test_encode_runs_onnx_runtime_features_on_the_cpu_where_a_gpu_is_free(monkeypatch):
+    """`device: auto` would pick a free GPU, where ONNX Runtime does not run: the cells'
+    features were computed on the CPU, so they are encoded there."""
+    import vpce.encoding.features as features
+    from vpce.cli import recorded_extractor
+
+    built = []
+    monkeypatch.setattr(features, "make_extractor", lambda method, options, threads: built.append(options))
+    extractor = {"backbone": "efficientnet_lite0", "precision": "fp32", "threads": 1}
+    options = {"backbone": "auto", "precision": "auto", "device": "auto"}
+    for runtime, device in (("onnxruntime", "cpu"), ("torch", "auto")):
+        metadata = {"features": {"method": "cnn", "options": options, "extractor": extractor | {"runtime": runtime}}}
+        recorded_extractor(metadata, None)
+        assert built[-1]["runtime"] == runtime and built[-1]["device"] == device

@@ -313,6 +313,19 @@ def test_render_threads_default_to_one_and_none_is_refused(config):
     assert "threads" in _schema_error(config) and "minimum" in _schema_error(config)
 
 
+@pytest.mark.parametrize("setting, key", [({"precision": "bf16"}, "precision"), ({"device": "cuda"}, "device")])
+def test_onnx_runtime_where_it_cannot_run_is_refused_by_the_schema_as_by_the_options(config, setting, key):
+    from vpce.encoding.features.cnn.options import CNNOptions
+
+    config["features"]["cnn"] |= {"runtime": "onnxruntime", **setting}
+    assert key in _schema_error(config)
+    with pytest.raises(ValueError, match="option 'runtime' is 'onnxruntime'"):
+        CNNOptions(**config["features"]["cnn"])
+    config["features"]["cnn"]["runtime"] = "torch"
+    validate(config, str(REPO / "workflow/schemas/config.schema.yaml"))
+    CNNOptions(**config["features"]["cnn"])
+
+
 def test_one_place_cell_is_refused_by_the_schema(config):
     config["cells"]["k"] = [1]
     assert "cells" in _schema_error(config) and "minimum" in _schema_error(config)

@@ -210,6 +210,31 @@ def test_the_runtime_benchmark_runs_and_finds_onnx_runtime_thread_invariant(repo
     assert "the same bytes every round True, with 1 thread True" in out, out
 
 
+@pytest.mark.parametrize("options", [{"precision": "bf16"}, {"device": "cuda"}, {"precision": "bf16", "device": "cpu"}])
+def test_onnx_runtime_where_it_cannot_run_is_refused_before_any_weights_are_looked_for(options, monkeypatch):
+    import vpce.encoding.features.cnn.extractor as extractor_module
+
+    def no_weights(*args, **kwargs):
+        raise AssertionError("the weights were looked for")
+
+    monkeypatch.setattr(extractor_module, "choose_backbone", no_weights)
+    with pytest.raises(ValueError, match="option 'runtime' is 'onnxruntime'"):
+        make_extractor("cnn", {"runtime": "onnxruntime", **options})
+
+
+def test_an_extractor_built_and_run_under_inference_mode_exports_and_pools_none_alike(natural):
+    """An extractor built and run inside a caller's `torch.inference_mode()` exports and runs,
+    and the flattened map (`pool="none"`) runs in ONNX Runtime as in torch."""
+    small = np.stack([cv2.resize(image, (32, 32), interpolation=cv2.INTER_AREA) for image in natural])
+    options = {"backbone": "efficientnet_lite0", "precision": "fp32", "device": "cpu", "input_size": 32, "pool": "none"}
+    with torch.inference_mode():
+        ours = CNNExtractor(threads=1, **options)
+        features = ours.transform(small)
+    assert ours.runtime == "onnxruntime" and features.shape == (len(small), ours.dim)
+    eager = CNNExtractor(threads=1, runtime="torch", **options).transform(small)
+    np.testing.assert_allclose(features, eager, rtol=0, atol=1e-4)
+
+
 @pytest.mark.parametrize(
     "requested, device, precision, expected",
     [
@@ -408,7 +433,6 @@ def test_resnet50_pool_none_at_224_is_100352_d():
         ({"weights_path": 3}, "weights_path"),
         ({"download_timeout": 0}, "download_timeout"),
         ({"runtime": "tensorrt"}, "runtime"),
-        ({"runtime": "onnxruntime", "precision": "bf16", "device": "cpu"}, "runtime"),
     ],
 )
 def test_bad_options_raise_value_error_naming_the_key(options, key):

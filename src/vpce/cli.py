@@ -31,7 +31,7 @@ def recorded_extractor(cells_metadata: dict, threads: int | None):
     `threads` None: the CPU threads the features were computed with. torch's float32
     convolutions sum in an order that depends on the thread count, so another count changes
     the activations in their last bits (about 1e-6, measured on the smoke run); ONNX
-    Runtime's do not."""
+    Runtime's did not change with 1 or 2 threads (tested)."""
     from vpce.encoding.features import make_extractor
 
     features = cells_metadata["features"]
@@ -41,6 +41,8 @@ def recorded_extractor(cells_metadata: dict, threads: int | None):
         options["backbone"] = used["backbone"]
         options["precision"] = used["precision"]
         options["runtime"] = used.get("runtime", "torch")  # files from before ONNX Runtime: torch
+        if options["runtime"] == "onnxruntime":
+            options["device"] = "cpu"  # ONNX Runtime ran on the CPU, also where a GPU is free now
     if threads is None:
         threads = int(used.get("threads", 1))
     return make_extractor(features["method"], options, threads=threads)

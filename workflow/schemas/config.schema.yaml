@@ -203,6 +203,9 @@ properties:
           device: {enum: [auto, cpu, cuda]}
           runtime: {enum: [auto, torch, onnxruntime]}
           tune_malloc: {type: boolean}
+        # ONNX Runtime runs fp32 on the CPU (CNNOptions: ONNXRUNTIME_PRECISIONS, _DEVICES)
+        if: {properties: {runtime: {const: onnxruntime}}, required: [runtime]}
+        then: {properties: {precision: {enum: [auto, fp32]}, device: {enum: [auto, cpu]}}}
   cells:
     type: object
     additionalProperties: false

@@ -76,8 +76,8 @@ def make_extractor(method: str, options: Mapping[str, Any] | None = None, thread
         naming the key. ``None`` means all defaults.
     threads:
         CPU threads. For ``"cnn"`` this sets ``torch.set_num_threads`` (and the inter-op
-        threads where torch still allows it). The multimodal extractor is single-threaded
-        and ignores it.
+        threads where torch still allows it) and ONNX Runtime's intra-op threads. The
+        multimodal extractor is single-threaded and ignores it.
     """
     opts = check_options(method, options)
     if method == "multimodal":

@@ -63,8 +63,8 @@ The torch model is in ``eval()`` mode and runs under ``torch.inference_mode()`` 
 with cuDNN benchmarking off and deterministic cuDNN algorithms). The same input gives
 byte-identical features on the same machine with the same ``threads`` and ``batch_size``;
 in torch the last bits may change with the thread count, the batch composition or the CPU
-type; in ONNX Runtime they do not change with the thread count or the batch size (tested),
-and may with the CPU type.
+type; in ONNX Runtime they did not change with 1 or 2 threads or with the batch size
+(tested), and may with the CPU type (its kernels follow the instruction set).
 ``torch.use_deterministic_algorithms`` is not set (process-wide; not needed for CPU
 inference).
 
@@ -74,8 +74,8 @@ Speed (CPU)
 resizing images.
 With ``tune_malloc=True`` (default) the extractor calls :func:`tune_cpu_allocator` once per
 process: glibc otherwise maps and unmaps the tens of MB of activations of every forward
-pass, and the page faults cost about half the CPU time on a 2-core machine (measured:
-EfficientNet-Lite0 fp32 ~48 -> ~95 images/s, bf16 ~110 -> ~170 images/s, batch 32, 2
+pass, and the page faults cost about half the CPU time on a 2-core machine (measured in
+torch: EfficientNet-Lite0 fp32 ~48 -> ~95 images/s, bf16 ~110 -> ~170 images/s, batch 32, 2
 threads). It is a process-wide malloc setting (the process keeps its peak heap).
 """
 

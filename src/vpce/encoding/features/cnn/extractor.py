@@ -37,8 +37,9 @@ INTERPOLATION_NAME = "cv2.INTER_AREA"
 class CNNExtractor:
     """CNN features (paper eq. 1). Options are keyword-only, those of :class:`CNNOptions`.
 
-    threads: ``torch.set_num_threads`` (and inter-op threads where still allowed), and the
-        number of threads resizing images; ``None`` leaves torch's setting alone.
+    threads: ``torch.set_num_threads`` (and inter-op threads where still allowed), ONNX
+        Runtime's intra-op threads, and the number of threads resizing images; ``None``
+        leaves torch's setting alone and gives ONNX Runtime torch's count.
     """
 
     method = "cnn"
@@ -51,6 +52,9 @@ class CNNExtractor:
             log.info("option 'weights_path' ignored: it is for ResNet50 ImageNet weights only")
             weights_path = None
         self.device = resolve_device(options.device)
+        # Before the weights are looked for: a runtime that cannot run here is refused first.
+        self.precision = resolve_precision(options.precision, self.device)
+        self.runtime = resolve_runtime(options.runtime, self.device, self.precision)
         set_threads(threads)
         self.malloc_tuned = (
             tune_cpu_allocator() if (options.tune_malloc and self.device.type == "cpu") else allocator_tuned()
@@ -68,8 +72,6 @@ class CNNExtractor:
             model = efficientnet_features(options.weights == "imagenet", options.seed, options.input_size, options.pool)
         del found
         self.model = model.eval().requires_grad_(False).to(self.device, memory_format=torch.channels_last)
-        self.precision = resolve_precision(options.precision, self.device)
-        self.runtime = resolve_runtime(options.runtime, self.device, self.precision)
 
         mean = torch.tensor(IMAGENET_MEAN, dtype=torch.float32)
         std = torch.tensor(IMAGENET_STD, dtype=torch.float32)
@@ -193,7 +195,8 @@ class CNNExtractor:
         return out
 
     def forward(self, batch: torch.Tensor) -> np.ndarray:
-        """The network on one preprocessed batch, in this extractor's runtime -> float32 features."""
+        """The network on one preprocessed batch (`preprocess`), in this extractor's runtime ->
+        float32 features. ONNX Runtime's graph takes `input_size` x `input_size` images only."""
         if self._session is not None:
             return onnx_runtime.run(self._session, batch)
         with inference_context(self.device, self.precision):

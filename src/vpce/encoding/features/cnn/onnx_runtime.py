@@ -3,8 +3,8 @@ speed on a CPU (EfficientNet-Lite0, 224 px, 2 threads: `benchmarks/bench_cnn_run
 
 The network is exported in memory with torch's TorchScript-based exporter (`dynamo=False`:
 no onnxscript, about 1.4 s at 224 px), so no model file is written or shipped. Its outputs
-differ from torch's by rounding (up to 7e-5 on features of magnitude up to 6); they do not
-change with the number of threads or the batch size (tested).
+differ from torch's by rounding (up to 7e-5 on features of magnitude up to 6); they did not
+change with 1 or 2 threads or with the batch size (tested), and may with the CPU type.
 """
 
 from __future__ import annotations
@@ -24,9 +24,13 @@ def export_onnx(model: nn.Module, input_size: int) -> bytes:
     """The ONNX graph of `model` (in eval mode) for NCHW float32 batches of any size."""
     example = torch.zeros(1, 3, input_size, input_size)
     buffer = io.BytesIO()
-    with warnings.catch_warnings(), torch.inference_mode(False), torch.no_grad():
-        # The exporter warns that it is the legacy one, and of constant folding it skips.
-        warnings.simplefilter("ignore")
+    with warnings.catch_warnings(), torch.no_grad():
+        # The exporter says it is the legacy one and which constants it does not fold; a
+        # tracer warning (a shape frozen into the graph, say the batch size) is an error.
+        warnings.filterwarnings("ignore", message=".*legacy TorchScript-based ONNX export")
+        warnings.filterwarnings("ignore", message=".*feature will be removed")
+        warnings.filterwarnings("ignore", message="Constant folding")
+        warnings.simplefilter("error", torch.jit.TracerWarning)
         torch.onnx.export(
             model,
             (example,),
@@ -57,7 +61,7 @@ def inference_session(graph: bytes, threads: int):
 
 def run(session, batch: torch.Tensor) -> np.ndarray:
     """Features of one preprocessed batch (any memory format), float32."""
-    x = np.ascontiguousarray(batch.numpy(), dtype=np.float32)
+    x = np.ascontiguousarray(batch.detach().cpu().numpy(), dtype=np.float32)
     return session.run([OUTPUT], {INPUT: x})[0]
 
 

@@ -23,6 +23,9 @@ CHOICES = {
 }
 INTEGER_MINIMUM = {"seed": 0, "input_size": 32, "batch_size": 1}
 BOOLEANS = ("download", "tune_malloc")
+# ONNX Runtime runs the network in fp32 on the CPU: the precision and device it can take.
+ONNXRUNTIME_PRECISIONS = ("auto", "fp32")
+ONNXRUNTIME_DEVICES = ("auto", "cpu")
 DEFAULT_DOWNLOAD_TIMEOUT = 10.0
 
 
@@ -77,6 +80,13 @@ class CNNOptions:
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < low:
                 raise ValueError(f"option {key!r} must be an integer >= {low}, got {value!r}")
+        if self.runtime == "onnxruntime" and (
+            self.precision not in ONNXRUNTIME_PRECISIONS or self.device not in ONNXRUNTIME_DEVICES
+        ):
+            raise ValueError(
+                f"option 'runtime' is 'onnxruntime', which runs fp32 on the CPU, but 'precision' is "
+                f"{self.precision!r} and 'device' {self.device!r}: set 'runtime' to torch or auto"
+            )
         if self.weights_path == "":
             object.__setattr__(self, "weights_path", None)
         if self.weights_path is not None and not isinstance(self.weights_path, (str, os.PathLike)):
