@@ -12,7 +12,15 @@ import yaml
 
 from conftest import REPO
 from vpce.encoding.features import option_names
-from vpce.encoding.features.cnn.options import BOOLEANS, CHOICES, INTEGER_MINIMUM, OPTION_NAMES, CNNOptions
+from vpce.encoding.features.cnn.options import (
+    BOOLEANS,
+    CHOICES,
+    INTEGER_MINIMUM,
+    ONNXRUNTIME_DEVICES,
+    ONNXRUNTIME_PRECISIONS,
+    OPTION_NAMES,
+    CNNOptions,
+)
 
 SCHEMA = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
 CONFIG_DOCS = (REPO / "config/README.md").read_text()
@@ -50,6 +58,13 @@ def test_cnn_choices_and_ranges_are_the_schemas():
         assert section[key]["type"] == "boolean", key
     for key, low in INTEGER_MINIMUM.items():
         assert section[key] == {"type": "integer", "minimum": low}, key
+
+
+def test_what_onnx_runtime_can_take_is_the_schemas():
+    cnn = SCHEMA["properties"]["features"]["properties"]["cnn"]
+    assert cnn["if"] == {"properties": {"runtime": {"const": "onnxruntime"}}, "required": ["runtime"]}
+    assert cnn["then"]["properties"]["precision"]["enum"] == list(ONNXRUNTIME_PRECISIONS)
+    assert cnn["then"]["properties"]["device"]["enum"] == list(ONNXRUNTIME_DEVICES)
 
 
 @pytest.mark.parametrize("key", sorted(CHOICES))
