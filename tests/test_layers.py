@@ -109,11 +109,11 @@ def test_rule_scripts_only_unpack_and_call_a_step():
 HEAVY_LIBRARIES = ("sklearn", "scipy.stats", "torch", "matplotlib", "pybullet", "cv2")
 
 
-def heavy_libraries_loaded_by(*modules: str) -> list[str]:
+def heavy_libraries_loaded_by(*modules: str, libraries=HEAVY_LIBRARIES) -> list[str]:
     import subprocess
     import sys
 
-    probe = f"import sys, {', '.join(modules)}; print(' '.join(n for n in {HEAVY_LIBRARIES!r} if n in sys.modules))"
+    probe = f"import sys, {', '.join(modules)}; print(' '.join(n for n in {tuple(libraries)!r} if n in sys.modules))"
     result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     return result.stdout.split()
 
@@ -134,6 +134,21 @@ def test_the_steps_of_the_many_small_jobs_import_no_heavy_library():
     a run (`vpce/steps/__init__.py`) leave each heavy library to the functions that use it."""
     small_job_steps = ["analysis", "cells", "experiments", "export", "files", "report", "sensitivity"]
     assert heavy_libraries_loaded_by(*(f"vpce.steps.{name}" for name in small_job_steps)) == []
+
+
+def test_the_modules_read_for_constants_leave_scipy_stats_to_the_functions_that_use_it():
+    """The claims, robustness and clusterings tables import the wall statistics for their
+    level and Holm's adjustment; scipy.stats (0.8 s here) waits for the tests that need it."""
+    modules = ["vpce.analysis.wall_statistics", "vpce.analysis.claims", "vpce.analysis.robustness"]
+    assert heavy_libraries_loaded_by(*modules, "vpce.analysis.clusterings") == []
+
+
+def test_encoding_with_fitted_cells_loads_no_clustering():
+    """The estimator needs scikit-learn's base classes; its clusterings and the Table 1
+    metrics are imported by `fit` and `clustering_quality`, which the jobs that only encode
+    (analyse_model, the probes, the figures) never call."""
+    clusterings = ("sklearn.cluster", "sklearn.mixture", "sklearn.metrics")
+    assert heavy_libraries_loaded_by("vpce.encoding.place_cells", libraries=clusterings) == []
 
 
 def test_the_import_check_sees_a_heavy_library():

@@ -39,7 +39,6 @@ import math
 
 import numpy as np
 import pandas as pd
-from scipy import optimize, stats
 
 from vpce.analysis.experiments import cohens_d, same_vs_opposite_tests, side_pairs, side_similarity
 from vpce.seeds import stream
@@ -201,6 +200,10 @@ def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: flo
     effect = _same_side_statistic(same, y, covariates, studentise=False)[0]
     if df < 1 or not np.isfinite(effect):
         return result
+    # scipy.stats here and in `implied_df`: the jobs that read only this module's constants
+    # and `holm` (the claims, robustness and clusterings tables) skip its 0.8 s import.
+    from scipy import stats
+
     t = _same_side_statistic(same, y, covariates, studentise=True)[0]
     se = effect / t if t != 0 and np.isfinite(t) else np.nan
     half = stats.t.ppf(0.5 + level / 2, df) * se
@@ -230,6 +233,7 @@ def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = PAPER_DE
 
 def implied_df(t: float, p: float) -> float:
     """Degrees of freedom at which a two-sided Student t test of |t| gives p."""
+    from scipy import optimize, stats
 
     def gap(log_df):
         return math.log(2 * stats.t.sf(abs(t), math.exp(log_df))) - math.log(p)

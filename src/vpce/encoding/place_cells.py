@@ -37,9 +37,6 @@ import numpy as np
 import pyarrow as pa
 from scipy import sparse
 from sklearn.base import BaseEstimator, TransformerMixin
-from sklearn.cluster import AgglomerativeClustering, KMeans
-from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
-from sklearn.mixture import GaussianMixture
 from sklearn.utils import check_random_state, gen_batches
 from sklearn.utils.validation import check_is_fitted, validate_data
 
@@ -172,6 +169,10 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
             raise ValueError(f"n_cells={self.n_cells} must be <= the number of samples, but got n_samples={n_samples}.")
         if self.centroids == "random-sample":
             return self._fit_random_sample(X)
+        # scikit-learn's clusterings are imported by the fit: the jobs that only encode with
+        # fitted cells (analyse_model, the probes, the wall experiments) skip their 0.2 s.
+        from sklearn.cluster import AgglomerativeClustering, KMeans
+
         if self.clustering in ("agglomerative", "motion"):
             graph = (
                 motion_graph(stop if stop is not None else np.arange(n_samples))
@@ -229,6 +230,8 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         # In float64: scikit-learn's diagonal variances are E[x^2] - 2 E[x] mu + mu^2, which
         # in float32 cancels to below zero on a feature that is nearly constant (the
         # multimodal features have hundreds) and fails the fit.
+        from sklearn.mixture import GaussianMixture
+
         X64 = X.astype(np.float64)
         mixture = GaussianMixture(
             n_components=self.n_cells,
@@ -496,6 +499,8 @@ def clustering_quality(X, labels, *, sample_size=None, random_state=None):
     that a sweep over k keeps going. ``sample_size`` and ``random_state`` go to
     ``silhouette_score``, whose exact form is quadratic in the number of samples.
     """
+    from sklearn.metrics import calinski_harabasz_score, davies_bouldin_score, silhouette_score
+
     labels = np.asarray(labels)
     n_labels = np.unique(labels).size
     if not 2 <= n_labels <= labels.shape[0] - 1:
