@@ -137,8 +137,9 @@ def test_the_steps_of_the_many_small_jobs_import_no_heavy_library():
 
 
 def test_the_modules_read_for_constants_leave_scipy_stats_to_the_functions_that_use_it():
-    """The claims, robustness and clusterings tables import the wall statistics for their
-    level and Holm's adjustment; scipy.stats (0.8 s here) waits for the tests that need it."""
+    """The robustness and clusterings tables import the wall statistics for their level and
+    Holm's adjustment, the claims for its functions; scipy.stats and scipy.optimize (0.8 s
+    here) wait for the functions that need them (the claims' `implied_df` among them)."""
     modules = ["vpce.analysis.wall_statistics", "vpce.analysis.claims", "vpce.analysis.robustness"]
     assert heavy_libraries_loaded_by(*modules, "vpce.analysis.clusterings") == []
 
@@ -146,7 +147,7 @@ def test_the_modules_read_for_constants_leave_scipy_stats_to_the_functions_that_
 def test_encoding_with_fitted_cells_loads_no_clustering():
     """The estimator needs scikit-learn's base classes; its clusterings and the Table 1
     metrics are imported by `fit` and `clustering_quality`, which the jobs that only encode
-    (analyse_model, the probes, the figures) never call."""
+    (analyse_model, encode_probes, place_field_gallery) never call."""
     clusterings = ("sklearn.cluster", "sklearn.mixture", "sklearn.metrics")
     assert heavy_libraries_loaded_by("vpce.encoding.place_cells", libraries=clusterings) == []
 

@@ -200,8 +200,8 @@ def position_model(dyad_frame: pd.DataFrame, adjust_separation: bool, level: flo
     effect = _same_side_statistic(same, y, covariates, studentise=False)[0]
     if df < 1 or not np.isfinite(effect):
         return result
-    # scipy.stats here and in `implied_df`: the jobs that read only this module's constants
-    # and `holm` (the claims, robustness and clusterings tables) skip its 0.8 s import.
+    # scipy.stats here and in `implied_df`: the jobs that read only this module's level and
+    # `holm` (the robustness and clusterings tables) skip it and scipy.optimize, 0.8 s here.
     from scipy import stats
 
     t = _same_side_statistic(same, y, covariates, studentise=True)[0]

@@ -170,7 +170,7 @@ class VisualPlaceCells(TransformerMixin, BaseEstimator):
         if self.centroids == "random-sample":
             return self._fit_random_sample(X)
         # scikit-learn's clusterings are imported by the fit: the jobs that only encode with
-        # fitted cells (analyse_model, the probes, the wall experiments) skip their 0.2 s.
+        # fitted cells (analyse_model, encode_probes, place_field_gallery) skip their 0.2 s.
         from sklearn.cluster import AgglomerativeClustering, KMeans
 
         if self.clustering in ("agglomerative", "motion"):
