@@ -239,7 +239,9 @@ def test_every_figure_is_written(smoke_run):
 def test_report_is_built(smoke_run):
     workdir, _ = smoke_run
     result = run_snakemake(workdir, "--report", "results/report.html")
-    assert "(ERROR/" not in result.stdout + result.stderr, "a caption does not parse as reStructuredText"
+    log = result.stdout + result.stderr
+    assert "(ERROR/" not in log, "a caption does not parse as reStructuredText"
+    assert "(WARNING/" not in log, "a caption renders to malformed reStructuredText (an empty template value?)"
     html = (workdir / "results/report.html").read_text(errors="replace")
     assert len(html) > 100_000 and "clustering_quality" in html and "coverage" in html
 
