@@ -4,11 +4,14 @@ Usage: .venv/bin/python benchmarks/bench_simulation.py [--arena walls] [--config
 
 Runs (1) bare `getCameraImage` at the configured resolution on the
 arena's scene in this process, (2) the full simulate step (exploration, rendering, PNG encoding, Parquet)
-at the configured (paper) scale, rendered by `--processes` worker processes, and (3) with
+at the configured (paper) scale, rendered by `--processes` worker processes, (3) with
 more than one process, bare `getCameraImage` in that many processes at once: what two
 renderers sharing this host reach, so that the ratio per process can be told apart from the
-host's own loss. Prints the rates, the ratios per process (issue 14's target >= 0.95, against
-(1)) and the wall time of (2).
+host's own loss, and (4) the rule's work per image besides the bare render, in this
+process: the conversions of the render's buffers, the two PNG encodings, the exploration's
+LiDAR scans (one a stop) and, with workers, a worker's start; and the ratio that work alone
+allows. Prints the rates, the ratios per process (issue 14's target >= 0.95, against (1)),
+the costs of (4) and the wall time of (2).
 """
 
 from __future__ import annotations
@@ -25,32 +28,83 @@ import pybullet
 import yaml
 
 from vpce.config import arena_path
-from vpce.io import write_parquet_batches
+from vpce.io import encode_depth_png, encode_rgb_png, write_parquet_batches
 from vpce.steps.simulation import camera_spec, lidar_spec, simulated_observations
 from vpce.world.arena import load_arena
+from vpce.world.render_workers import RenderWorkers
 from vpce.world.simulation import Simulator
+
+
+def bare_render(sim: Simulator, x: float, y: float, theta: float) -> None:
+    """getCameraImage alone, as the rule calls it, on `sim`'s scene."""
+    camera = sim.camera
+    eye = [x, y, camera.mount_height]
+    target = [x + math.cos(theta), y + math.sin(theta), camera.mount_height]
+    view = pybullet.computeViewMatrix(eye, target, [0, 0, 1], physicsClientId=sim._client)
+    pybullet.getCameraImage(
+        camera.width,
+        camera.height,
+        viewMatrix=view,
+        projectionMatrix=sim._projection,
+        renderer=pybullet.ER_TINY_RENDERER,
+        shadow=0,
+        flags=pybullet.ER_NO_SEGMENTATION_MASK,
+        physicsClientId=sim._client,
+    )
 
 
 def bare_camera_rate(arena, camera, lidar, poses) -> float:
     """getCameraImage alone, at the same poses the rule rendered (cost depends on the view)."""
     with Simulator(arena, camera, lidar) as sim:
-        projection = sim._projection
         started = time.perf_counter()
         for x, y, theta in poses:
-            eye = [x, y, camera.mount_height]
-            view = pybullet.computeViewMatrix(
-                eye, [x + math.cos(theta), y + math.sin(theta), camera.mount_height], [0, 0, 1]
-            )
-            pybullet.getCameraImage(
-                camera.width,
-                camera.height,
-                viewMatrix=view,
-                projectionMatrix=projection,
-                renderer=pybullet.ER_TINY_RENDERER,
-                shadow=0,
-                flags=pybullet.ER_NO_SEGMENTATION_MASK,
-            )
+            bare_render(sim, x, y, theta)
         return len(poses) / (time.perf_counter() - started)
+
+
+def rule_costs_per_image(arena, camera, lidar, poses, n_stops: int, n_images: int, processes: int) -> dict[str, float]:
+    """Seconds per image of each part of the rule's work besides the bare render, in this
+    process, at `poses` (the rule's first ones): what bounds the ratio to the bare renderer
+    (`n_stops` scans for the walk's `n_images` images, and with more than one process a
+    render worker's start, each worker's share of the walk)."""
+    with Simulator(arena, camera, lidar) as sim:
+        bare, render, images = 0.0, 0.0, []
+        with sim.rendering():
+            for x, y, theta in poses:  # alternating, so that the difference is the conversions
+                started = time.perf_counter()
+                bare_render(sim, x, y, theta)
+                between = time.perf_counter()
+                images.append(sim.render(x, y, theta))
+                bare, render = bare + between - started, render + time.perf_counter() - between
+        started = time.perf_counter()
+        for rgb, _ in images:
+            encode_rgb_png(rgb)
+        rgb_png = time.perf_counter() - started
+        started = time.perf_counter()
+        for _, depth in images:
+            encode_depth_png(depth)
+        depth_png = time.perf_counter() - started
+        started = time.perf_counter()
+        for x, y, _ in poses:
+            sim.scan(x, y)
+        scan = (time.perf_counter() - started) / len(poses)
+        world = (sim.arena, sim.camera, sim.lidar, sim.lighting)
+    worker_start = 0.0
+    if processes > 1:
+        started = time.perf_counter()
+        with RenderWorkers(world, 1) as workers:
+            list(workers.render([poses[:1]]))
+        worker_start = time.perf_counter() - started - render / len(poses)
+    return {
+        "bare": bare / len(poses),
+        "render": render / len(poses),
+        "rgb_png": rgb_png / len(poses),
+        "depth_png": depth_png / len(poses),
+        "scan": scan,
+        "scan_per_image": scan * n_stops / n_images,
+        "worker_start": worker_start,
+        "worker_start_per_image": worker_start * processes / n_images,
+    }
 
 
 def _bare_rate_of_arena_file(arena_file, camera, lidar, poses) -> float:
@@ -86,10 +140,13 @@ def main() -> None:
         write_parquet_batches(output, schema, batches)
         elapsed = time.perf_counter() - started
         n_images = pq.read_metadata(output).num_rows
-        poses = pq.read_table(output, columns=["x", "y", "theta"]).to_pandas().to_numpy()[: args.bare_images]
+        walk = pq.read_table(output, columns=["stop", "x", "y", "theta"]).to_pandas()
+        poses = walk[["x", "y", "theta"]].to_numpy()[: args.bare_images]
+        n_stops = walk["stop"].nunique()
         size_mb = output.stat().st_size / 1e6
     bare = bare_camera_rate(arena, camera, lidar, poses)
     shared = concurrent_bare_rates(arena_file, camera, lidar, poses, args.processes) if args.processes > 1 else []
+    costs = rule_costs_per_image(arena, camera, lidar, poses, n_stops, n_images, args.processes)
     rule_rate = n_images / elapsed
     print(f"arena {args.arena}, {camera.width}x{camera.height}, iterations {config['exploration']['iterations']}")
     print(f"bare getCameraImage      : {bare:8.1f} img/s ({len(poses)} of the same poses)")
@@ -103,6 +160,18 @@ def main() -> None:
         label = f"bare, {args.processes} at once"
         print(f"{label:<25}: {rates} img/s ({mean / bare:.2f} of one alone)")
         print(f"ratio per process / those: {per_process / mean:8.2f}")
+    ms = {part: 1e3 * seconds for part, seconds in costs.items()}
+    conversions = ms["render"] - ms["bare"]
+    print(
+        f"per image, this process  : Simulator.render {ms['render']:.2f} ms (bare {ms['bare']:.2f} beside it: its "
+        f"buffers' conversions {conversions:.2f}), RGB PNG {ms['rgb_png']:.2f}, depth PNG {ms['depth_png']:.2f}, "
+        f"LiDAR {ms['scan_per_image']:.2f} ({ms['scan']:.2f} a scan, {n_stops} stops)"
+    )
+    if args.processes > 1:
+        start, share = costs["worker_start"], ms["worker_start_per_image"]
+        print(f"render worker start      : {start:8.2f} s ({share:.2f} ms of each worker's images)")
+    additions = conversions + ms["rgb_png"] + ms["depth_png"] + ms["scan_per_image"] + ms["worker_start_per_image"]
+    print(f"ratio this work allows   : {ms['bare'] / (ms['bare'] + additions):8.2f} (bare / (bare + the above))")
     print(f"paper-scale wall time    : {elapsed:8.1f} s (target <= 180 s per arena)")
 
 

@@ -313,3 +313,23 @@ def test_a_textured_floor_leaves_no_temporary_folder_behind_even_while_the_world
         rgb, _ = sim.render(0.0, 0.0, 0.0)
         assert not list(tmp_path.iterdir())
     assert rgb.std() > 0
+
+
+def test_the_simulation_benchmark_measures_each_part_of_the_rules_work_per_image(repo, walls):
+    """benchmarks/bench_simulation.py's breakdown: every part is measured (none is a
+    constant), the LiDAR is its scans spread over the walk's images, and a render worker's
+    start counts only where workers render."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_simulation", repo / "benchmarks/bench_simulation.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    poses = np.array([[0.0, 0.0, 0.0], [0.5, 0.3, 1.0], [-0.4, 0.6, 2.5]])
+    camera, lidar = CameraSpec(width=32, height=32), LidarSpec(beams=36)
+    alone = bench.rule_costs_per_image(walls, camera, lidar, poses, n_stops=2, n_images=16, processes=1)
+    assert all(alone[part] > 0 for part in ("bare", "render", "rgb_png", "depth_png", "scan")), alone
+    assert alone["scan_per_image"] == pytest.approx(alone["scan"] * 2 / 16)
+    assert alone["worker_start"] == alone["worker_start_per_image"] == 0.0
+    workers = bench.rule_costs_per_image(walls, camera, lidar, poses, n_stops=2, n_images=16, processes=2)
+    assert workers["worker_start"] > 0
+    assert workers["worker_start_per_image"] == pytest.approx(workers["worker_start"] * 2 / 16)
