@@ -140,6 +140,18 @@ def test_per_heading_occupancy_broadcasts():
 # ------------------------------------------------------------------------ rate maps
 
 
+def test_a_bin_no_observation_lies_in_is_masked_however_much_smoothing_spreads_into_it():
+    """Smoothing spreads a crowded bin's occupancy into its empty neighbours (inside a wall,
+    beyond the perimeter): the maps keep only bins the walk took an image in, as opexebo
+    and BNT do, so the visited area is not inflated by the smoothing."""
+    spec = RateMapSpec(bin_size_m=0.2, extent_m=1.0, smoothing_sigma_bins=1.0, min_occupancy=1.0)
+    x = np.full(80, 0.1)  # 80 observations in the bin at (0.1, 0.1)
+    maps, occupancy = rate_maps(x, x, np.ones((80, 1)), spec)
+    visited = np.isfinite(maps[0])
+    assert visited.sum() == 1 and visited[5, 5]
+    assert (occupancy >= spec.min_occupancy).sum() > 1, "the smoothed occupancy spreads beyond the bin"
+
+
 def test_rate_maps_recover_known_field_and_mask_unvisited_bins():
     rng = np.random.default_rng(0)
     r = 2.3 * np.sqrt(rng.random(5000))
@@ -153,8 +165,9 @@ def test_rate_maps_recover_known_field_and_mask_unvisited_bins():
     iy, ix = np.unravel_index(np.nanargmax(maps[0]), (n, n))
     true_ix, true_iy = (np.array(centre) + SPEC.extent_m) // SPEC.bin_size_m
     assert abs(ix - true_ix) <= 1 and abs(iy - true_iy) <= 1
-    # Masking follows the smoothed occupancy; unvisited corners are masked.
-    np.testing.assert_array_equal(np.isnan(maps[0]), occ < SPEC.min_occupancy)
+    # Masking follows the raw occupancy; unvisited corners are masked.
+    counts, _, _ = np.histogram2d(y, x, bins=[SPEC.edges, SPEC.edges])
+    np.testing.assert_array_equal(np.isnan(maps[0]), counts < SPEC.min_occupancy)
     for corner in [(0, 0), (0, n - 1), (n - 1, 0), (n - 1, n - 1)]:
         assert np.isnan(maps[0][corner]) and np.isnan(maps[1][corner])
     assert np.isfinite(maps[0][n // 2, n // 2])

@@ -46,29 +46,37 @@ def ideal_cells(repo):
         threshold_fraction=THRESHOLD,
         min_bins=4,
     )
-    return centres, widths, table
+    return centres, widths, table, visited_bins(xy)
+
+
+def visited_bins(xy) -> np.ndarray:
+    """The bins the rate maps keep: those holding at least `min_occupancy` observations,
+    indexed [y, x] as the maps are."""
+    counts, _, _ = np.histogram2d(xy[:, 1], xy[:, 0], bins=[SPEC.edges, SPEC.edges])
+    return counts >= SPEC.min_occupancy
 
 
 def test_recovered_field_centres_are_the_true_ones(ideal_cells):
     """Within one bin diagonal: the peak is reported at a bin centre (up to half a diagonal
     away) and uneven occupancy can move the smoothed peak by up to one more half bin."""
-    centres, _, table = ideal_cells
+    centres, _, table, _ = ideal_cells
     error = np.hypot(table["peak_x_m"] - centres[:, 0], table["peak_y_m"] - centres[:, 1])
     assert (error <= SPEC.bin_size_m * math.sqrt(2)).all(), error.round(3).tolist()
 
 
-def predicted_field_area(centre, width) -> float:
+def predicted_field_area(centre, width, visited) -> float:
     """The field a Gaussian of `width` at `centre` must give on this grid: binning (a box of
     one bin, variance b^2 / 12) and smoothing (a Gaussian of one bin) widen it to
-    s_eff^2 = s^2 + b^2 / 12 + (sigma b)^2; the field is every bin whose centre is at >= 20 %
-    of the highest bin centre (not of the true peak, which may fall between bin centres).
-    Counted on the grid, not as the disc area: on 0.2 m bins the two differ by up to 30 %."""
+    s_eff^2 = s^2 + b^2 / 12 + (sigma b)^2; the field is every visited bin whose centre is at
+    >= 20 % of the highest bin centre (not of the true peak, which may fall between bin
+    centres). Counted on the grid, not as the disc area: on 0.2 m bins the two differ by up
+    to 30 %; and only where the walk took an image, as the maps are masked."""
     b = SPEC.bin_size_m
     centres = SPEC.edges[:-1] + b / 2
     x, y = np.meshgrid(centres, centres)
     s2 = width**2 + b**2 / 12 + (SPEC.smoothing_sigma_bins * b) ** 2
     value = np.exp(-((x - centre[0]) ** 2 + (y - centre[1]) ** 2) / (2 * s2))
-    return float((value >= THRESHOLD * value.max()).sum() * b * b)
+    return float(((value >= THRESHOLD * value.max()) & visited).sum() * b * b)
 
 
 def test_recovered_field_sizes_are_the_true_ones(ideal_cells):
@@ -77,9 +85,9 @@ def test_recovered_field_sizes_are_the_true_ones(ideal_cells):
     value at its stops, up to 0.14 m from the bin centre. On the 20 % contour of these
     fields (radius 0.6-1.0 m) that moves a value by a factor of up to about 1.5, enough to
     take any bin of the contour ring in or out; the ring holds 2 pi r / b, about 20-30 bins,
-    against 30-80 inside. Measured on this walk: 0.88 to 1.24 of the prediction, mean 1.06."""
-    centres, widths, table = ideal_cells
-    expected = np.array([predicted_field_area(c, w) for c, w in zip(centres, widths, strict=True)])
+    against 30-80 inside. Measured on this walk: 0.77 to 1.15 of the prediction, mean 0.99."""
+    centres, widths, table, visited = ideal_cells
+    expected = np.array([predicted_field_area(c, w, visited) for c, w in zip(centres, widths, strict=True)])
     ratio = table["largest_field_area_m2"].to_numpy() / expected
     assert (table["n_fields"] == 1).all()
     assert (np.abs(ratio - 1) <= 0.25).all(), ratio.round(3).tolist()
@@ -87,7 +95,7 @@ def test_recovered_field_sizes_are_the_true_ones(ideal_cells):
 
 
 def test_narrower_fields_carry_more_information(ideal_cells):
-    _, widths, table = ideal_cells
+    _, widths, table, _ = ideal_cells
     by_width = table.groupby(widths)["spatial_information"].median()
     assert by_width.is_monotonic_decreasing and table["si_significant"].all()
 

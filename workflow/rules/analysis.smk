@@ -31,6 +31,8 @@ rule decode_raw_features:
         f"{RUN}/{{arena}}/analysis/{{method}}_raw.decoding.csv",
     log:
         f"{RUN_LOGS}/decode_raw_features/{{arena}}.{{method}}.log",
+    benchmark:
+        f"{RUN_BENCHMARKS}/decode_raw_features/{{arena}}.{{method}}.tsv"
     threads: 1
     resources:
         mem_mb=3000,

@@ -13,8 +13,12 @@ Conventions used throughout (they matter for reproducing numbers):
 * Smoothing: the activation-sum map and the occupancy map (both in units of observations)
   are smoothed separately by a Gaussian of ``smoothing_sigma_bins`` bins, with zero
   padding beyond the grid, and then divided. ``smoothing_sigma_bins=0`` gives raw maps.
-* Masking: a bin whose *smoothed* occupancy is below ``min_occupancy`` observations is
-  NaN in every rate map. Every statistic uses only finite bins (bins with positive
+* Masking: a bin whose *raw* (unsmoothed) occupancy is below ``min_occupancy``
+  observations is NaN in every rate map, as opexebo and BNT mask the bins the animal never
+  visited: smoothing spreads occupancy into bins no observation lies in (inside walls,
+  beyond the perimeter), and masking by the smoothed occupancy counted them as visited
+  (about twice the free area of the walled arena). ``min_occupancy=0`` keeps every bin
+  with smoothed occupancy. Every statistic uses only finite bins (bins with positive
   occupancy, for the occupancy-weighted ones); a cell with no usable bins, or with rate 0
   everywhere where a ratio to the mean is needed, gets NaN.
 * Occupancy returned by the map functions is the smoothed occupancy (the one the rates were
@@ -117,17 +121,20 @@ def _smooth(arr: np.ndarray, sigma: float) -> np.ndarray:
     return ndimage.gaussian_filter(arr, sigmas, mode="constant", cval=0.0)
 
 
-def _occupancy(bin_index: np.ndarray, spec: RateMapSpec) -> np.ndarray:
+def _occupancy(bin_index: np.ndarray, spec: RateMapSpec) -> tuple[np.ndarray, np.ndarray]:
+    """The smoothed occupancy (ny, nx), and which bins the rate maps keep (the raw
+    occupancy's, see the module docstring)."""
     n = spec.n_bins
-    counts = np.bincount(bin_index[bin_index >= 0], minlength=n * n).astype(float)
-    return _smooth(counts.reshape(n, n), spec.smoothing_sigma_bins)
+    counts = np.bincount(bin_index[bin_index >= 0], minlength=n * n).astype(float).reshape(n, n)
+    occupancy = _smooth(counts, spec.smoothing_sigma_bins)
+    return occupancy, (counts >= spec.min_occupancy) & (occupancy > 0)
 
 
-def _maps_from_sums(sums: np.ndarray, occupancy: np.ndarray, spec: RateMapSpec) -> np.ndarray:
-    """(n_bins^2, k) raw sums -> (k, ny, nx) smoothed, occupancy-normalised, masked maps."""
+def _maps_from_sums(sums: np.ndarray, occupancy: np.ndarray, valid: np.ndarray, spec: RateMapSpec) -> np.ndarray:
+    """(n_bins^2, k) raw sums -> (k, ny, nx) smoothed, occupancy-normalised maps, NaN
+    outside `valid`."""
     n = spec.n_bins
     smoothed = _smooth(sums.T.reshape(-1, n, n), spec.smoothing_sigma_bins)
-    valid = occupancy >= spec.min_occupancy
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(valid, smoothed / np.where(valid, occupancy, 1.0), np.nan)
 
@@ -141,8 +148,8 @@ def rate_maps(x, y, activations, spec: RateMapSpec = RateMapSpec()):
     """
     b = _bin_index(x, y, spec)
     a = _as_activations(activations, len(b))
-    occupancy = _occupancy(b, spec)
-    return _maps_from_sums(_binned_sums(b, a, spec.n_bins**2), occupancy, spec), occupancy
+    occupancy, valid = _occupancy(b, spec)
+    return _maps_from_sums(_binned_sums(b, a, spec.n_bins**2), occupancy, valid, spec), occupancy
 
 
 def rate_maps_by_heading(x, y, heading, activations, spec: RateMapSpec = RateMapSpec()):
@@ -157,8 +164,8 @@ def rate_maps_by_heading(x, y, heading, activations, spec: RateMapSpec = RateMap
     maps, occs = [], []
     for h in range(N_HEADINGS):
         bh = np.where(heading == h, b, -1)
-        occ = _occupancy(bh, spec)
-        maps.append(_maps_from_sums(_binned_sums(bh, a, spec.n_bins**2), occ, spec))
+        occ, valid = _occupancy(bh, spec)
+        maps.append(_maps_from_sums(_binned_sums(bh, a, spec.n_bins**2), occ, valid, spec))
         occs.append(occ)
     return np.stack(maps), np.stack(occs)
 
@@ -462,14 +469,14 @@ def shuffled_information(
         order = np.arange(len(b))
     if len(order) != len(b):
         raise ValueError("order must have one entry per observation")
-    occupancy = _occupancy(b, spec)
+    occupancy, valid = _occupancy(b, spec)
     null = np.empty((n_shuffles, a.shape[1]))
     shuffled_bin = np.empty_like(b)
     for i, perm in enumerate(_shuffle_permutations(order, n_shuffles, rng, mode)):
         # Row perm[i] now sits at observation i's position: it falls in i's bin.
         shuffled_bin[perm] = b
         sums = _binned_sums(shuffled_bin, a, spec.n_bins**2)
-        null[i] = spatial_information(_maps_from_sums(sums, occupancy, spec), occupancy, convention)
+        null[i] = spatial_information(_maps_from_sums(sums, occupancy, valid, spec), occupancy, convention)
     return null
 
 
