@@ -24,6 +24,37 @@ def test_mean_and_t_interval_per_key():
     assert (summary["n_seeds"] == 3).all()
 
 
+def test_p_values_intervals_and_the_papers_numbers_are_not_averaged_as_measurements():
+    """A p-value gives its median and how many seeds are below 0.05; a seed's own interval
+    bound its mean alone; the paper's numbers and text pass through (empty where the seeds
+    disagree); and the columns are the same with one seed as with three."""
+
+    def seed(p, low, note):
+        return pd.DataFrame(
+            {
+                "test": ["t"],
+                "effect": [0.5],
+                "ci95_low": [low],
+                "p_value": [p],
+                "walls_cosine_p": [p],
+                "paper_p": [0.07],
+                "mechanism": ["kwta"],
+                "note": [note],
+            }
+        )
+
+    frames = [seed(0.01, 0.1, "a"), seed(0.2, 0.3, "a"), seed(0.03, 0.2, "b")]
+    row = summarise(frames, [1, 2, 3], ["test"]).iloc[0]
+    assert row["p_value_median"] == pytest.approx(0.03) and row["p_value_n_below_0.05"] == 2
+    assert row["walls_cosine_p_n_below_0.05"] == 2 and "p_value" not in row and "p_value_ci95_low" not in row
+    assert row["ci95_low"] == pytest.approx(0.2) and "ci95_low_ci95_low" not in row
+    assert row["paper_p"] == 0.07 and "paper_p_ci95_low" not in row
+    assert row["mechanism"] == "kwta" and pd.isna(row["note"])
+    assert "effect_ci95_low" in row
+    one = summarise(frames[:1], [1], ["test"])
+    assert list(one.columns) == list(summarise(frames, [1, 2, 3], ["test"]).columns)
+
+
 def test_one_seed_has_no_interval():
     summary = summarise([pd.DataFrame({"m": ["a"], "x": [0.5]})], [4], ["m"])
     assert summary["x"].iloc[0] == 0.5 and np.isnan(summary["x_ci95_low"].iloc[0])

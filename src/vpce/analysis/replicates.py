@@ -4,16 +4,32 @@ seeds each paper claim holds in.
 Each seed is an independent replicate of the whole study (exploration, split, reference
 draws, k-means, shuffles). The interval is the t-interval of the mean over seeds; with one
 seed it is undefined (NaN) and the mean is that seed's value.
+
+Not every number is a measurement to average. A p-value (a column named `p_value`, or
+ending in `_p` or `_p_value`) is given as its median over seeds and the number of seeds
+where it is below 0.05 (`<column>_median`, `<column>_n_below_0.05`): a mean p-value, and a
+t-interval on it, mean nothing. A seed's own interval bound (`ci95_low`, `ci95_high`, or a
+name ending in them) is given as its mean over seeds, without an interval of its own. The
+paper's numbers (`paper_*`) and text columns are the same in every seed, and are kept as
+they are (empty where seeds disagree). The columns depend on the names only, never on
+the values, so a table has the same columns whatever the seeds give.
 """
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pandas as pd
 
+P_VALUE = re.compile(r"(^|_)p(_value)?$")
+SEED_INTERVAL = re.compile(r"(^|_)ci95_(low|high)$")
+SIGNIFICANCE = 0.05
+
 
 def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> pd.DataFrame:
-    """Mean, 95 % CI and number of seeds of every numeric column, per row key."""
+    """Per row key: the number of seeds, and each column summarised as the module
+    docstring says (a measurement: its mean and 95 % CI)."""
     from scipy import stats  # imported here: the report's other jobs import this module too
 
     if len(frames) != len(seeds):
@@ -22,19 +38,33 @@ def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> 
     missing = [key for key in keys if key not in stacked.columns]
     if missing:
         raise KeyError(f"key columns {missing} not in the table (columns: {list(stacked.columns)})")
-    values = [c for c in stacked.columns if c not in keys and c != "seed" and pd.api.types.is_numeric_dtype(stacked[c])]
     grouped = stacked.groupby(keys, dropna=False, sort=False)
     summary = grouped.size().rename("n_seeds").reset_index()
-    for column in values:
-        mean = grouped[column].mean()
-        sd = grouped[column].std(ddof=1)
-        n = grouped[column].count()
-        half = stats.t.ppf(0.975, np.maximum(n - 1, 1)) * sd / np.sqrt(n)
-        half[n < 2] = np.nan
-        summary[column] = mean.to_numpy()
-        summary[f"{column}_ci95_low"] = (mean - half).to_numpy()
-        summary[f"{column}_ci95_high"] = (mean + half).to_numpy()
+    for column in [c for c in stacked.columns if c not in keys and c != "seed"]:
+        if column.startswith("paper_") or not pd.api.types.is_numeric_dtype(stacked[column]):
+            summary[column] = grouped[column].agg(_agreed).to_numpy()
+        elif P_VALUE.search(column):
+            summary[f"{column}_median"] = grouped[column].median().to_numpy()
+            summary[f"{column}_n_below_{SIGNIFICANCE:g}"] = (
+                grouped[column].agg(lambda p: int((p < SIGNIFICANCE).sum())).to_numpy()
+            )
+        elif SEED_INTERVAL.search(column):
+            summary[column] = grouped[column].mean().to_numpy()
+        else:
+            mean = grouped[column].mean()
+            sd = grouped[column].std(ddof=1)
+            n = grouped[column].count()
+            half = stats.t.ppf(0.975, np.maximum(n - 1, 1)) * sd / np.sqrt(n)
+            half[n < 2] = np.nan
+            summary[column] = mean.to_numpy()
+            summary[f"{column}_ci95_low"] = (mean - half).to_numpy()
+            summary[f"{column}_ci95_high"] = (mean + half).to_numpy()
     return summary
+
+
+def _agreed(values: pd.Series):
+    """The one value every seed gives (NaN counts as a value), else NaN."""
+    return values.iloc[0] if values.nunique(dropna=False) == 1 else np.nan
 
 
 def summarise_claims(frames: list[pd.DataFrame], seeds: list[int]) -> pd.DataFrame:
