@@ -8,7 +8,9 @@ at the configured (paper) scale, rendered by `--processes` worker processes, (3)
 more than one process, bare `getCameraImage` in that many processes at once: what two
 renderers sharing this host reach, so that the ratio per process can be told apart from the
 host's own loss, and (4) the rule's work per image besides the bare render, in this
-process: the conversions of the render's buffers, the two PNG encodings, the exploration's
+process: what `Simulator.render` adds to the bare call (the light direction, the eye's
+nudge off a wall face's plane, the watchdog, the conversions of its buffers), the two PNG
+encodings, the exploration's
 LiDAR scans (one a stop) and, with workers, a worker's start; and the ratio that work alone
 allows. Prints the rates, the ratios per process (issue 14's target >= 0.95, against (1)),
 the costs of (4) and the wall time of (2).
@@ -36,7 +38,8 @@ from vpce.world.simulation import Simulator
 
 
 def bare_render(sim: Simulator, x: float, y: float, theta: float) -> None:
-    """getCameraImage alone, as the rule calls it, on `sim`'s scene."""
+    """getCameraImage alone on `sim`'s scene: no light direction, no eye nudged off a face
+    plane, no watchdog, no conversion of its buffers (what `Simulator.render` adds)."""
     camera = sim.camera
     eye = [x, y, camera.mount_height]
     target = [x + math.cos(theta), y + math.sin(theta), camera.mount_height]
@@ -70,7 +73,7 @@ def rule_costs_per_image(arena, camera, lidar, poses, n_stops: int, n_images: in
     with Simulator(arena, camera, lidar) as sim:
         bare, render, images = 0.0, 0.0, []
         with sim.rendering():
-            for x, y, theta in poses:  # alternating, so that the difference is the conversions
+            for x, y, theta in poses:  # alternating, so that the difference is what render adds
                 started = time.perf_counter()
                 bare_render(sim, x, y, theta)
                 between = time.perf_counter()
@@ -163,8 +166,8 @@ def main() -> None:
     ms = {part: 1e3 * seconds for part, seconds in costs.items()}
     conversions = ms["render"] - ms["bare"]
     print(
-        f"per image, this process  : Simulator.render {ms['render']:.2f} ms (bare {ms['bare']:.2f} beside it: its "
-        f"buffers' conversions {conversions:.2f}), RGB PNG {ms['rgb_png']:.2f}, depth PNG {ms['depth_png']:.2f}, "
+        f"per image, this process  : Simulator.render {ms['render']:.2f} ms (bare {ms['bare']:.2f} beside it: "
+        f"what it adds {conversions:.2f}), RGB PNG {ms['rgb_png']:.2f}, depth PNG {ms['depth_png']:.2f}, "
         f"LiDAR {ms['scan_per_image']:.2f} ({ms['scan']:.2f} a scan, {n_stops} stops)"
     )
     if args.processes > 1:

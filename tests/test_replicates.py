@@ -1,6 +1,9 @@
-"""Across-seed summaries: mean and t-interval per row, claims counted per seed."""
+"""Across-seed summaries: mean and t-interval per row for a measurement (a p-value, a seed's
+interval bound, the paper's numbers and text otherwise), claims counted per seed."""
 
 from __future__ import annotations
+
+import io
 
 import numpy as np
 import pandas as pd
@@ -25,34 +28,43 @@ def test_mean_and_t_interval_per_key():
 
 
 def test_p_values_intervals_and_the_papers_numbers_are_not_averaged_as_measurements():
-    """A p-value gives its median and how many seeds are below 0.05; a seed's own interval
-    bound its mean alone; the paper's numbers and text pass through (empty where the seeds
-    disagree); and the columns are the same with one seed as with three."""
+    """A p-value gives its median and how many seeds are at most 0.05 (the level every
+    verdict reads it at); a seed's own interval bound its mean alone; the paper's numbers and
+    text pass through (empty where the seeds disagree); the columns are the same with one
+    seed as with three; and a table with its header alone gets the p-value and interval
+    columns it would have with rows."""
 
-    def seed(p, low, note):
+    def seed(p, low, note, untested=np.nan):
         return pd.DataFrame(
             {
                 "test": ["t"],
                 "effect": [0.5],
                 "ci95_low": [low],
                 "p_value": [p],
-                "walls_cosine_p": [p],
+                "walls_cosine_p_position": [p],
+                "chance_p": [untested],
                 "paper_p": [0.07],
                 "mechanism": ["kwta"],
                 "note": [note],
             }
         )
 
-    frames = [seed(0.01, 0.1, "a"), seed(0.2, 0.3, "a"), seed(0.03, 0.2, "b")]
-    row = summarise(frames, [1, 2, 3], ["test"]).iloc[0]
-    assert row["p_value_median"] == pytest.approx(0.03) and row["p_value_n_below_0.05"] == 2
-    assert row["walls_cosine_p_n_below_0.05"] == 2 and "p_value" not in row and "p_value_ci95_low" not in row
+    frames = [seed(0.01, 0.1, "a"), seed(0.2, 0.3, "a"), seed(0.05, 0.2, "b")]
+    summary = summarise(frames, [1, 2, 3], ["test"])
+    row = summary.iloc[0]
+    assert row["p_value_median"] == pytest.approx(0.05) and row["p_value_n_at_most_0.05"] == 2
+    assert row["walls_cosine_p_position_n_at_most_0.05"] == 2 and "walls_cosine_p_position_ci95_low" not in row
+    assert "p_value" not in row and "p_value_ci95_low" not in row
+    assert np.isnan(row["chance_p_n_at_most_0.05"]), "no seed has a p-value: not 'none significant'"
     assert row["ci95_low"] == pytest.approx(0.2) and "ci95_low_ci95_low" not in row
     assert row["paper_p"] == 0.07 and "paper_p_ci95_low" not in row
     assert row["mechanism"] == "kwta" and pd.isna(row["note"])
     assert "effect_ci95_low" in row
-    one = summarise(frames[:1], [1], ["test"])
-    assert list(one.columns) == list(summarise(frames, [1, 2, 3], ["test"]).columns)
+    assert list(summarise(frames[:1], [1], ["test"]).columns) == list(summary.columns)
+    header_only = pd.read_csv(io.StringIO(",".join(frames[0].columns) + "\n"))  # every column reads as text
+    empty = summarise([header_only, header_only], [1, 2], ["test"])
+    assert empty.empty and {"p_value_median", "p_value_n_at_most_0.05", "ci95_low", "effect_ci95_low"} <= set(empty)
+    assert not {"p_value", "ci95_low_ci95_low"} & set(empty)
 
 
 def test_one_seed_has_no_interval():

@@ -28,7 +28,7 @@ criteria:
     source: >-
       Our bound: no published share of the arena could be checked from here. It is lenient:
       dorsal fields are under about 50 cm across (Hasselmo 2008, below), about 0.2 m2, where the
-      open arena's visited area is about 17 m2. The 20 %-of-peak field rule is FMAToolbox's
+      open arena's visited area (the bins the walk took an image in) is about 12 m2. The 20 %-of-peak field rule is FMAToolbox's
       default (FiringCurve, threshold 0.2).
     checked_at: https://fmatoolbox.sourceforge.net/Contents/FMAToolbox/Analyses/FiringCurve.html
   stable:

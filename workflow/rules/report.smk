@@ -74,7 +74,8 @@ rule run_info:
 
 
 rule summarise_replicates:
-    """Across seeds: every per-seed table as mean and 95 % CI of every number, in one job
+    """Across seeds: every per-seed table, each measurement as mean and 95 % CI (p-values,
+    intervals and the paper's numbers as `vpce.analysis.replicates` says), in one job
     (each table takes a fraction of a second; a job per table cost an interpreter start).
     """
     input:

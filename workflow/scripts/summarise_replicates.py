@@ -1,4 +1,4 @@
-"""Rule summarise_replicates: every per-seed table across seeds (mean, 95 % CI, n_seeds)."""
+"""Rule summarise_replicates: every per-seed table across seeds (`vpce.analysis.replicates`)."""
 
 from vpce.io import log_to_file
 from vpce.steps.report import summarise_replicates

@@ -5,14 +5,17 @@ Each seed is an independent replicate of the whole study (exploration, split, re
 draws, k-means, shuffles). The interval is the t-interval of the mean over seeds; with one
 seed it is undefined (NaN) and the mean is that seed's value.
 
-Not every number is a measurement to average. A p-value (a column named `p_value`, or
-ending in `_p` or `_p_value`) is given as its median over seeds and the number of seeds
-where it is below 0.05 (`<column>_median`, `<column>_n_below_0.05`): a mean p-value, and a
-t-interval on it, mean nothing. A seed's own interval bound (`ci95_low`, `ci95_high`, or a
-name ending in them) is given as its mean over seeds, without an interval of its own. The
-paper's numbers (`paper_*`) and text columns are the same in every seed, and are kept as
-they are (empty where seeds disagree). The columns depend on the names only, never on
-the values, so a table has the same columns whatever the seeds give.
+Not every number is a measurement to average. A p-value (a column whose name has `p` as
+one of its `_`-separated words: `p_value`, `walls_cosine_p`, `walls_cosine_p_position`,
+`chance_p`) is given as its median over seeds and the number of seeds where it is at most
+the project's level, 0.05, as every verdict here reads a p-value (`<column>_median`,
+`<column>_n_at_most_0.05`; empty where no seed has one): a mean p-value, and a t-interval
+on it, mean nothing. A seed's own interval bound (`ci95_low`, `ci95_high`, or a name ending
+in them) is given as its mean over seeds, without an interval of its own. The paper's
+numbers (`paper_*`) and text columns are the same in every seed, and are kept as they are
+(empty where seeds disagree). A column is text only where it holds a value that is not a
+number, so a table with rows gets the same columns whatever its values, and an empty one
+(a CSV with its header alone) the p-value and interval columns it would have with rows.
 """
 
 from __future__ import annotations
@@ -21,10 +24,12 @@ import re
 
 import numpy as np
 import pandas as pd
+from pandas.api.types import is_numeric_dtype
 
-P_VALUE = re.compile(r"(^|_)p(_value)?$")
+from vpce.analysis.wall_statistics import ALPHA
+
+P_VALUE = re.compile(r"(^|_)p(_|$)")
 SEED_INTERVAL = re.compile(r"(^|_)ci95_(low|high)$")
-SIGNIFICANCE = 0.05
 
 
 def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> pd.DataFrame:
@@ -38,16 +43,17 @@ def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> 
     missing = [key for key in keys if key not in stacked.columns]
     if missing:
         raise KeyError(f"key columns {missing} not in the table (columns: {list(stacked.columns)})")
+    columns = [c for c in stacked.columns if c not in keys and c != "seed"]
+    kept = {c for c in columns if c.startswith("paper_") or _is_text(stacked[c])}
+    stacked = stacked.astype({c: float for c in columns if c not in kept and not is_numeric_dtype(stacked[c])})
     grouped = stacked.groupby(keys, dropna=False, sort=False)
     summary = grouped.size().rename("n_seeds").reset_index()
-    for column in [c for c in stacked.columns if c not in keys and c != "seed"]:
-        if column.startswith("paper_") or not pd.api.types.is_numeric_dtype(stacked[column]):
+    for column in columns:
+        if column in kept:
             summary[column] = grouped[column].agg(_agreed).to_numpy()
         elif P_VALUE.search(column):
             summary[f"{column}_median"] = grouped[column].median().to_numpy()
-            summary[f"{column}_n_below_{SIGNIFICANCE:g}"] = (
-                grouped[column].agg(lambda p: int((p < SIGNIFICANCE).sum())).to_numpy()
-            )
+            summary[f"{column}_n_at_most_{ALPHA:g}"] = grouped[column].agg(_at_most_alpha).to_numpy()
         elif SEED_INTERVAL.search(column):
             summary[column] = grouped[column].mean().to_numpy()
         else:
@@ -60,6 +66,20 @@ def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> 
             summary[f"{column}_ci95_low"] = (mean - half).to_numpy()
             summary[f"{column}_ci95_high"] = (mean + half).to_numpy()
     return summary
+
+
+def _is_text(values: pd.Series) -> bool:
+    """Whether a column holds a value that is not a number (a header-only CSV reads back as
+    text: it is not)."""
+    if is_numeric_dtype(values):
+        return False
+    present = values.dropna()
+    return bool(pd.to_numeric(present, errors="coerce").isna().any())
+
+
+def _at_most_alpha(p_values: pd.Series) -> float:
+    """The seeds whose p-value is at most ALPHA, or NaN where no seed has one."""
+    return float((p_values <= ALPHA).sum()) if p_values.notna().any() else np.nan
 
 
 def _agreed(values: pd.Series):

@@ -73,7 +73,7 @@ def run_info(observation_files: list[str], feature_files: list[str], seed: int, 
 
 
 def summarise_replicates(tables: dict, seeds: list[int], key_columns: dict, outputs: dict) -> None:
-    """Each table across seeds (mean, 95 % CI, n_seeds): `tables` maps a table's name to its
+    """Each table across seeds (`vpce.analysis.replicates.summarise`): `tables` maps a table's name to its
     per-seed files (in `seeds` order), `key_columns` to the columns naming a row, `outputs`
     to the file it goes to."""
     for name, paths in tables.items():
