@@ -174,6 +174,10 @@ def test_beyond_the_paper_tables(smoke_run):
     remapping = pd.read_csv(seed_dir(workdir, config) / "tables/remapping.csv")
     assert set(remapping["experiment"]) == {n for n, e in config["wall_experiments"].items() if "after" in e}
     assert remapping["pv_correlation_mean"].between(-1, 1).all()
+    for _, row in remapping.iterrows():  # each row names the model and probe set it rests on
+        experiment = config["wall_experiments"][row["experiment"]]
+        named = [row["cells_arena"], row["method"], row["k"], row["probe_set"]]
+        assert named == [experiment[key] for key in ("cells_arena", "method", "k", "probe_set")], row
     per_cell = pq.read_table(
         seed_dir(workdir, config) / f"open/analysis/cnn_k{config['cells']['k'][0]}.place_fields.parquet"
     ).to_pandas()

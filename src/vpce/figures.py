@@ -527,16 +527,21 @@ def place_field_gallery(arena: Arena, maps, spec, cells, title: str, per_group: 
             if col >= len(chosen):
                 continue
             cell = int(chosen[col])
-            ax.imshow(maps[cell], origin="lower", extent=extent, cmap="viridis")
+            image = ax.imshow(maps[cell], origin="lower", extent=extent, cmap="viridis")
+            fig.colorbar(image, ax=ax, shrink=0.7, label="mean activation")
             draw_outline(ax, arena)
             ax.set_title(
                 f"{label}: cell {cell}\nSI {stats.loc[cell, 'spatial_information']:.3f} bits, "
                 f"{int(stats.loc[cell, 'n_fields'])} field(s)",
                 fontsize=7,
             )
-    fig.suptitle(title, fontsize=10)
+    fig.suptitle(f"{title}\n{_RATE_MAP_NOTE.format(bin=spec.bin_size_m, extent=spec.extent_m)}", fontsize=10)
     fig.tight_layout()
     return fig
+
+
+# What a rate-map panel shows; its axes are hidden for room.
+_RATE_MAP_NOTE = "rate maps on {bin:g} m bins, the grid spans +-{extent:g} m; white: bins the walk took no image in"
 
 
 def ideal_comparison_figure(arena: Arena, panels: list[tuple[str, np.ndarray]], spec, title: str):
@@ -548,8 +553,8 @@ def ideal_comparison_figure(arena: Arena, panels: list[tuple[str, np.ndarray]], 
         draw_outline(ax, arena)
         ax.set_title(label, fontsize=8)
         ax.axis("off")
-        fig.colorbar(image, ax=ax, shrink=0.7)
-    fig.suptitle(title, fontsize=10)
+        fig.colorbar(image, ax=ax, shrink=0.7, label="mean activation")
+    fig.suptitle(f"{title}\n{_RATE_MAP_NOTE.format(bin=spec.bin_size_m, extent=spec.extent_m)}", fontsize=10)
     fig.tight_layout()
     return fig
 

@@ -527,7 +527,7 @@ ANALYSIS_SUMMARY_KEYS = {
     "decoding": ["arena", "method", "k", "split", "decoder"],
     "sparsity": ["arena", "method", "k", "variant"],
     "place_cells": ["arena", "method", "k", "variant"],
-    "remapping": ["experiment", "side"],
+    "remapping": ["experiment", "cells_arena", "method", "k", "probe_set", "side"],
 }
 
 

@@ -34,7 +34,7 @@ from vpce.analysis.remapping import REMAPPING_COLUMNS
 from vpce.analysis.remapping import remapping as remapping_table
 from vpce.config import parse_model_label
 from vpce.encoding.clusterings import KMEANS
-from vpce.io import frame_table, read_aligned_vectors, read_vectors, write_csv, write_table
+from vpce.io import frame_table, read_aligned_vectors, read_metadata, read_vectors, write_csv, write_table
 from vpce.seeds import stream
 from vpce.steps.files import (
     files_under,
@@ -189,11 +189,19 @@ def decode_raw_features(files: dict, settings: dict, source: dict, output: str) 
     write_csv(output, pd.DataFrame(rows).assign(**source))
 
 
+# What a remapping row rests on besides the experiment: the model whose cells encode both
+# conditions and the probe set they are rendered at, read from the files' own metadata.
+REMAPPING_SOURCE = ["experiment", "cells_arena", "method", "k", "probe_set"]
+
+
 def remapping(experiment: str, files: dict, output: str) -> None:
     before_probes, _, before = probe_activations(files["before_probes"], files["before_activations"])
     after_probes, _, after = probe_activations(files["after_probes"], files["after_activations"])
     table = remapping_table(before_probes, before, after_probes, after)
-    table.insert(0, "experiment", experiment)
+    model, probe_set = read_model(files["before_activations"]), read_metadata(files["before_probes"])["probe_set"]
+    source = [experiment, model["arena"], model["method"], model["k"], probe_set]
+    for position, (column, value) in enumerate(zip(REMAPPING_SOURCE, source, strict=True)):
+        table.insert(position, column, value)
     write_csv(output, table)
 
 
@@ -250,7 +258,7 @@ def analysis_tables(inputs: dict, outputs: dict, place_cell_criteria: dict, dens
     facts = read_yaml(inputs["literature"])["facts"]
     write_csv(outputs["place_cells_vs_ca1"], ca1_comparison(place_cells, facts, model_key_columns(place_cells)))
     remapping_tables = [pd.read_csv(p) for p in inputs["remapping"]]
-    no_change = pd.DataFrame(columns=["experiment", *REMAPPING_COLUMNS])  # header only, for the summaries
+    no_change = pd.DataFrame(columns=[*REMAPPING_SOURCE, *REMAPPING_COLUMNS])  # header only, for the summaries
     write_csv(outputs["remapping"], pd.concat(remapping_tables, ignore_index=True) if remapping_tables else no_change)
     # The figures run over k: the k-means models' (other clusterings have their own figure).
     save_figure(place_field_statistics_figure(kmeans_rows(per_cell)), outputs["statistics_figure"])
