@@ -6,8 +6,9 @@ Reads the newest `.snakemake/log/*.snakemake.log` of each working directory and 
 every job from the log line that starts it to the one that says it finished (the log's
 clock has 1 s resolution, so a job reads 0 to 1 s long or short; sums over many jobs
 average that out). Prints one row per rule and, per run, the wall time, the summed
-job-seconds and those spent outside the six heavy rules (the ones with a `benchmark:`),
-which is what per-job start-up costs: interpreter, imports, Snakemake's own bookkeeping;
+job-seconds and those spent outside the six heavy rules (`HEAVY_RULES`: the walks, their
+features, the fits and the analyses of the models), which is what per-job start-up costs:
+interpreter, imports, Snakemake's own bookkeeping;
 and the seconds in which the jobs running held fewer threads than the run's cores (its
 `threads:`), which is all that a better job order (`priority`) could win back.
 Give two working directories (a baseline and a change, run one after the other on the
