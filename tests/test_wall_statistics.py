@@ -163,8 +163,12 @@ def test_exact_permutation_enumerates_every_labeling_and_its_smallest_p():
     )
     result = position_permutation(frame, pd.Series([True, True, False, False]), False)
     assert result["exact"] and result["n_labelings"] == math.comb(4, 2)
-    # The observed split and its mirror image give the largest |contrast|: p = 2 / 6.
+    # The observed split and its mirror image give the largest |contrast|: p = 2 / 6, which is
+    # also the smallest p any data could give here (the mirror ties with the observed).
     assert result["effect"] == pytest.approx(1.0) and result["p_value"] == pytest.approx(2 / 6)
+    assert result["p_min"] == pytest.approx(2 / 6)
+    unequal = position_permutation(frame, pd.Series([True, False, False, False]), False)
+    assert unequal["n_labelings"] == 4 and unequal["p_min"] == pytest.approx(1 / 4), "no mirror with unequal sides"
 
 
 def test_positions_all_on_one_side_have_one_labeling_and_no_contrast():

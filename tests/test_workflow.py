@@ -123,6 +123,9 @@ def test_tables(smoke_run):
         assert primary["paper_d"].notna().equals(published_metric & (role == "paper"))
     dense = walls[(walls["probe_role"] == "inference") & walls["test"].str.startswith("position_permutation")]
     assert (dense["n_labelings"] == math.comb(16, 8)).all() and (dense["n_positions"] == 16).all()
+    assert np.allclose(dense["p_min"], 2 / math.comb(16, 8)), "the observed split and its mirror tie"
+    paper_set = walls[(walls["probe_role"] == "paper") & walls["test"].str.startswith("position_permutation")]
+    assert np.allclose(paper_set["p_min"], 2 / math.comb(6, 3)) and (paper_set["p_value"] >= paper_set["p_min"]).all()
     model = walls[walls["test"] == "position_model_adjusted"]
     assert (model["ci95_low"] <= model["effect"]).all() and (model["effect"] <= model["ci95_high"]).all()
     implied = pd.read_csv(seed_dir(workdir, config) / "tables/paper_df_inference.csv")

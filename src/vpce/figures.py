@@ -10,7 +10,8 @@ matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Circle, Patch, Polygon  # noqa: E402
 
 from vpce.io import atomic_output  # noqa: E402
 from vpce.world.arena import Arena  # noqa: E402
@@ -319,7 +320,7 @@ def _matrix_panel(ax, matrix, metric, labels):
     plt.colorbar(image, ax=ax, fraction=0.046)
 
 
-def grouping_figure(arena: Arena, reference_pose, group_poses: dict, matrices: dict):
+def grouping_figure(arena: Arena, reference_pose, group_poses: dict, matrices: dict, title: str):
     """Paper grouping figure: per group, positions and headings on the arena and its matrices."""
     fig, axes = plt.subplots(len(group_poses), 4, figsize=(14, 3.4 * len(group_poses)), squeeze=False)
     for row, (grouping, poses) in enumerate(group_poses.items()):
@@ -331,6 +332,7 @@ def grouping_figure(arena: Arena, reference_pose, group_poses: dict, matrices: d
         labels = [str(o) for o in poses["obs_id"]]
         for col, metric in enumerate(METRIC_LABELS, start=1):
             _matrix_panel(axes[row, col], matrices[grouping][metric], metric, labels)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     return fig
 
@@ -441,7 +443,13 @@ def coverage_figure(panels) -> plt.Figure:
             heading = f"{name}: recorded, no arena file (free space unknown)"
         ax.scatter(stops[:, 0], stops[:, 1], s=2, color="0.2", zorder=3)
         ax.set_title(f"{heading}\n{stop_line}", fontsize=9)
-    fig.tight_layout()
+    legend = [
+        Patch(color=(0.55, 0.85, 0.55), label="free space within one step of a stop"),
+        Patch(color=(0.95, 0.45, 0.4), label="free space never reached"),
+        Line2D([], [], marker="o", markersize=3, linestyle="", color="0.2", label="stops"),
+    ]
+    fig.legend(handles=legend, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     return fig
 
 
@@ -489,6 +497,8 @@ def pipeline_figure(sample_images, projected, labels, projected_centres, query_i
         label="centroids (place cells)",
     )
     scatter.set_title("features (first two principal components), k-means clusters", fontsize=8)
+    scatter.set_xlabel("principal component 1", fontsize=7)
+    scatter.set_ylabel("principal component 2", fontsize=7)
     scatter.legend(fontsize=7)
     query = fig.add_subplot(grid[1, 0:2])
     query.imshow(query_image)
@@ -497,6 +507,8 @@ def pipeline_figure(sample_images, projected, labels, projected_centres, query_i
     space = fig.add_subplot(grid[1, 2:4])
     space.scatter(projected_centres[:, 0], projected_centres[:, 1], c=activation, cmap="viridis", s=30, marker="x")
     space.scatter([query_point[0]], [query_point[1]], color="crimson", s=60, marker="*", label="new image")
+    space.set_xlabel("principal component 1", fontsize=7)
+    space.set_ylabel("principal component 2", fontsize=7)
     space.legend(fontsize=7)
     space.set_title("centroids coloured by activation", fontsize=8)
     bars = fig.add_subplot(grid[1, 4:])
@@ -597,6 +609,7 @@ def decoding_figure(decoding):
     arenas = list(dict.fromkeys(decoding["arena"]))
     methods = list(dict.fromkeys(decoding["method"]))
     styles = {"per_image": "-", "held_out_walk": "--", "stop_blocks": ":"}
+    markers = {"per_image": "o", "held_out_walk": "s", "stop_blocks": "^"}  # told apart in the legend too
     decoders = [d for d in dict.fromkeys(decoding["decoder"]) if d != "raw_features"]
     colours = dict(zip(decoders, plt.rcParams["axes.prop_cycle"].by_key()["color"], strict=False))
     fig, axes = plt.subplots(len(arenas), len(methods), figsize=(5.5 * len(methods), 3.8 * len(arenas)), squeeze=False)
@@ -609,7 +622,7 @@ def decoding_figure(decoding):
                 ax.plot(
                     group["k"],
                     group["median_error_m"],
-                    marker="o",
+                    marker=markers.get(split, "o"),
                     markersize=3,
                     linestyle=styles.get(split, "-"),
                     color=colours[decoder],
@@ -627,6 +640,6 @@ def decoding_figure(decoding):
             ax.set_xlabel("k (place cells)")
             ax.set_ylabel("median position error (m)")
             ax.set_title(f"{arena}, {method}", fontsize=9)
-            ax.legend(fontsize=6, ncol=2)
+            ax.legend(fontsize=6, ncol=2, handlelength=3.5)
     fig.tight_layout()
     return fig

@@ -150,6 +150,10 @@ def position_permutation(
     """Exchange side labels between whole positions; the effect and its two-sided p.
 
     `sides` maps every position to a bool (its side). Dyads with a NaN value are dropped.
+    `p_min` is the smallest p the test can give: the share of labelings that pair the
+    positions as the observed one does (its mirror image at least, with equal sides), which
+    tie with it whatever the data. With 3 positions a side it is 2 / 20 = 0.1: such a test
+    cannot reject at 0.05.
     """
     frame = _finite(dyad_frame)
     labelings, exact = _labelings(sides, max_exact, n_random, rng)
@@ -164,9 +168,11 @@ def position_permutation(
     observed = statistic[0]
     finite = statistic[np.isfinite(statistic)]
     p = float(np.mean(np.abs(finite) >= abs(observed) * (1 - 1e-9))) if np.isfinite(observed) else np.nan
+    ties = (same == same[0]).all(axis=1) & np.isfinite(statistic)
     return {
         "effect": float(effect),
         "p_value": p,
+        "p_min": float(ties.sum() / len(finite)) if np.isfinite(observed) else np.nan,
         "n_labelings": int(len(labelings)),
         "exact": exact,
         "n_dyads": int(len(frame)),
@@ -281,6 +287,7 @@ TEST_COLUMNS = [
     "p_value",
     "cohens_d",
     "n_labelings",
+    "p_min",
 ]
 
 # The columns of an experiment's tests table, and of tables/wall_tests.csv before the paper's.
@@ -330,6 +337,7 @@ def position_tests(dyad_frame: pd.DataFrame, sides: pd.Series, rng) -> list[dict
                 "effect": result["effect"],
                 "p_value": result["p_value"],
                 "n_labelings": result["n_labelings"],
+                "p_min": result["p_min"],
             }
         )
     model = position_model(dyad_frame, adjust_separation=True)

@@ -19,6 +19,7 @@ from vpce.steps.files import (
     files_under,
     probe_activations,
     read_activations,
+    read_model,
     read_poses,
     read_yaml,
     with_clustering_column,
@@ -89,7 +90,9 @@ def grouping_figure(
     from vpce.figures import save_figure
 
     reference, group_poses, matrices = grouping_figure_data(groups_file, activations_file, observations_file)
-    save_figure(draw_grouping_figure(optional_arena(arena_file), reference, group_poses, matrices), output)
+    model = read_model(activations_file)
+    title = f"{model['arena']} arena, {model['method']} features, k = {model['k']}: one reference and its groups"
+    save_figure(draw_grouping_figure(optional_arena(arena_file), reference, group_poses, matrices, title), output)
 
 
 def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_output: str, tests_output: str) -> None:
