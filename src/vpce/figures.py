@@ -337,14 +337,19 @@ def grouping_figure(arena: Arena, reference_pose, group_poses: dict, matrices: d
     return fig
 
 
-def probe_positions_figure(panels: list[tuple[str, Arena, object]]):
-    """Probe positions on each arena they are rendered in, coloured by side of the wall."""
+def probe_positions_figure(panels: list[tuple[str, Arena, dict]]):
+    """Probe positions on each arena they are rendered in, coloured by side of the wall: the
+    paper's set filled, the inference set (the one the wall claims rest on) hollow."""
     fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 4.4), squeeze=False)
-    for ax, (title, arena, probes) in zip(axes[0], panels, strict=True):
+    for ax, (title, arena, probe_sets) in zip(axes[0], panels, strict=True):
         draw_arena(ax, arena)
-        for colour, (side, group) in zip(SIDE_COLOURS, probes.groupby("side", sort=True), strict=False):
-            positions = group.drop_duplicates("stop")
-            ax.scatter(positions["x"], positions["y"], color=colour, s=30, label=side, zorder=3)
+        for filled, (probe_set, probes) in zip((True, False), probe_sets.items(), strict=True):
+            for colour, (side, group) in zip(SIDE_COLOURS, probes.groupby("side", sort=True), strict=False):
+                positions = group.drop_duplicates("stop")
+                style = {"color": colour, "s": 30} if filled else {"facecolors": "none", "edgecolors": colour, "s": 22}
+                marker = "o" if filled else "s"
+                label = f"{side}, {probe_set}"
+                ax.scatter(positions["x"], positions["y"], marker=marker, label=label, zorder=3, **style)
         ax.set_title(title, fontsize=9)
         ax.legend(fontsize=7)
     fig.tight_layout()

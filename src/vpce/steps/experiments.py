@@ -151,7 +151,9 @@ def wall_figure_data(inputs: dict, experiments: dict, figures: dict) -> dict:
     for name, experiment in experiments.items():
         for condition in wall_conditions(experiment):
             arena, probes, _, _ = condition_data(name, condition)
-            positions.append((f"{name}: {condition} ({arena.name})", arena, probes))
+            dense = read_poses(inputs[f"{name}.inference_{condition}_probes"], ["stop", "x", "y", "side"])
+            sets = {experiment["probe_set"]: probes, experiment["inference_probe_set"]: dense}
+            positions.append((f"{name}: {condition} ({arena.name})", arena, sets))
         experiment_values = pq.read_table(inputs[f"{name}.values"]).to_pandas()
         shown = (experiment_values["condition"] == primary_condition(experiment)) & (
             experiment_values["probe_set"] == experiment["probe_set"]
