@@ -19,6 +19,7 @@ from vpce.analysis.wall_statistics import (
     paper_design_test,
     position_model,
     position_permutation,
+    wall_experiment,
 )
 
 # Two rows of three positions a side of a wall along y = 0 (6 + 6 positions: 462 distinct
@@ -215,6 +216,26 @@ def test_paper_design_draws_20_a_side_reproducibly():
     first = paper_design_test(values, np.random.default_rng(9))
     assert (first["n_same"], first["n_opposite"], first["df"]) == (20, 20, 38.0)
     assert first == paper_design_test(values, np.random.default_rng(9))
+
+
+def test_experiments_on_the_same_data_draw_the_same_pairs():
+    """The paper-design draw is keyed by what the activations are, not by the experiment's
+    name: two experiments on the same cells and arena report the same tests, and other data
+    draw other pairs."""
+    rng = np.random.default_rng(4)
+    activations = _random_patterns(rng, 0.5).reshape(len(POSITIONS) * HEADINGS, -1)
+    probes = PROBES.assign(theta=PROBES["heading"] * np.pi / 4)
+    observed = {role: {"before": (probes, probes["obs_id"].to_numpy(), activations)} for role in ("paper", "inference")}
+    probe_sets = {"paper": "grid", "inference": "grid"}
+
+    def paper_design(name, source):
+        _, tests = wall_experiment(name, observed, probe_sets, "before", 1, {"before": source})
+        return tests[tests["test"] == "paper_design"].drop(columns="experiment").reset_index(drop=True)
+
+    same = paper_design("walls", "walls/multimodal_k100 in walls")
+    pd.testing.assert_frame_equal(same, paper_design("wall_removal", "walls/multimodal_k100 in walls"))
+    other = paper_design("walls", "walls/cnn_k100 in walls")
+    assert not np.allclose(same["statistic"], other["statistic"]), "another source, another draw"
 
 
 def test_holm_known_values():

@@ -390,7 +390,7 @@ def condition_tests(values: pd.DataFrame, probes: pd.DataFrame, paper_rng=None, 
 PROBE_ROLES = ("paper", "inference")  # the paper's probe set; the denser set for inference
 
 
-def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, seed: int):
+def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, seed: int, sources: dict):
     """Pair similarities and every wall test of one experiment, per probe set and condition.
 
     `observed` maps a probe role (`PROBE_ROLES`) to {condition: (probes, obs_ids,
@@ -399,6 +399,11 @@ def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, s
     pair-level tests and the paper-design test; the inference set the same and the
     position-level tests. A change experiment adds the condition `change`: after minus
     before, pair by pair. `primary` is the condition the paper reports.
+
+    `sources` names what each condition's activations are (the cells and the arena the
+    probes are rendered in). The random draws are keyed by it, not by the experiment, so
+    two experiments on the same data (the walled arena before its wall is removed, and the
+    walled arena itself) draw the same pairs and report the same tests.
     """
     values, tests = [], []
     for role in PROBE_ROLES:
@@ -413,11 +418,12 @@ def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, s
             )
         probe_set = probe_sets[role]
         for condition, (probes, condition_values) in by_condition.items():
+            source = f"{sources['before']} -> {sources['after']}" if condition == "change" else sources[condition]
             table = condition_tests(
                 condition_values,
                 probes,
-                paper_rng=stream(seed, "paper_design", name, condition) if role == "paper" else None,
-                permutation_rng=stream(seed, "permutation", name, condition, probe_set),
+                paper_rng=stream(seed, "paper_design", source) if role == "paper" else None,
+                permutation_rng=stream(seed, "permutation", source, probe_set),
             )
             tests.append(table.assign(probe_set=probe_set, probe_role=role, condition=condition))
             if condition != "change":

@@ -111,7 +111,9 @@ def wall_experiment(name: str, experiment: dict, files: dict, seed: int, values_
             for condition in wall_conditions(experiment)
         }
         probe_sets[role] = read_metadata(files[f"{prefix}before_probes"])["probe_set"]
-    values, tests = wall_experiment_tables(name, observed, probe_sets, primary_condition(experiment), seed)
+    cells = f"{experiment['cells_arena']}/{experiment['method']}_k{experiment['k']}"
+    sources = {condition: f"{cells} in {arena}" for condition, arena in wall_conditions(experiment).items()}
+    values, tests = wall_experiment_tables(name, observed, probe_sets, primary_condition(experiment), seed, sources)
     write_table(values_output, frame_table(values, {"kind": "wall_values", "experiment": name, "seed": seed}))
     write_csv(tests_output, tests)
 
