@@ -552,13 +552,15 @@ def place_field_gallery(arena: Arena, maps, spec, cells, title: str, per_group: 
                 f"{int(stats.loc[cell, 'n_fields'])} field(s)",
                 fontsize=7,
             )
-    fig.suptitle(f"{title}\n{_RATE_MAP_NOTE.format(bin=spec.bin_size_m, extent=spec.extent_m)}", fontsize=10)
+    fig.suptitle(f"{title}\n{_rate_map_note(spec)}", fontsize=10)
     fig.tight_layout()
     return fig
 
 
-# What a rate-map panel shows; its axes are hidden for room.
-_RATE_MAP_NOTE = "rate maps on {bin:g} m bins, the grid spans +-{extent:g} m; white: bins the walk took no image in"
+def _rate_map_note(spec) -> str:
+    """What a rate-map panel shows: its axes are hidden for room."""
+    grid = f"rate maps on {spec.bin_size_m:g} m bins, the grid spans +-{spec.extent_m:g} m"
+    return f"{grid}; white: bins the walk took no image in"
 
 
 def ideal_comparison_figure(arena: Arena, panels: list[tuple[str, np.ndarray]], spec, title: str):
@@ -571,7 +573,7 @@ def ideal_comparison_figure(arena: Arena, panels: list[tuple[str, np.ndarray]], 
         ax.set_title(label, fontsize=8)
         ax.axis("off")
         fig.colorbar(image, ax=ax, shrink=0.7, label="mean activation")
-    fig.suptitle(f"{title}\n{_RATE_MAP_NOTE.format(bin=spec.bin_size_m, extent=spec.extent_m)}", fontsize=10)
+    fig.suptitle(f"{title}\n{_rate_map_note(spec)}", fontsize=10)
     fig.tight_layout()
     return fig
 
