@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import sys
+from collections import Counter
 from pathlib import Path
 
 import pytest
@@ -120,10 +121,19 @@ def seed_dir(workdir, config):
     return workdir / "results" / f"seed{config['seeds'][0]}"
 
 
+def jobs_run(log: str) -> Counter:
+    """How many jobs of each rule a Snakemake log says finished."""
+    return Counter(line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line)
+
+
 def rules_run(result) -> set[str]:
     """The rules of the jobs a Snakemake run finished, read from its log."""
-    log = result.stdout + result.stderr
-    return {line.split("(Rule: ")[1].rstrip(")") for line in log.splitlines() if "(Rule: " in line}
+    return set(jobs_run(result.stdout + result.stderr))
+
+
+def newest_log(workdir: Path) -> str:
+    """The text of the newest Snakemake log of `workdir`."""
+    return max((workdir / ".snakemake/log").glob("*.snakemake.log")).read_text()
 
 
 def copy_of_smoke_run(smoke_run, path, config=None):

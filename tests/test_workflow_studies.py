@@ -10,7 +10,17 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from conftest import REPO, ROUND_TRIP_TABLES, copy_of_smoke_run, rerun_with, rules_run, run_snakemake, seed_dir
+from conftest import (
+    REPO,
+    ROUND_TRIP_TABLES,
+    copy_of_smoke_run,
+    jobs_run,
+    newest_log,
+    rerun_with,
+    rules_run,
+    run_snakemake,
+    seed_dir,
+)
 from vpce.io import read_metadata
 
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_a")]
@@ -125,6 +135,10 @@ def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_
         "summarise_study_claims",
         "all",
     }, ran
+    # An arena's perturbed sets are made, and their features extracted, in one job each.
+    jobs = jobs_run(newest_log(copy))
+    n_arenas = len(config["cells"]["arenas"])
+    assert jobs["perturb"] == jobs["extract_perturbed_features"] == n_arenas, jobs
 
     tables = seed_dir(copy, config) / "tables"
     table = pd.read_csv(tables / "robustness.csv")

@@ -125,7 +125,6 @@ wildcard_constraints:
     probe_arena="|".join(ARENAS_IN_USE),
     probe_set="|".join(config["probes"]) or "^$",
     method="|".join(METHODS),
-    perturbation="|".join(ROBUSTNESS_PERTURBATIONS) or "^$",
     k=MODEL_LABEL_PATTERN,
     setting="|".join(GROUPING_SETTINGS) or "^$",
 
@@ -311,16 +310,36 @@ def robustness_walk(wildcards):
     return f"{robustness_query_walk(wildcards)}/observations.parquet"
 
 
+def perturbed_sets(pattern, methods=None):
+    """`pattern` for every perturbation, perturbation by perturbation, and within each for
+    every one of `methods` when given: a perturb job's outputs, and an extraction job's
+    inputs and outputs in the same order (the arena and seed stay wildcards)."""
+    sets = [
+        expand(pattern, perturbation=name, allow_missing=True)[0]
+        for name in ROBUSTNESS_PERTURBATIONS
+    ]
+    if methods is None:
+        return sets
+    return [
+        expand(path, method=method, allow_missing=True)[0]
+        for path in sets
+        for method in methods
+    ]
+
+
 def perturb_settings(wildcards):
-    """What a perturb job reads of the config: its strengths, the query draw, and the
-    camera, LiDAR and robot a render perturbation renders with."""
-    return {
+    """What a perturb job reads of the config, per perturbation: its strengths, the query
+    draw, and the camera, LiDAR and robot a render perturbation renders with."""
+    shared = {
         "seed": int(wildcards.seed),
         "stream_name": stream_name(config, wildcards.arena),
         "split": robustness_design(wildcards.arena)[0],
         "n_poses": ROBUSTNESS["n_poses"],
-        "strengths": ROBUSTNESS_PERTURBATIONS[wildcards.perturbation],
         **{key: config[key] for key in ("camera", "lidar", "robot")},
+    }
+    return {
+        name: dict(shared, strengths=strengths)
+        for name, strengths in ROBUSTNESS_PERTURBATIONS.items()
     }
 
 

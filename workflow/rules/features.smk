@@ -64,4 +64,4 @@ if PROBE_FEATURES:
             threads={method: method_threads(method) for *_, method in PROBE_FEATURES},
             read_batch_size=config["features"]["read_batch_size"],
         script:
-            "../scripts/extract_probe_features.py"
+            "../scripts/extract_feature_sets.py"

@@ -1,40 +1,47 @@
 rule perturb:
-    """The query poses of an arena under one perturbation, at each of its strengths: images
-    perturbed, or the world or pose changed and rendered again (`robustness`)."""
+    """The query poses of an arena under every perturbation, at each of its strengths:
+    images perturbed, or the world or pose changed and rendered again (`robustness`). One
+    job an arena: a perturbation's renders take about a job's start-up."""
     input:
         walk=robustness_walk,
         arena=arena_file,
     output:
-        f"{RUN}/{{arena}}/robustness/{{perturbation}}.parquet",
+        perturbed_sets(f"{RUN}/{{arena}}/robustness/{{perturbation}}.parquet"),
     log:
-        f"{RUN_LOGS}/perturb/{{arena}}.{{perturbation}}.log",
+        f"{RUN_LOGS}/perturb/{{arena}}.log",
     threads: 1
     resources:
         mem_mb=2000,
         runtime=20,
     params:
+        perturbations=list(ROBUSTNESS_PERTURBATIONS),
         settings=perturb_settings,
     script:
         "../scripts/perturb.py"
 
 
 rule extract_perturbed_features:
-    """Feature vectors of a perturbed set, by the same extractor as the walk's."""
+    """Feature vectors of every perturbed set of an arena, by the same extractors as the
+    walk's, in one job (as the probe renders' features)."""
     input:
-        f"{RUN}/{{arena}}/robustness/{{perturbation}}.parquet",
+        perturbed_sets(f"{RUN}/{{arena}}/robustness/{{perturbation}}.parquet", METHODS),
     output:
-        f"{RUN}/{{arena}}/robustness/{{perturbation}}.{{method}}.parquet",
+        perturbed_sets(
+            f"{RUN}/{{arena}}/robustness/{{perturbation}}.{{method}}.parquet", METHODS
+        ),
     log:
-        f"{RUN_LOGS}/extract_perturbed_features/{{arena}}.{{perturbation}}.{{method}}.log",
-    threads: feature_threads
+        f"{RUN_LOGS}/extract_perturbed_features/{{arena}}.log",
+    threads: max(method_threads(method) for method in METHODS)
     resources:
         mem_mb=3000,
         runtime=20,
     params:
-        options=lambda wildcards: config["features"][wildcards.method],
+        methods=[method for _ in ROBUSTNESS_PERTURBATIONS for method in METHODS],
+        options={method: config["features"][method] for method in METHODS},
+        threads={method: method_threads(method) for method in METHODS},
         read_batch_size=config["features"]["read_batch_size"],
     script:
-        "../scripts/extract_features.py"
+        "../scripts/extract_feature_sets.py"
 
 
 rule model_robustness:

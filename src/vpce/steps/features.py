@@ -42,6 +42,7 @@ def extract_features(images_file: str, method: str, options: dict, threads: int,
 
 def extract_each(files: list[tuple[str, str, str]], options: dict, threads: dict, batch_size: int) -> None:
     """Each (images file, method, output) in turn, with `options` and `threads` per method:
-    all probe renders' features in one job, as each takes about a job's start-up."""
+    every probe render's (or an arena's perturbed sets') features in one job, as each set
+    takes about a job's start-up."""
     for images_file, method, output in files:
         extract_features(images_file, method, options[method], threads[method], batch_size, output)

@@ -104,8 +104,11 @@ def _rendered(arena_file, perturbation, strength, params, queries, labels, schem
         yield from render_batches(simulator, setting.poses.assign(**labels), schema, len(queries))
 
 
-def perturb(walk_file: str, arena_file: str | None, perturbation: str, params: dict, output: str) -> None:
-    write_parquet_batches(output, *perturbed_batches(walk_file, arena_file, perturbation, params))
+def perturb_each(walk_file: str, arena_file: str | None, perturbations: list[tuple[str, str]], settings: dict) -> None:
+    """Each (perturbation, output) in turn, with `settings` per perturbation: an arena's
+    perturbed sets in one job, as each takes about a job's start-up."""
+    for perturbation, output in perturbations:
+        write_parquet_batches(output, *perturbed_batches(walk_file, arena_file, perturbation, settings[perturbation]))
 
 
 def _activations(cells, features_file: str, poses: pd.DataFrame, observations_file: str) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Rule extract_probe_features: every probe render's feature vectors, by its method."""
+"""Rules extract_probe_features / extract_perturbed_features: several image sets in one job, each
+set's feature vectors by its method."""
 
 from vpce.io import log_to_file
 from vpce.steps.features import extract_each
