@@ -144,6 +144,11 @@ def test_the_papers_implied_effect_sizes_stand_beside_the_paper_condition(repo):
                 "cohens_d": 0.9,
                 "n_same": 20,
                 "n_opposite": 20,
+                "n_draws": 1000,
+                "draws_t_median": 2.1,
+                "draws_t_low": 0.4,
+                "draws_t_high": 3.9,
+                "draws_share_rejecting": 0.56,
             },
             {
                 "experiment": "walls",
@@ -164,3 +169,5 @@ def test_the_papers_implied_effect_sizes_stand_beside_the_paper_condition(repo):
     assert beside["paper_d"].notna().tolist() == [True, False]
     compared = compare_wall_tests(tests, published)
     assert compared.dropna(subset=["test"])["test"].tolist() == ["paper_design"]
+    ours = compared.dropna(subset=["test"]).iloc[0]
+    assert (ours["n_draws"], ours["draws_t_median"], ours["draws_share_rejecting"]) == (1000, 2.1, 0.56)

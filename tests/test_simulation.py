@@ -188,7 +188,7 @@ def test_every_upright_face_of_a_wall_has_its_plane(walls):
 
 def test_renders_on_their_own_and_in_runs_are_watched_and_nothing_else_is(repo, tmp_path):
     """With a 1.5 s timeout: a run of renders longer than the timeout lives (re-armed), as
-    do renders on their own and the caller's 2 s between runs (disarmed); a render that
+    do renders on their own and the caller's 1.8 s between runs (disarmed); a render that
     hangs inside a run ends the process. In a subprocess, because the watchdog ends it."""
     script = tmp_path / "watched.py"
     script.write_text(
@@ -201,11 +201,11 @@ def test_renders_on_their_own_and_in_runs_are_watched_and_nothing_else_is(repo, 
         "with simulation.Simulator(arena, simulation.CameraSpec(), simulation.LidarSpec()) as sim:\n"
         "    started = time.monotonic()\n"
         "    with sim.rendering():\n"
-        "        while time.monotonic() - started < 4.0:\n"
+        "        while time.monotonic() - started < 2.0:\n"
         "            sim.render(0.3, 0.9, 1.0)\n"
-        "    time.sleep(2.0)\n"
+        "    time.sleep(1.8)\n"
         "    sim.render(0.3, 0.9, 1.0)\n"
-        "    time.sleep(2.0)\n"
+        "    time.sleep(1.8)\n"
         "    print('lived', flush=True)\n"
         "    with sim.rendering():\n"
         "        sim.render(0.3, 0.9, 1.0)\n"

@@ -11,11 +11,14 @@ import pytest
 from scipy import stats
 
 from vpce.analysis.wall_statistics import (
+    ALPHA,
+    SPREAD_COLUMNS,
     change_values,
     dyads,
     holm,
     implied_cohens_d,
     implied_df,
+    paper_design_spread,
     paper_design_test,
     position_model,
     position_permutation,
@@ -218,6 +221,30 @@ def test_paper_design_draws_20_a_side_reproducibly():
     assert first == paper_design_test(values, np.random.default_rng(9))
 
 
+def _side_values(same: np.ndarray, opposite: np.ndarray) -> pd.DataFrame:
+    return pd.DataFrame(
+        {"same_side": np.r_[np.ones(same.size, bool), np.zeros(opposite.size, bool)], "value": np.r_[same, opposite]}
+    )
+
+
+def test_the_paper_design_spread_repeats_the_draw_on_many_independent_draws():
+    """Same and opposite values from one pool: t centres on 0 and, drawn without
+    replacement from a finite pool, the test rejects less often than its level; a clear
+    separation: every draw rejects. Reproducible; NaN with fewer than 2 values a side."""
+    rng = np.random.default_rng(2)
+    pool = rng.normal(0.5, 0.1, 60)
+    alike = paper_design_spread(_side_values(pool, pool), np.random.default_rng(3))
+    assert alike["n_draws"] == 1000 and abs(alike["draws_t_median"]) < 0.2
+    assert alike["draws_t_low"] < 0 < alike["draws_t_high"] and alike["draws_share_rejecting"] < ALPHA
+    assert alike == paper_design_spread(_side_values(pool, pool), np.random.default_rng(3))
+    apart = paper_design_spread(_side_values(pool + 0.3, rng.normal(0.5, 0.1, 72)), np.random.default_rng(3))
+    assert apart["draws_share_rejecting"] == 1.0 and apart["draws_t_low"] > 0
+    # a spread whose draws were one draw repeated would have no range
+    assert alike["draws_t_high"] - alike["draws_t_low"] > 2
+    lone = paper_design_spread(_side_values(pool[:1], pool), np.random.default_rng(3))
+    assert lone["n_draws"] == 1000 and all(np.isnan(lone[key]) for key in SPREAD_COLUMNS[1:])
+
+
 def test_experiments_on_the_same_data_draw_the_same_pairs():
     """The paper-design draw is keyed by what the activations are, not by the experiment's
     name: two experiments on the same cells and arena report the same tests, and other data
@@ -236,6 +263,7 @@ def test_experiments_on_the_same_data_draw_the_same_pairs():
     pd.testing.assert_frame_equal(same, paper_design("wall_removal", "walls/multimodal_k100 in walls"))
     other = paper_design("walls", "walls/cnn_k100 in walls")
     assert not np.allclose(same["statistic"], other["statistic"]), "another source, another draw"
+    assert (same["n_draws"] == 1000).all() and not np.allclose(same["draws_t_median"], other["draws_t_median"])
 
 
 def test_holm_known_values():

@@ -126,6 +126,15 @@ def test_tables(smoke_run):
     assert np.allclose(dense["p_min"], 2 / math.comb(16, 8)), "the observed split and its mirror tie"
     paper_set = walls[(walls["probe_role"] == "paper") & walls["test"].str.startswith("position_permutation")]
     assert np.allclose(paper_set["p_min"], 2 / math.comb(6, 3)) and (paper_set["p_value"] >= paper_set["p_min"]).all()
+    # The paper-design row carries its spread over 1,000 draws; no other test has one.
+    drawn = walls["test"] == "paper_design"
+    spread = walls.loc[drawn]
+    assert (spread["n_draws"] == 1000).all() and spread["draws_share_rejecting"].between(0, 1).all()
+    assert (spread["draws_t_low"] <= spread["draws_t_median"]).all()
+    assert (spread["draws_t_median"] <= spread["draws_t_high"]).all()
+    assert walls.loc[~drawn, ["n_draws", "draws_t_median", "draws_share_rejecting"]].isna().all().all()
+    compared = pd.read_csv(seed_dir(workdir, config) / "tables/paper_vs_run_wall_tests.csv")
+    assert compared.loc[compared["test"] == "paper_design", "n_draws"].eq(1000).all()
     model = walls[walls["test"] == "position_model_adjusted"]
     assert (model["ci95_low"] <= model["effect"]).all() and (model["effect"] <= model["ci95_high"]).all()
     implied = pd.read_csv(seed_dir(workdir, config) / "tables/paper_df_inference.csv")

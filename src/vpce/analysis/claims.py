@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from vpce.analysis.wall_statistics import PAPER_DESIGN_N, holm, implied_cohens_d, implied_df
+from vpce.analysis.wall_statistics import PAPER_DESIGN_N, SPREAD_COLUMNS, holm, implied_cohens_d, implied_df
 
 HIGHER_IS_SIMILAR = {"cosine": True, "pearson": True, "euclidean": False}
 
@@ -64,7 +64,8 @@ def with_paper_effects(tests: pd.DataFrame, published: dict) -> pd.DataFrame:
 
 def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
     """The paper's t-tests beside ours on the paper's probe set and condition: the test on
-    every pair, and the paper's design (a seeded 20 + 20 draw), with effect sizes."""
+    every pair, and the paper's design (a seeded 20 + 20 draw, and its spread over many
+    draws), with effect sizes."""
     paper = paper_wall_tests(published)
     mine = ours[
         (ours["probe_role"] == "paper")
@@ -73,6 +74,7 @@ def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
     ]
     mine = mine[
         ["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]
+        + SPREAD_COLUMNS
     ]
     return paper.merge(mine, on=["experiment", "metric"], how="left")
 

@@ -27,6 +27,9 @@ and the pair-level test rejects far more often than its level on null data. Here
   freedom (`implied_df`), i.e. about 20 + 20 values. That test is reproduced on a seeded
   draw of 20 same-side and 20 opposite-side pair values, and effect sizes are compared
   through Cohen's d, which the paper's t implies for 20 + 20 values (`implied_cohens_d`).
+  One draw is one sample of a noisy test: `paper_design_spread` repeats it on
+  `PAPER_DESIGN_DRAWS` draws of its own stream and gives the median and 95 % range of t
+  and the share of draws that reject, which say how far the one draw can be trusted.
 
 Signs: every effect is same-side minus opposite-side, so a wall that separates the codes
 gives > 0 for cosine and Pearson and < 0 for Euclidean distance.
@@ -49,6 +52,8 @@ ALPHA = 0.05
 MAX_EXACT_LABELINGS = 20000
 N_RANDOM_LABELINGS = 10000
 PAPER_DESIGN_N = 20  # values a side that the paper's t values imply (implied_df: about 38)
+PAPER_DESIGN_DRAWS = 1000  # paper-design draws whose spread says what one draw is worth
+SPREAD_COLUMNS = ["n_draws", "draws_t_median", "draws_t_low", "draws_t_high", "draws_share_rejecting"]
 
 
 def dyads(values: pd.DataFrame, probes: pd.DataFrame) -> pd.DataFrame:
@@ -237,6 +242,40 @@ def paper_design_test(pair_values: pd.DataFrame, rng, n_per_side: int = PAPER_DE
     return {key: value for key, value in student.items() if key != "test"}
 
 
+def paper_design_spread(
+    pair_values: pd.DataFrame, rng, n_draws: int = PAPER_DESIGN_DRAWS, n_per_side: int = PAPER_DESIGN_N
+) -> dict:
+    """The paper-design test over `n_draws` seeded draws of `n_per_side` same-side and
+    opposite-side pair values each (fewer if fewer exist; every draw without replacement,
+    the draws independent): the median and the 2.5 and 97.5 percentiles of Student t,
+    and the share of draws whose two-sided p is at most ALPHA. A draw whose t is undefined
+    (no variance on either side) counts as not rejecting and is left out of the
+    percentiles; all NaN where a side has fewer than 2 values."""
+    from scipy.stats import ttest_ind
+
+    finite = _finite(pair_values)
+    flags = finite["same_side"].to_numpy(dtype=bool)
+    values = finite["value"].to_numpy(dtype=np.float64)
+    same, opposite = values[flags], values[~flags]
+    spread = {"n_draws": n_draws}
+    if min(same.size, opposite.size) < 2:
+        return spread | dict.fromkeys(SPREAD_COLUMNS[1:], np.nan)
+
+    def draws(side: np.ndarray) -> np.ndarray:
+        order = np.argsort(rng.random((n_draws, side.size)), axis=1)
+        return side[order[:, : min(n_per_side, side.size)]]
+
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t, p = ttest_ind(draws(same), draws(opposite), axis=1)
+    low, median, high = np.nanpercentile(t, [2.5, 50, 97.5]) if np.isfinite(t).any() else (np.nan,) * 3
+    return spread | {
+        "draws_t_median": float(median),
+        "draws_t_low": float(low),
+        "draws_t_high": float(high),
+        "draws_share_rejecting": float(np.mean(p <= ALPHA)),
+    }
+
+
 def implied_df(t: float, p: float) -> float:
     """Degrees of freedom at which a two-sided Student t test of |t| gives p."""
     from scipy import optimize, stats
@@ -288,6 +327,7 @@ TEST_COLUMNS = [
     "cohens_d",
     "n_labelings",
     "p_min",
+    *SPREAD_COLUMNS,
 ]
 
 # The columns of an experiment's tests table, and of tables/wall_tests.csv before the paper's.
@@ -367,11 +407,14 @@ def change_values(before: pd.DataFrame, after: pd.DataFrame) -> pd.DataFrame:
     return merged.assign(value=merged["value_after"] - merged["value_before"])[keys + ["value"]]
 
 
-def condition_tests(values: pd.DataFrame, probes: pd.DataFrame, paper_rng=None, permutation_rng=None) -> pd.DataFrame:
+def condition_tests(
+    values: pd.DataFrame, probes: pd.DataFrame, paper_rng=None, permutation_rng=None, spread_rng=None
+) -> pd.DataFrame:
     """Every test of one probe set in one condition (or change), one row per metric and test.
 
-    `paper_rng` adds the paper-design test (a seeded 20 + 20 draw); `permutation_rng`
-    draws labelings where there are too many to enumerate.
+    `paper_rng` adds the paper-design test (a seeded 20 + 20 draw) and `spread_rng` its
+    spread over many draws, in the same row; `permutation_rng` draws labelings where there
+    are too many to enumerate.
     """
     sides = position_sides(probes)
     dyad_frame = dyads(values, probes)
@@ -380,7 +423,10 @@ def condition_tests(values: pd.DataFrame, probes: pd.DataFrame, paper_rng=None, 
         metric_values = values[values["metric"] == metric]
         tests = pair_tests(metric_values)
         if paper_rng is not None:
-            tests.append({"test": "paper_design", **paper_design_test(metric_values, paper_rng)})
+            paper = {"test": "paper_design", **paper_design_test(metric_values, paper_rng)}
+            if spread_rng is not None:
+                paper |= paper_design_spread(metric_values, spread_rng)
+            tests.append(paper)
         tests += position_tests(dyad_frame[dyad_frame["metric"] == metric], sides, permutation_rng)
         rows += [{"metric": metric, "n_positions": int(len(sides)), **test} for test in tests]
     frame = pd.DataFrame(rows)
@@ -424,6 +470,7 @@ def wall_experiment(name: str, observed: dict, probe_sets: dict, primary: str, s
                 probes,
                 paper_rng=stream(seed, "paper_design", source) if role == "paper" else None,
                 permutation_rng=stream(seed, "permutation", source, probe_set),
+                spread_rng=stream(seed, "paper_design_spread", source) if role == "paper" else None,
             )
             tests.append(table.assign(probe_set=probe_set, probe_role=role, condition=condition))
             if condition != "change":
