@@ -114,3 +114,27 @@ def test_malformed_probe_yaml_is_named(tmp_path):
     path.write_text("name: broken\nsides: [north: [0, 1]\n")
     with pytest.raises(ProbeSetError, match=r"broken.yaml: not valid YAML"):
         load_probe_set(path)
+
+
+def test_probes_facing_wall1_at_close_range_see_only_the_wall(repo):
+    """What the README says of the paper's probe set: 0.37 m from wall1, a probe that faces
+    it sees nothing but the wall, so the three positions of a side render one image at
+    that heading (north at heading 6, south at heading 2), in both arenas that hold the
+    wall; those same-side pairs have similarity 1 whatever the cells. Facing away, the
+    positions see the arena and differ."""
+    from vpce.world.simulation import CameraSpec, LidarSpec, Simulator
+
+    table = probe_table(load_probe_set(repo / "resources/probes/wall1.yaml"))
+    for arena_name in ("walls", "open_wall_added"):
+        arena = load_arena(repo / f"resources/arenas/{arena_name}.yaml")
+        with Simulator(arena, CameraSpec(width=48, height=48), LidarSpec()) as simulator:
+
+            def images(side, heading):
+                rows = table[(table["side"] == side) & (table["heading"] == heading)]
+                return [simulator.render(row.x, row.y, row.theta)[0] for row in rows.itertuples()]
+
+            for side, facing, away in (("north", 6, 2), ("south", 2, 6)):
+                first, *others = images(side, facing)
+                assert all(np.array_equal(first, other) for other in others), (arena_name, side)
+                first, *others = images(side, away)
+                assert not any(np.array_equal(first, other) for other in others), (arena_name, side)
