@@ -117,24 +117,31 @@ def test_malformed_probe_yaml_is_named(tmp_path):
 
 
 def test_probes_facing_wall1_at_close_range_see_only_the_wall(repo):
-    """What the README says of the paper's probe set: 0.37 m from wall1, a probe that faces
-    it sees nothing but the wall, so the three positions of a side render one image at
-    that heading (north at heading 6, south at heading 2), in both arenas that hold the
-    wall; those same-side pairs have similarity 1 whatever the cells. Facing away, the
-    positions see the arena and differ."""
+    """What the README says of the probe sets: a probe in the row nearest wall1 (0.37 m
+    from it in the paper's set, 0.35 m in the 8-a-side set) that faces the wall sees
+    nothing but the wall, so that row's positions render one image at that heading (north
+    at heading 6, south at heading 2), in both arenas that hold the wall; those same-side
+    pairs have similarity 1 whatever the cells. Facing away, the positions see the arena
+    and differ."""
     from vpce.world.simulation import CameraSpec, LidarSpec, Simulator
 
-    table = probe_table(load_probe_set(repo / "resources/probes/wall1.yaml"))
-    for arena_name in ("walls", "open_wall_added"):
-        arena = load_arena(repo / f"resources/arenas/{arena_name}.yaml")
-        with Simulator(arena, CameraSpec(width=48, height=48), LidarSpec()) as simulator:
+    for probe_set in ("wall1", "wall1_dense"):
+        probes = load_probe_set(repo / f"resources/probes/{probe_set}.yaml")
+        table = probe_table(probes)
+        wall_y = probes.wall_start[1]  # wall1 runs along x
+        nearest = (table["y"] - wall_y).abs().groupby(table["side"]).transform(lambda d: d == d.min())
+        table = table[nearest]
+        for arena_name in ("walls", "open_wall_added"):
+            arena = load_arena(repo / f"resources/arenas/{arena_name}.yaml")
+            with Simulator(arena, CameraSpec(width=48, height=48), LidarSpec()) as simulator:
 
-            def images(side, heading):
-                rows = table[(table["side"] == side) & (table["heading"] == heading)]
-                return [simulator.render(row.x, row.y, row.theta)[0] for row in rows.itertuples()]
+                def images(side, heading, table=table, simulator=simulator):
+                    rows = table[(table["side"] == side) & (table["heading"] == heading)]
+                    return [simulator.render(row.x, row.y, row.theta)[0] for row in rows.itertuples()]
 
-            for side, facing, away in (("north", 6, 2), ("south", 2, 6)):
-                first, *others = images(side, facing)
-                assert all(np.array_equal(first, other) for other in others), (arena_name, side)
-                first, *others = images(side, away)
-                assert not any(np.array_equal(first, other) for other in others), (arena_name, side)
+                for side, facing, away in (("north", 6, 2), ("south", 2, 6)):
+                    first, *others = images(side, facing)
+                    assert len(others) >= 2, (probe_set, side)
+                    assert all(np.array_equal(first, other) for other in others), (probe_set, arena_name, side)
+                    first, *others = images(side, away)
+                    assert not any(np.array_equal(first, other) for other in others), (probe_set, arena_name, side)

@@ -40,6 +40,7 @@ def test_p_values_intervals_and_the_papers_numbers_are_not_averaged_as_measureme
                 "test": ["t"],
                 "effect": [0.5],
                 "ci95_low": [low],
+                "draws_t_high": [low + 1],
                 "p_value": [p],
                 "walls_cosine_p_position": [p],
                 "chance_p": [untested],
@@ -57,6 +58,7 @@ def test_p_values_intervals_and_the_papers_numbers_are_not_averaged_as_measureme
     assert "p_value" not in row and "p_value_ci95_low" not in row
     assert np.isnan(row["chance_p_n_at_most_0.05"]), "no seed has a p-value: not 'none significant'"
     assert row["ci95_low"] == pytest.approx(0.2) and "ci95_low_ci95_low" not in row
+    assert row["draws_t_high"] == pytest.approx(1.2) and "draws_t_high_ci95_low" not in row
     assert row["paper_p"] == 0.07 and "paper_p_ci95_low" not in row
     assert row["mechanism"] == "kwta" and pd.isna(row["note"])
     assert "effect_ci95_low" in row

@@ -241,6 +241,8 @@ def test_the_paper_design_spread_repeats_the_draw_on_many_independent_draws():
     assert apart["draws_share_rejecting"] == 1.0 and apart["draws_t_low"] > 0
     # a spread whose draws were one draw repeated would have no range
     assert alike["draws_t_high"] - alike["draws_t_low"] > 2
+    few = paper_design_spread(_side_values(pool[:20], pool[20:35]), np.random.default_rng(3))
+    assert few["n_draws"] == 1 and few["draws_t_low"] == few["draws_t_median"] == few["draws_t_high"]
     lone = paper_design_spread(_side_values(pool[:1], pool), np.random.default_rng(3))
     assert lone["n_draws"] == 1000 and all(np.isnan(lone[key]) for key in SPREAD_COLUMNS[1:])
 

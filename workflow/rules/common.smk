@@ -30,6 +30,7 @@ from vpce.config import (
     stream_name,
     wall_conditions,
 )
+from vpce.encoding.features import method_threads as feature_method_threads
 from vpce.encoding.variants import dense_variant_name
 from vpce.config_checks import scale_sizes
 from vpce.seeds import integer_seed
@@ -200,8 +201,8 @@ def render_memory_mb(wildcards, threads):
 
 
 def method_threads(method):
-    """The CNN uses every thread given; the multimodal extractor is single-threaded."""
-    return config["features"]["threads"] if method == "cnn" else 1
+    """The threads a job of `method` asks for (`vpce.encoding.features.method_threads`)."""
+    return feature_method_threads(method, config["features"]["threads"])
 
 
 def feature_threads(wildcards):

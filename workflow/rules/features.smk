@@ -61,7 +61,6 @@ if PROBE_FEATURES:
             options={
                 method: config["features"][method] for *_, method in PROBE_FEATURES
             },
-            threads={method: method_threads(method) for *_, method in PROBE_FEATURES},
             read_batch_size=config["features"]["read_batch_size"],
         script:
             "../scripts/extract_feature_sets.py"

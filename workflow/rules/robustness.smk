@@ -1,7 +1,7 @@
 rule perturb:
     """The query poses of an arena under every perturbation, at each of its strengths:
     images perturbed, or the world or pose changed and rendered again (`robustness`). One
-    job an arena: a perturbation's renders take about a job's start-up."""
+    job an arena, fewer and larger jobs (README: Robustness to perturbations)."""
     input:
         walk=robustness_walk,
         arena=arena_file,
@@ -38,7 +38,6 @@ rule extract_perturbed_features:
     params:
         methods=[method for _ in ROBUSTNESS_PERTURBATIONS for method in METHODS],
         options={method: config["features"][method] for method in METHODS},
-        threads={method: method_threads(method) for method in METHODS},
         read_batch_size=config["features"]["read_batch_size"],
     script:
         "../scripts/extract_feature_sets.py"

@@ -8,6 +8,6 @@ log_to_file(snakemake.log[0])
 extract_each(
     list(zip(snakemake.input, snakemake.params.methods, snakemake.output, strict=True)),
     options={method: dict(options) for method, options in snakemake.params.options.items()},
-    threads=snakemake.params.threads,
+    threads=snakemake.threads,
     batch_size=snakemake.params.read_batch_size,
 )

@@ -72,10 +72,9 @@ def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
         & ours["primary"].astype(bool)
         & ours["test"].isin(["pair_student", "paper_design"])
     ]
-    mine = mine[
-        ["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]
-        + SPREAD_COLUMNS
-    ]
+    # reindex: a wall tests table written before the spread existed gets its columns empty
+    columns = ["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]
+    mine = mine.reindex(columns=columns + SPREAD_COLUMNS)
     return paper.merge(mine, on=["experiment", "metric"], how="left")
 
 

@@ -10,8 +10,9 @@ one of its `_`-separated words: `p_value`, `walls_cosine_p`, `walls_cosine_p_pos
 `chance_p`) is given as its median over seeds and the number of seeds where it is at most
 the project's level, 0.05, as every verdict here reads a p-value (`<column>_median`,
 `<column>_n_at_most_0.05`; empty where no seed has one): a mean p-value, and a t-interval
-on it, mean nothing. A seed's own interval bound (`ci95_low`, `ci95_high`, or a name ending
-in them) is given as its mean over seeds, without an interval of its own. The paper's
+on it, mean nothing. A seed's own interval or range bound (`ci95_low`, `ci95_high`, a name
+ending in them, and the paper-design spread's `draws_t_low`, `draws_t_high`) is given as
+its mean over seeds, without an interval of its own. The paper's
 numbers (`paper_*`) and text columns are the same in every seed, and are kept as they are
 (empty where seeds disagree). A column is text only where it holds a value that is not a
 number, so a table with rows gets the same columns whatever its values, and an empty one
@@ -29,7 +30,7 @@ from pandas.api.types import is_numeric_dtype
 from vpce.analysis.wall_statistics import ALPHA
 
 P_VALUE = re.compile(r"(^|_)p(_|$)")
-SEED_INTERVAL = re.compile(r"(^|_)ci95_(low|high)$")
+SEED_INTERVAL = re.compile(r"(^|_)ci95_(low|high)$|^draws_t_(low|high)$")
 
 
 def summarise(frames: list[pd.DataFrame], seeds: list[int], keys: list[str]) -> pd.DataFrame:

@@ -248,15 +248,19 @@ def paper_design_spread(
     """The paper-design test over `n_draws` seeded draws of `n_per_side` same-side and
     opposite-side pair values each (fewer if fewer exist; every draw without replacement,
     the draws independent): the median and the 2.5 and 97.5 percentiles of Student t,
-    and the share of draws whose two-sided p is at most ALPHA. A draw whose t is undefined
-    (no variance on either side) counts as not rejecting and is left out of the
-    percentiles; all NaN where a side has fewer than 2 values."""
+    and the share of draws whose two-sided p (either sign) is at most ALPHA. Where neither
+    side has more values than a draw takes, every draw is all of them: one draw
+    (`n_draws` 1). A draw with no variance on either side has t +-inf and p 0 where the
+    means differ (a rejection) and t NaN where they do not (no rejection, left out of the
+    percentiles); all NaN where a side has fewer than 2 values."""
     from scipy.stats import ttest_ind
 
     finite = _finite(pair_values)
     flags = finite["same_side"].to_numpy(dtype=bool)
     values = finite["value"].to_numpy(dtype=np.float64)
     same, opposite = values[flags], values[~flags]
+    if max(same.size, opposite.size) <= n_per_side:
+        n_draws = 1
     spread = {"n_draws": n_draws}
     if min(same.size, opposite.size) < 2:
         return spread | dict.fromkeys(SPREAD_COLUMNS[1:], np.nan)

@@ -9,7 +9,7 @@ import cv2
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from vpce.encoding.features import make_extractor
+from vpce.encoding.features import make_extractor, method_threads
 from vpce.io import iter_rgb_batches, matrix_column, vector_schema, write_parquet_batches
 
 log = logging.getLogger("vpce.steps.features")
@@ -40,9 +40,9 @@ def extract_features(images_file: str, method: str, options: dict, threads: int,
     write_parquet_batches(output, *feature_batches(images_file, method, options, threads, batch_size))
 
 
-def extract_each(files: list[tuple[str, str, str]], options: dict, threads: dict, batch_size: int) -> None:
-    """Each (images file, method, output) in turn, with `options` and `threads` per method:
-    every probe render's (or an arena's perturbed sets') features in one job, as each set
-    takes about a job's start-up."""
+def extract_each(files: list[tuple[str, str, str]], options: dict, threads: int, batch_size: int) -> None:
+    """Each (images file, method, output) in turn, with `options` per method and, of the
+    job's `threads`, what the method uses (`method_threads`): every probe render's (or an
+    arena's perturbed sets') features in one job, as each set takes about a job's start-up."""
     for images_file, method, output in files:
-        extract_features(images_file, method, options[method], threads[method], batch_size, output)
+        extract_features(images_file, method, options[method], method_threads(method, threads), batch_size, output)

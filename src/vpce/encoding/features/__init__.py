@@ -27,9 +27,15 @@ from typing import Any
 
 from .images import validate_images
 
-__all__ = ["METHODS", "make_extractor", "option_names", "validate_images"]
+__all__ = ["METHODS", "make_extractor", "method_threads", "option_names", "validate_images"]
 
 METHODS = ("multimodal", "cnn")
+
+
+def method_threads(method: str, threads: int) -> int:
+    """The threads a method's extraction uses of the `threads` it is given: the CNN uses
+    them all; the multimodal extractor is single-threaded."""
+    return threads if method == "cnn" else 1
 
 
 def option_names(method: str) -> tuple[str, ...]:
