@@ -133,6 +133,9 @@ def test_groups_respect_thresholds(grid, grid_groups):
         assert (g == grouping).any()
         assert ok[g == grouping].all(), grouping
     assert (groups["member"] != groups["reference"]).all()
+    # the reference's own stop: its other headings can be Close-Different (README), never Close-Same
+    at_its_stop = groups["distance_m"] == 0
+    assert set(groups.loc[at_its_stop, "grouping"]) == {"Close-Different"}
     assert not groups.duplicated(["reference", "grouping", "member"]).any()
     sizes = groups.groupby(["reference", "grouping"]).size()
     assert (sizes == spec.group_size).all()
