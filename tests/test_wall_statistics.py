@@ -18,10 +18,12 @@ from vpce.analysis.wall_statistics import (
     holm,
     implied_cohens_d,
     implied_df,
+    implied_df_range,
     paper_design_spread,
     paper_design_test,
     position_model,
     position_permutation,
+    printed_interval,
     wall_experiment,
 )
 
@@ -212,6 +214,33 @@ def test_the_papers_t_values_imply_about_38_degrees_of_freedom():
     assert implied_df(-6.92, 3.16e-8) == pytest.approx(38, abs=1)
     assert stats.t.sf(3.0, implied_df(3.0, 0.01)) * 2 == pytest.approx(0.01)
     assert implied_cohens_d(5.60, 20, 20) == pytest.approx(5.60 * math.sqrt(0.1))
+
+
+def test_a_printed_number_stands_for_half_a_unit_of_its_last_digit_either_side():
+    assert printed_interval("0.070") == pytest.approx((0.0695, 0.0705))
+    assert printed_interval("0.07") == pytest.approx((0.065, 0.075))
+    assert printed_interval("1.99e-6") == pytest.approx((1.985e-6, 1.995e-6))
+    assert printed_interval("-6.92") == pytest.approx((-6.925, -6.915))
+    assert printed_interval("3") == pytest.approx((2.5, 3.5))
+
+
+def test_the_papers_rounding_bounds_the_df_its_t_and_p_imply():
+    """The df range holds the df of the printed values and is as wide as the rounding:
+    narrow where t and p have three significant digits, wide where p has one."""
+    low, high = implied_df_range("5.60", "1.99e-6")
+    assert low < implied_df(5.60, 1.99e-6) < high and high - low < 1
+    low, high = implied_df_range("3.97", "0.0003")
+    assert low < implied_df(3.97, 0.0003) < high and high - low > 10
+    assert implied_df_range("1.87", "0.070")[1] - implied_df_range("1.87", "0.070")[0] < (
+        implied_df_range("1.87", "0.07")[1] - implied_df_range("1.87", "0.07")[0]
+    ), "the trailing zero says the p is ten times more precise"
+    # the ranges workflow/report/paper_df_inference.rst states, rounded to whole df
+    for (t, p), stated in {
+        ("3.97", "0.0003"): (34, 47),
+        ("1.87", "0.070"): (30, 40),
+        ("-1.60", "0.119"): (29, 40),
+    }.items():
+        assert tuple(round(df) for df in implied_df_range(t, p)) == stated
 
 
 def test_paper_design_draws_20_a_side_reproducibly():

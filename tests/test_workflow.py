@@ -139,6 +139,8 @@ def test_tables(smoke_run):
     assert (model["ci95_low"] <= model["effect"]).all() and (model["effect"] <= model["ci95_high"]).all()
     implied = pd.read_csv(seed_dir(workdir, config) / "tables/paper_df_inference.csv")
     assert implied["paper_implied_df"].between(30, 45).all()
+    assert (implied["paper_implied_df_low"] <= implied["paper_implied_df"]).all()
+    assert (implied["paper_implied_df"] <= implied["paper_implied_df_high"]).all()
     coverage = pd.read_csv(seed_dir(workdir, config) / "tables/coverage.csv")
     assert sorted(coverage["arena"]) == sorted(config["arenas"]) and (coverage["n_free_components"] == 1).all()
     assert coverage["reached_share"].between(0, 1).all() and (coverage["distinct_pose_share"] == 1).all()

@@ -28,12 +28,14 @@ table2:  # Mean similarity of activation patterns by grouping (paper Table 2)
   - {k: 100, grouping: Distant-Different, cnn: {cosine: 0.9827, pearson: 0.8060, euclidean: 1.3191}, multimodal: {cosine: 0.8030, pearson: 0.2689, euclidean: 2.7283}}
 
 wall_tests:  # Independent two-sample t-tests, same side vs opposite side (paper 4.4-4.5)
-  - {experiment: walls,         metric: cosine,    t: 5.60,  p: 1.99e-6}
-  - {experiment: walls,         metric: euclidean, t: -6.92, p: 3.16e-8}
-  - {experiment: wall_addition, metric: cosine,    t: 3.97,  p: 0.0003}
-  - {experiment: wall_addition, metric: euclidean, t: -5.20, p: 7.07e-6}
-  - {experiment: wall_removal,  metric: cosine,    t: 1.87,  p: 0.070}
-  - {experiment: wall_removal,  metric: euclidean, t: -1.60, p: 0.119}
+  # t and p as printed, as text: their last digit is how precisely the paper gives them
+  # ("0.070" is 0.0695 to 0.0705, where the number 0.07 would say 0.065 to 0.075).
+  - {experiment: walls,         metric: cosine,    t: "5.60",  p: "1.99e-6"}
+  - {experiment: walls,         metric: euclidean, t: "-6.92", p: "3.16e-8"}
+  - {experiment: wall_addition, metric: cosine,    t: "3.97",  p: "0.0003"}
+  - {experiment: wall_addition, metric: euclidean, t: "-5.20", p: "7.07e-6"}
+  - {experiment: wall_removal,  metric: cosine,    t: "1.87",  p: "0.070"}
+  - {experiment: wall_removal,  metric: euclidean, t: "-1.60", p: "0.119"}
 
 # Claims of the paper's text, each checked against this run's tables. `check` names a
 # rule of vpce.analysis.claims; its other keys are that rule's parameters.

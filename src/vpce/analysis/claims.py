@@ -10,7 +10,14 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from vpce.analysis.wall_statistics import PAPER_DESIGN_N, SPREAD_COLUMNS, holm, implied_cohens_d, implied_df
+from vpce.analysis.wall_statistics import (
+    PAPER_DESIGN_N,
+    SPREAD_COLUMNS,
+    holm,
+    implied_cohens_d,
+    implied_df,
+    implied_df_range,
+)
 
 HIGHER_IS_SIMILAR = {"cosine": True, "pearson": True, "euclidean": False}
 
@@ -45,9 +52,14 @@ def compare_table2(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
 
 def paper_wall_tests(published: dict) -> pd.DataFrame:
     """The paper's t-tests with what they imply: df of the t reference that gives the
-    published p, and Cohen's d for 20 + 20 values (the design the df points to)."""
-    paper = pd.DataFrame(published["wall_tests"]).rename(columns={"t": "paper_t", "p": "paper_p"})
+    published p, the range of that df over the t and p that print as published (the
+    paper's rounding), and Cohen's d for 20 + 20 values (the design the df points to)."""
+    printed = pd.DataFrame(published["wall_tests"])
+    paper = printed.assign(t=printed["t"].astype(float), p=printed["p"].astype(float))
+    paper = paper.rename(columns={"t": "paper_t", "p": "paper_p"})
     paper["paper_implied_df"] = [implied_df(t, p) for t, p in zip(paper["paper_t"], paper["paper_p"], strict=True)]
+    ranges = [implied_df_range(str(t), str(p)) for t, p in zip(printed["t"], printed["p"], strict=True)]
+    paper["paper_implied_df_low"], paper["paper_implied_df_high"] = zip(*ranges, strict=True)
     paper["paper_d"] = [implied_cohens_d(t, PAPER_DESIGN_N, PAPER_DESIGN_N) for t in paper["paper_t"]]
     return paper
 

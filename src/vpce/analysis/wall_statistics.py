@@ -293,6 +293,26 @@ def implied_df(t: float, p: float) -> float:
     return float(math.exp(optimize.brentq(gap, low, high, xtol=1e-10)))
 
 
+def printed_interval(text: str) -> tuple[float, float]:
+    """The values a number printed as `text` stands for: half a unit of its last digit
+    either side ("0.070": 0.0695 to 0.0705; "1.99e-6": 1.985e-6 to 1.995e-6)."""
+    mantissa, _, exponent = str(text).strip().lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    half = 0.5 * 10.0 ** (int(exponent or 0) - decimals)
+    value = float(text)
+    return value - half, value + half
+
+
+def implied_df_range(t_text: str, p_text: str) -> tuple[float, float]:
+    """The lowest and highest `implied_df` of any t and p that print as `t_text` and
+    `p_text` (at the corners of their `printed_interval`s, since the df falls as |t|
+    grows and rises as p falls); NaN where no corner has a df up to 1e5."""
+    corners = [implied_df(t, p) for t in printed_interval(t_text) for p in printed_interval(p_text)]
+    if np.isnan(corners).all():
+        return np.nan, np.nan
+    return float(np.nanmin(corners)), float(np.nanmax(corners))
+
+
 def implied_cohens_d(t: float, n_same: int, n_opposite: int) -> float:
     """Cohen's d that a two-sample Student t implies: t sqrt(1/n1 + 1/n2)."""
     return float(t * math.sqrt(1 / n_same + 1 / n_opposite))
