@@ -8,6 +8,7 @@ import pytest
 import yaml
 
 from vpce.analysis.claims import check_claims, compare_wall_tests, paper_wall_tests, with_paper_effects
+from vpce.analysis.wall_statistics import SPREAD_COLUMNS
 
 ENDPOINT = {
     "probe_role": "inference",
@@ -171,3 +172,29 @@ def test_the_papers_implied_effect_sizes_stand_beside_the_paper_condition(repo):
     assert compared.dropna(subset=["test"])["test"].tolist() == ["paper_design"]
     ours = compared.dropna(subset=["test"]).iloc[0]
     assert (ours["n_draws"], ours["draws_t_median"], ours["draws_share_rejecting"]) == (1000, 2.1, 0.56)
+    # a table written before the spread existed still compares, its spread empty; a
+    # missing core column is an error, not an empty column
+    old = compare_wall_tests(tests.drop(columns=SPREAD_COLUMNS), published).dropna(subset=["test"])
+    assert old[SPREAD_COLUMNS].isna().all().all() and old["statistic"].tolist() == [3.0]
+    with pytest.raises(KeyError, match="cohens_d"):
+        compare_wall_tests(tests.drop(columns="cohens_d"), published)
+
+
+def test_the_shipped_papers_df_ranges_hold_its_point_df(repo):
+    """Every wall test of the shipped published values: the df range over its printed
+    rounding holds the df of the printed values themselves."""
+    published = yaml.safe_load((repo / "resources/paper/published.yaml").read_text())
+    paper = paper_wall_tests(published)
+    assert len(paper) == 6
+    assert (paper["paper_implied_df_low"] <= paper["paper_implied_df"]).all()
+    assert (paper["paper_implied_df"] <= paper["paper_implied_df_high"]).all()
+
+
+@pytest.mark.parametrize("key, value", [("t", 5.6), ("p", 0.07), ("p", "seven")])
+def test_published_t_and_p_must_be_quoted_as_printed(repo, key, value):
+    """A YAML number has lost its trailing zeros, so it cannot say how precisely the paper
+    gives the value: refused, naming the entry (`tests/test_config.py`: before any job)."""
+    published = yaml.safe_load((repo / "resources/paper/published.yaml").read_text())
+    published["wall_tests"][4][key] = value
+    with pytest.raises(ValueError, match=rf"wall_tests\[4\]\.{key}"):
+        paper_wall_tests(published)

@@ -56,3 +56,31 @@ def test_missing_image_is_named(tmp_path, images):
     _, batches = feature_batches(str(source), "multimodal", {}, threads=1, batch_size=3)
     with pytest.raises(ImageDecodeError, match="obs_id 3: image is missing"):
         next(batches)
+
+
+def test_a_merged_extraction_job_gives_each_method_the_threads_it_uses(tmp_path, images, monkeypatch):
+    """One job extracting both methods on its 2 threads: the CNN gets both, the
+    single-threaded multimodal extractor one; an unknown method is refused by name."""
+    import vpce.steps.features as steps
+    from vpce.encoding.features import method_threads
+
+    given = []
+
+    class Recorder:
+        dim, metadata = 2, {}
+
+        def transform(self, batch):
+            return np.zeros((len(batch), 2), np.float32)
+
+    def make_extractor(method, options, threads):
+        given.append((method, threads))
+        return Recorder()
+
+    monkeypatch.setattr(steps, "make_extractor", make_extractor)
+    source = _images_file(tmp_path / "images.parquet", images)
+    files = [(str(source), method, str(tmp_path / f"{method}.parquet")) for method in ("multimodal", "cnn")]
+    steps.extract_each(files, {"multimodal": {}, "cnn": {}}, threads=2, batch_size=4)
+    assert given == [("multimodal", 1), ("cnn", 2)]
+    assert read_vectors(tmp_path / "cnn.parquet", "feature")[1].shape == (len(images), 2)
+    with pytest.raises(ValueError, match="'hog'"):
+        method_threads("hog", 2)

@@ -133,7 +133,7 @@ def test_probes_facing_wall1_at_close_range_see_only_the_wall(repo):
         table = table[nearest]
         for arena_name in ("walls", "open_wall_added"):
             arena = load_arena(repo / f"resources/arenas/{arena_name}.yaml")
-            with Simulator(arena, CameraSpec(width=48, height=48), LidarSpec()) as simulator:
+            with Simulator(arena, CameraSpec(), LidarSpec()) as simulator:  # 224 px, as the README counts
 
                 def images(side, heading, table=table, simulator=simulator):
                     rows = table[(table["side"] == side) & (table["heading"] == heading)]

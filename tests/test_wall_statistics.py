@@ -243,6 +243,20 @@ def test_the_papers_rounding_bounds_the_df_its_t_and_p_imply():
         assert tuple(round(df) for df in implied_df_range(t, p)) == stated
 
 
+def test_a_df_range_whose_corners_leave_the_search_is_open_at_that_end():
+    """Where a corner of the printed box needs a df above the search's 1e5 the range ends at
+    inf, where one needs a df below 1 it starts at 0: it still holds every df the printed
+    values allow, the point df among them. A t that prints as 0 gives no df."""
+    assert np.isnan(implied_df(1.2, 0.229))  # the normal's p at |t| 1.2 is 0.230
+    low, high = implied_df_range("1.2", "0.25")
+    assert high == math.inf and 0 < low < implied_df(1.2, 0.25)
+    low, high = implied_df_range("3", "0.2")
+    assert low == 0.0 and implied_df(3.0, 0.2) < high < math.inf
+    assert implied_df_range("5", "0.000") == (pytest.approx(implied_df(5.5, 0.0005)), math.inf)
+    with pytest.raises(ValueError, match="'0.0'"):
+        implied_df_range("0.0", "0.5")
+
+
 def test_paper_design_draws_20_a_side_reproducibly():
     values = _pair_values(_random_patterns(np.random.default_rng(0), 0.0))
     first = paper_design_test(values, np.random.default_rng(9))
@@ -274,6 +288,20 @@ def test_the_paper_design_spread_repeats_the_draw_on_many_independent_draws():
     assert few["n_draws"] == 1 and few["draws_t_low"] == few["draws_t_median"] == few["draws_t_high"]
     lone = paper_design_spread(_side_values(pool[:1], pool), np.random.default_rng(3))
     assert lone["n_draws"] == 1000 and all(np.isnan(lone[key]) for key in SPREAD_COLUMNS[1:])
+
+
+def test_draws_without_variance_reject_and_stay_out_of_the_spreads_percentiles():
+    """Constant sides (t +-inf where their means differ) count as rejections; the
+    percentiles are over the draws with a finite t, NaN where none has one."""
+    rng = np.random.default_rng(6)
+    constant = paper_design_spread(_side_values(np.full(30, 0.5), np.full(30, 0.25)), rng)
+    assert constant["draws_share_rejecting"] == 1.0 and np.isnan(constant["draws_t_median"])
+    # the same side's one other value left out of about 1 draw in 21: those draws have t
+    # inf, the others all one finite t, which alone sets the range
+    same, opposite = np.r_[np.full(20, 0.5), 0.75], np.full(20, 0.25)
+    mixed = paper_design_spread(_side_values(same, opposite), np.random.default_rng(7))
+    assert np.isfinite(mixed["draws_t_median"]) and mixed["draws_share_rejecting"] == 1.0
+    assert mixed["draws_t_low"] == mixed["draws_t_median"] == mixed["draws_t_high"]
 
 
 def test_experiments_on_the_same_data_draw_the_same_pairs():

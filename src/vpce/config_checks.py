@@ -33,7 +33,7 @@ from vpce.config import (
     source_spatial_encoding,
 )
 from vpce.encoding.variants import DENSE
-from vpce.validation import validate_document
+from vpce.validation import load_schema, load_yaml, validate_document
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS, heading_difference_deg
@@ -175,6 +175,9 @@ def check_config(config: dict, schema: dict | None = None) -> None:
     for key in ("published", "ca1_literature"):
         if not Path(config["report"][key]).is_file():
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
+    published = config["report"]["published"]
+    document, source = load_yaml(Path(published).read_text()), f"report.published: {published}"
+    validate_document(document, load_schema("published"), source, ConfigError)
 
 
 def _check_arena(config: dict, key: str, arena, source: str, table2: bool) -> None:

@@ -30,7 +30,7 @@ from vpce.config import (
     stream_name,
     wall_conditions,
 )
-from vpce.encoding.features import method_threads as feature_method_threads
+from vpce.encoding.features import method_threads
 from vpce.encoding.variants import dense_variant_name
 from vpce.config_checks import scale_sizes
 from vpce.seeds import integer_seed
@@ -200,13 +200,13 @@ def render_memory_mb(wildcards, threads):
     return 1000 + 300 * (threads - 1)
 
 
-def method_threads(method):
+def extraction_threads(method):
     """The threads a job of `method` asks for (`vpce.encoding.features.method_threads`)."""
-    return feature_method_threads(method, config["features"]["threads"])
+    return method_threads(method, config["features"]["threads"])
 
 
 def feature_threads(wildcards):
-    return method_threads(wildcards.method)
+    return extraction_threads(wildcards.method)
 
 
 def model_files(pattern):

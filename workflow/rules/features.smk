@@ -52,7 +52,7 @@ if PROBE_FEATURES:
             f"{LOGS}/extract_probe_features.log",
         benchmark:
             f"{BENCHMARKS}/extract_probe_features.tsv"
-        threads: max(method_threads(method) for *_, method in PROBE_FEATURES)
+        threads: max(extraction_threads(method) for *_, method in PROBE_FEATURES)
         resources:
             mem_mb=3000,
             runtime=10,

@@ -31,7 +31,7 @@ rule extract_perturbed_features:
         ),
     log:
         f"{RUN_LOGS}/extract_perturbed_features/{{arena}}.log",
-    threads: max(method_threads(method) for method in METHODS)
+    threads: max(extraction_threads(method) for method in METHODS)
     resources:
         mem_mb=3000,
         runtime=20,

@@ -18,6 +18,7 @@ from vpce.analysis.wall_statistics import (
     implied_df,
     implied_df_range,
 )
+from vpce.validation import load_schema, validate_document
 
 HIGHER_IS_SIMILAR = {"cosine": True, "pearson": True, "euclidean": False}
 
@@ -53,12 +54,14 @@ def compare_table2(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
 def paper_wall_tests(published: dict) -> pd.DataFrame:
     """The paper's t-tests with what they imply: df of the t reference that gives the
     published p, the range of that df over the t and p that print as published (the
-    paper's rounding), and Cohen's d for 20 + 20 values (the design the df points to)."""
+    paper's rounding), and Cohen's d for 20 + 20 values (the design the df points to). The
+    t and p must be text as printed (`vpce/schemas/published.schema.yaml`)."""
+    validate_document(published, load_schema("published"), "published values", ValueError)
     printed = pd.DataFrame(published["wall_tests"])
     paper = printed.assign(t=printed["t"].astype(float), p=printed["p"].astype(float))
     paper = paper.rename(columns={"t": "paper_t", "p": "paper_p"})
     paper["paper_implied_df"] = [implied_df(t, p) for t, p in zip(paper["paper_t"], paper["paper_p"], strict=True)]
-    ranges = [implied_df_range(str(t), str(p)) for t, p in zip(printed["t"], printed["p"], strict=True)]
+    ranges = [implied_df_range(t, p) for t, p in zip(printed["t"], printed["p"], strict=True)]
     paper["paper_implied_df_low"], paper["paper_implied_df_high"] = zip(*ranges, strict=True)
     paper["paper_d"] = [implied_cohens_d(t, PAPER_DESIGN_N, PAPER_DESIGN_N) for t in paper["paper_t"]]
     return paper
@@ -84,9 +87,10 @@ def compare_wall_tests(ours: pd.DataFrame, published: dict) -> pd.DataFrame:
         & ours["primary"].astype(bool)
         & ours["test"].isin(["pair_student", "paper_design"])
     ]
-    # reindex: a wall tests table written before the spread existed gets its columns empty
+    # a wall tests table written before the spread existed gets its columns empty; a
+    # missing core column still raises
     columns = ["experiment", "condition", "metric", "test", "statistic", "p_value", "cohens_d", "n_same", "n_opposite"]
-    mine = mine.reindex(columns=columns + SPREAD_COLUMNS)
+    mine = pd.concat([mine[columns], mine.reindex(columns=SPREAD_COLUMNS)], axis=1)
     return paper.merge(mine, on=["experiment", "metric"], how="left")
 
 

@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -250,9 +251,10 @@ def paper_design_spread(
     the draws independent): the median and the 2.5 and 97.5 percentiles of Student t,
     and the share of draws whose two-sided p (either sign) is at most ALPHA. Where neither
     side has more values than a draw takes, every draw is all of them: one draw
-    (`n_draws` 1). A draw with no variance on either side has t +-inf and p 0 where the
-    means differ (a rejection) and t NaN where they do not (no rejection, left out of the
-    percentiles); all NaN where a side has fewer than 2 values."""
+    (`n_draws` 1). A draw with no variance on both sides has t +-inf and p 0 where the
+    means differ (a rejection) and t NaN where they do not (no rejection); the percentiles
+    are over the finite t alone (NaN where no draw has one). All NaN where a side has
+    fewer than 2 values."""
     from scipy.stats import ttest_ind
 
     finite = _finite(pair_values)
@@ -269,9 +271,12 @@ def paper_design_spread(
         order = np.argsort(rng.random((n_draws, side.size)), axis=1)
         return side[order[:, : min(n_per_side, side.size)]]
 
-    with np.errstate(divide="ignore", invalid="ignore"):
+    # constant sides are defined above: no division or precision warnings for them
+    with np.errstate(divide="ignore", invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
         t, p = ttest_ind(draws(same), draws(opposite), axis=1)
-    low, median, high = np.nanpercentile(t, [2.5, 50, 97.5]) if np.isfinite(t).any() else (np.nan,) * 3
+    finite_t = t[np.isfinite(t)]
+    low, median, high = np.percentile(finite_t, [2.5, 50, 97.5]) if finite_t.size else (np.nan,) * 3
     return spread | {
         "draws_t_median": float(median),
         "draws_t_low": float(low),
@@ -281,15 +286,29 @@ def paper_design_spread(
 
 
 def implied_df(t: float, p: float) -> float:
-    """Degrees of freedom at which a two-sided Student t test of |t| gives p."""
+    """Degrees of freedom at which a two-sided Student t test of |t| gives p; NaN where
+    that df lies outside 1 to 1e5 (`implied_df_range` says on which side)."""
+    df = _df_or_side(t, p)
+    return df if np.isfinite(df) else np.nan
+
+
+def _df_or_side(t: float, p: float) -> float:
+    """`implied_df`, or -inf where p needs a df below 1 and inf where it needs one above
+    1e5 (p falls as the df grows, at any t other than 0)."""
+    if p <= 0:
+        return math.inf
+    if p >= 1:
+        return -math.inf
     from scipy import optimize, stats
 
     def gap(log_df):
         return math.log(2 * stats.t.sf(abs(t), math.exp(log_df))) - math.log(p)
 
     low, high = math.log(1.0), math.log(1e5)
-    if gap(low) * gap(high) > 0:
-        return np.nan
+    if gap(high) > 0:
+        return math.inf
+    if gap(low) < 0:
+        return -math.inf
     return float(math.exp(optimize.brentq(gap, low, high, xtol=1e-10)))
 
 
@@ -305,12 +324,15 @@ def printed_interval(text: str) -> tuple[float, float]:
 
 def implied_df_range(t_text: str, p_text: str) -> tuple[float, float]:
     """The lowest and highest `implied_df` of any t and p that print as `t_text` and
-    `p_text` (at the corners of their `printed_interval`s, since the df falls as |t|
-    grows and rises as p falls); NaN where no corner has a df up to 1e5."""
-    corners = [implied_df(t, p) for t in printed_interval(t_text) for p in printed_interval(p_text)]
-    if np.isnan(corners).all():
-        return np.nan, np.nan
-    return float(np.nanmin(corners)), float(np.nanmax(corners))
+    `p_text`: at the corners of their `printed_interval`s, since the df falls as |t| grows
+    and rises as p falls. An end is 0 where a corner needs a df below 1 and inf where one
+    needs a df above 1e5, so the range always holds every df the printed values allow.
+    A t that prints as 0 is refused: at |t| = 0 every df gives p = 1."""
+    t_low, t_high = printed_interval(t_text)
+    if t_low <= 0 <= t_high:
+        raise ValueError(f"t {t_text!r} prints values of both signs or 0: no df follows from it")
+    corners = [_df_or_side(t, p) for t in (t_low, t_high) for p in printed_interval(p_text)]
+    return max(min(corners), 0.0), max(corners)
 
 
 def implied_cohens_d(t: float, n_same: int, n_opposite: int) -> float:

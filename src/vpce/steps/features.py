@@ -16,7 +16,9 @@ log = logging.getLogger("vpce.steps.features")
 
 
 def feature_batches(images_file: str, method: str, options: dict, threads: int, batch_size: int):
-    """Stream an observations/probes file through one feature extractor; return schema and batches."""
+    """Stream an observations/probes file through one feature extractor; return schema and
+    batches. Of the job's `threads` it uses what the method does (`method_threads`)."""
+    threads = method_threads(method, threads)
     cv2.setNumThreads(threads)  # OpenCV's own pool ignores OMP_NUM_THREADS; keep to the job's share
     extractor = make_extractor(method, options, threads=threads)
     total = pq.ParquetFile(images_file).metadata.num_rows
@@ -41,8 +43,8 @@ def extract_features(images_file: str, method: str, options: dict, threads: int,
 
 
 def extract_each(files: list[tuple[str, str, str]], options: dict, threads: int, batch_size: int) -> None:
-    """Each (images file, method, output) in turn, with `options` per method and, of the
-    job's `threads`, what the method uses (`method_threads`): every probe render's (or an
-    arena's perturbed sets') features in one job, as each set takes about a job's start-up."""
+    """Each (images file, method, output) in turn, with `options` per method and the job's
+    `threads`: every probe render's (or an arena's perturbed sets') features in one job, as
+    each set takes about a job's start-up."""
     for images_file, method, output in files:
-        extract_features(images_file, method, options[method], method_threads(method, threads), batch_size, output)
+        extract_features(images_file, method, options[method], threads, batch_size, output)

@@ -35,6 +35,8 @@ METHODS = ("multimodal", "cnn")
 def method_threads(method: str, threads: int) -> int:
     """The threads a method's extraction uses of the `threads` it is given: the CNN uses
     them all; the multimodal extractor is single-threaded."""
+    if method not in METHODS:
+        raise ValueError(f"feature method must be one of {METHODS}, got {method!r}")
     return threads if method == "cnn" else 1
 
 
