@@ -411,6 +411,13 @@ def test_kwta_keeps_exactly_the_k_largest_activations(k):
     np.testing.assert_array_equal(np.sort(sparse, axis=1)[:, -k:], np.sort(a, axis=1)[:, -k:])
 
 
+def test_kwta_with_as_many_winners_as_cells_is_the_dense_code():
+    """What the README says of the default `kwta_10` variant at k = 10: every cell wins."""
+    dense, X = many_cells(n_cells=10)
+    model, _ = many_cells(n_cells=10, sparsity="kwta", sparsity_k=10)
+    np.testing.assert_array_equal(model.transform(X), dense.transform(X))
+
+
 def test_kwta_breaks_ties_by_lower_cell_index():
     ties = np.array(
         [
