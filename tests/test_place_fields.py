@@ -258,6 +258,31 @@ def test_permutation_mode_and_significance_by_hand():
     assert res["fraction_significant"] == 0.5
 
 
+def test_information_ignores_the_rates_scale_but_falls_with_a_baseline():
+    """The README's numbers: a Gaussian field of peak 1 on a 20 x 20 grid of equal
+    occupancy, times 5, plus 0.3, and that thresholded at 0.5."""
+    xx, yy = grid(20, 2.0)
+    field = np.exp(-((xx - 0.5) ** 2 + yy**2) / (2 * 0.4**2))[None]
+    occupancy = np.ones(field.shape[1:])
+    bits = [spatial_information(maps, occupancy)[0] for maps in (field, 5 * field, field + 0.3)]
+    thresholded = np.where(field + 0.3 >= 0.5, field + 0.3, 0.0)
+    bits.append(spatial_information(thresholded, occupancy)[0])
+    assert bits[0] == pytest.approx(bits[1])
+    np.testing.assert_allclose(np.round(bits, 2)[[0, 2, 3]], [2.55, 0.11, 3.38])
+
+
+def test_significance_is_the_95th_percentile_so_its_p_reaches_6_in_101_with_100_shuffles():
+    """What the README's criteria table says: `significant` compares with the linearly
+    interpolated 95th percentile of the cell's shuffles, not p < 0.05. With 100 shuffles
+    valued 0 .. 99 (the percentile is 94.05), a value of 94.5 has 5 shuffles above it:
+    significant at p = 6/101; 94.0 is not (p 7/101), and 95.5 is at p = 5/101."""
+    null = np.tile(np.arange(100.0)[:, None], (1, 3))
+    result = information_significance(np.array([94.0, 94.5, 95.5]), null)
+    np.testing.assert_allclose(result["null_95th"], 94.05)
+    np.testing.assert_array_equal(result["significant"], [False, True, True])
+    np.testing.assert_allclose(result["p_values"], [7 / 101, 6 / 101, 5 / 101])
+
+
 # ---------------------------------------------------------------------- place fields
 
 
