@@ -482,3 +482,42 @@ def test_chance_evaluations_are_the_decoder_on_each_permutation_from_one_search(
         query_poses = (xy[queries], heading[queries])
         one_by_one.append(evaluate_decoder(vectors[database], db_xy, db_heading, vectors[queries], *query_poses, spec))
     assert shared == one_by_one and len({row["median_error_m"] for row in shared}) > 1
+
+
+def test_a_splits_chance_level_comes_from_its_own_stream_whatever_the_other_splits():
+    """`analyse_model` gives each split's chance permutations a stream of its own: the
+    held-out walk's chance level stays the same when the stop blocks change (from one
+    stream drawn in turn, as before, the blocks' permutations moved it)."""
+    from vpce.analysis.decoding import decoding_with_baselines, held_out_walk_split, per_image_split, stop_blocks_split
+    from vpce.analysis.model import ModelData
+
+    rng = np.random.default_rng(5)
+    n, n_held = 240, 60
+    xy, held_xy = rng.uniform(-2, 2, (n, 2)), rng.uniform(-2, 2, (n_held, 2))
+    features = np.column_stack([xy, rng.normal(scale=0.3, size=(n, 2))])
+    held_features = np.column_stack([held_xy, rng.normal(scale=0.3, size=(n_held, 2))])
+    poses = pd.DataFrame(
+        {
+            "obs_id": np.arange(n),
+            "stop": np.repeat(np.arange(60), 4),
+            "x": xy[:, 0],
+            "y": xy[:, 1],
+            "heading": rng.integers(0, 8, n),
+            "split": np.where(rng.random(n) < 0.8, "formation", "evaluation"),
+        }
+    )
+    cells = VisualPlaceCells(n_cells=8, random_state=0).fit(features[poses["split"] == "formation"])
+    data = ModelData(poses=poses, features=features, cells=cells)
+    held_out = (held_features, held_xy, rng.integers(0, 8, n_held))
+
+    def held_out_chance(n_blocks, own_streams):
+        splits = [per_image_split(poses["split"]), stop_blocks_split(poses["stop"], n_blocks)]
+        splits.append(held_out_walk_split(n, n_held))
+        streams = {split.name: np.random.default_rng(seed) for seed, split in enumerate(splits)}
+        rows = decoding_with_baselines(
+            data, splits, DecoderSpec(), np.random.default_rng(0), held_out, streams if own_streams else None
+        )
+        return next(r for r in rows if r["split"] == "held_out_walk" and r["decoder"] == "shuffled_positions")
+
+    assert held_out_chance(3, True) == held_out_chance(5, True)
+    assert held_out_chance(3, False) != held_out_chance(5, False)

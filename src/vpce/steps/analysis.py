@@ -116,7 +116,14 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, s
     held_out = read_held_out_walk(files) if "held_out_features" in files else None
     splits = decoding_splits(data.poses, settings, len(held_out[1]) if held_out else 0)
     decoding = pd.DataFrame(
-        decoding_with_baselines(data, splits, decoder, model_rng(model, "decoding", stream_name), held_out)
+        decoding_with_baselines(
+            data,
+            splits,
+            decoder,
+            model_rng(model, "decoding", stream_name),
+            held_out,
+            {split.name: model_rng(model, f"decoding_chance:{split.name}", stream_name) for split in splits},
+        )
     )
     write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
 
