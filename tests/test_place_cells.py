@@ -707,3 +707,14 @@ def test_agglomerative_cells_are_deterministic_and_alpha_is_the_largest_member_d
     np.testing.assert_array_equal(first.cluster_centers_, second.cluster_centers_)
     expected = hand_alpha(X, first.cluster_centers_, first.labels_, np.max)
     np.testing.assert_allclose(first.alpha_, expected, rtol=1e-12)
+
+
+def test_the_dense_codes_active_fraction_is_all_cells_but_the_least_active():
+    """What the README says of `sparsity.csv`'s `active_fraction`: min-max normalisation
+    sets each observation's least active cell to 0, so the dense code has at most (k - 1) / k
+    (less where a far cell's response underflows to the minimum too)."""
+    from vpce.encoding.place_cells import active_fraction
+
+    dense, X = many_cells(n_cells=12)
+    fractions = active_fraction(dense.transform(X))
+    assert (fractions <= 11 / 12).all() and np.median(fractions) == 11 / 12
