@@ -712,7 +712,7 @@ def test_agglomerative_cells_are_deterministic_and_alpha_is_the_largest_member_d
 def test_the_dense_codes_active_fraction_is_all_cells_but_the_least_active():
     """What the README says of `sparsity.csv`'s `active_fraction`: min-max normalisation
     sets each observation's least active cell to 0, so the dense code has at most (k - 1) / k
-    (less where a far cell's response underflows to the minimum too)."""
+    (less where another cell ties with the least active one)."""
     from vpce.encoding.place_cells import active_fraction
 
     dense, X = many_cells(n_cells=12)
