@@ -601,8 +601,8 @@ def test_the_readmes_dataset_only_config_plans_on_the_default(tmp_path):
 
 
 def test_published_values_given_as_numbers_stop_the_run_naming_the_entry(config, tmp_path):
-    """`report.published` whose wall-test p is a YAML number (0.07 for the paper's "0.070"):
-    refused by the config check, naming the file and the entry."""
+    """`report.published` whose wall-test p is a YAML number (0.07 for the paper's "0.070"),
+    or that is not YAML: refused by the config check, naming the file (and the entry)."""
     published = yaml.safe_load((REPO / config["report"]["published"]).read_text())
     published["wall_tests"][4]["p"] = 0.07
     path = tmp_path / "published.yaml"
@@ -610,4 +610,7 @@ def test_published_values_given_as_numbers_stop_the_run_naming_the_entry(config,
     config["report"]["published"] = str(path)
     expected = rf"report.published: {path}: wall_tests\[4\].p: 0.07 is not of type 'string'"
     with pytest.raises(ConfigError, match=expected):
+        check_config(config)
+    path.write_text("wall_tests: [")
+    with pytest.raises(ConfigError, match=rf"report.published: {path}: not valid YAML"):
         check_config(config)

@@ -485,8 +485,8 @@ def test_chance_evaluations_are_the_decoder_on_each_permutation_from_one_search(
 
 
 def test_a_splits_chance_level_comes_from_its_own_stream_whatever_the_other_splits():
-    """`analyse_model` gives each split's chance permutations a stream of its own: the
-    held-out walk's chance level stays the same when the stop blocks change (from one
+    """`decoding_with_baselines` given a stream per split (as `analyse_model` passes them):
+    the held-out walk's chance level stays the same when the stop blocks change (from one
     stream drawn in turn, as before, the blocks' permutations moved it)."""
     from vpce.analysis.decoding import decoding_with_baselines, held_out_walk_split, per_image_split, stop_blocks_split
     from vpce.analysis.model import ModelData

@@ -253,6 +253,9 @@ def test_a_df_range_whose_corners_leave_the_search_is_open_at_that_end():
     low, high = implied_df_range("3", "0.2")
     assert low == 0.0 and implied_df(3.0, 0.2) < high < math.inf
     assert implied_df_range("5", "0.000") == (pytest.approx(implied_df(5.5, 0.0005)), math.inf)
+    # every corner beyond the search on one side
+    assert implied_df_range("0.5", "0.9") == (0.0, 1.0)
+    assert implied_df_range("1.2", "0.200") == (1e5, math.inf)
     with pytest.raises(ValueError, match="'0.0'"):
         implied_df_range("0.0", "0.5")
 

@@ -11,6 +11,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import yaml
 from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.distance import cdist
 
@@ -176,8 +177,11 @@ def check_config(config: dict, schema: dict | None = None) -> None:
         if not Path(config["report"][key]).is_file():
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
     published = config["report"]["published"]
-    document, source = load_yaml(Path(published).read_text()), f"report.published: {published}"
-    validate_document(document, load_schema("published"), source, ConfigError)
+    try:
+        document = load_yaml(Path(published).read_text())
+    except yaml.YAMLError as error:
+        raise ConfigError(f"report.published: {published}: not valid YAML: {error}") from error
+    validate_document(document, load_schema("published"), f"report.published: {published}", ConfigError)
 
 
 def _check_arena(config: dict, key: str, arena, source: str, table2: bool) -> None:

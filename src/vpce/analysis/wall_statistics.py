@@ -271,9 +271,10 @@ def paper_design_spread(
         order = np.argsort(rng.random((n_draws, side.size)), axis=1)
         return side[order[:, : min(n_per_side, side.size)]]
 
-    # constant sides are defined above: no division or precision warnings for them
+    # a draw whose sides are constant has the t the docstring gives: no division warning
+    # for it, nor scipy's warning that its variance is lost to cancellation
     with np.errstate(divide="ignore", invalid="ignore"), warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
+        warnings.filterwarnings("ignore", message="Precision loss occurred", category=RuntimeWarning)
         t, p = ttest_ind(draws(same), draws(opposite), axis=1)
     finite_t = t[np.isfinite(t)]
     low, median, high = np.percentile(finite_t, [2.5, 50, 97.5]) if finite_t.size else (np.nan,) * 3
@@ -325,14 +326,16 @@ def printed_interval(text: str) -> tuple[float, float]:
 def implied_df_range(t_text: str, p_text: str) -> tuple[float, float]:
     """The lowest and highest `implied_df` of any t and p that print as `t_text` and
     `p_text`: at the corners of their `printed_interval`s, since the df falls as |t| grows
-    and rises as p falls. An end is 0 where a corner needs a df below 1 and inf where one
-    needs a df above 1e5, so the range always holds every df the printed values allow.
-    A t that prints as 0 is refused: at |t| = 0 every df gives p = 1."""
+    and rises as p falls. A corner whose df lies below the search's 1 stands for 0 to 1,
+    one above its 1e5 for 1e5 to inf, so the range always holds every df the printed
+    values allow. A t that prints as 0 is refused: at |t| = 0 every df gives p = 1."""
     t_low, t_high = printed_interval(t_text)
     if t_low <= 0 <= t_high:
         raise ValueError(f"t {t_text!r} prints values of both signs or 0: no df follows from it")
+    beyond = {-math.inf: (0.0, 1.0), math.inf: (1e5, math.inf)}
     corners = [_df_or_side(t, p) for t in (t_low, t_high) for p in printed_interval(p_text)]
-    return max(min(corners), 0.0), max(corners)
+    bounds = [beyond.get(df, (df, df)) for df in corners]
+    return min(low for low, _ in bounds), max(high for _, high in bounds)
 
 
 def implied_cohens_d(t: float, n_same: int, n_opposite: int) -> float:

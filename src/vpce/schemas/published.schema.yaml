@@ -7,7 +7,7 @@ description: >-
   them, since a YAML number loses its trailing zeros ("5.60" would read as 5.6) and with
   them how precisely the paper gives the value (vpce.analysis.wall_statistics.printed_interval).
 type: object
-required: [table1, table2, wall_tests, claims]
+required: [table1, table2, wall_tests, alpha, claims]
 $defs:
   printed_number:
     type: string
