@@ -254,6 +254,7 @@ def test_permutation_mode_and_significance_by_hand():
     null = np.array([[0.0, 1.0], [1.0, 2.0], [2.0, 3.0], [3.0, 4.0]])
     res = information_significance(np.array([2.0, 10.0]), null)
     np.testing.assert_allclose(res["p_values"], [(1 + 2) / 5, 1 / 5])
+    np.testing.assert_allclose(res["null_mean"], [1.5, 2.5])
     np.testing.assert_array_equal(res["significant"], [False, True])
     assert res["fraction_significant"] == 0.5
 
@@ -399,6 +400,7 @@ def test_cell_statistics_table():
         "spatial_information",
         "si_p_value",
         "si_significant",
+        "si_shuffle_mean",
         "sparsity",
         "selectivity",
         "coherence",
@@ -416,6 +418,9 @@ def test_cell_statistics_table():
     place_row, view_row, noise_row = df.iloc[0], df.iloc[1], df.iloc[2]
     assert place_row["si_significant"] and place_row["si_p_value"] < 0.05
     assert place_row["spatial_information"] > 5 * noise_row["spatial_information"]
+    # noise carries what its shuffles do: its bias-corrected information is about 0
+    corrected = df["spatial_information"] - df["si_shuffle_mean"]
+    assert abs(corrected.iloc[2]) < 0.5 * noise_row["spatial_information"] < corrected.iloc[0]
     assert place_row["n_fields"] >= 1
     assert place_row["coherence"] > noise_row["coherence"]
     assert view_row["heading_selectivity"] == pytest.approx(1.0)

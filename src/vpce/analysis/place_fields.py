@@ -484,9 +484,11 @@ def information_significance(observed, null) -> dict:
     """Shuffle test of spatial information per cell.
 
     Returns ``p_values`` (k,) = (1 + #null >= observed) / (1 + n) with n the finite null
-    values of that cell, ``null_95th`` (k,) each cell's own 95th percentile,
-    ``significant`` (k,) bool observed > null_95th, and ``fraction_significant`` over
-    cells with a finite observed value. NaN observed -> NaN p, not significant.
+    values of that cell, ``null_95th`` (k,) each cell's own 95th percentile, ``null_mean``
+    (k,) the mean of its finite null values (the information that sampling alone gives a
+    cell with that activation, the bias to subtract), ``significant`` (k,) bool observed >
+    null_95th, and ``fraction_significant`` over cells with a finite observed value. NaN
+    observed -> NaN p, not significant; no finite null value -> NaN percentile and mean.
     """
     observed = np.asarray(observed, dtype=float)
     null = np.asarray(null, dtype=float)
@@ -498,15 +500,17 @@ def information_significance(observed, null) -> dict:
     ok = np.isfinite(observed) & (n > 0)
     with np.errstate(invalid="ignore"):
         p = np.where(ok, (1 + exceed) / (1 + n), np.nan)
-    q95 = np.full(observed.shape, np.nan)
+    q95, mean = np.full(observed.shape, np.nan), np.full(observed.shape, np.nan)
     if np.any(n > 0):
         with np.errstate(invalid="ignore"):
             q95[n > 0] = np.nanpercentile(null[:, n > 0], 95, axis=0)
+            mean[n > 0] = np.nanmean(null[:, n > 0], axis=0)
     significant = ok & (observed > np.where(ok, q95, np.inf))
     frac = float(significant[ok].mean()) if ok.any() else float("nan")
     return {
         "p_values": p,
         "null_95th": q95,
+        "null_mean": mean,
         "significant": significant,
         "fraction_significant": frac,
     }
@@ -532,7 +536,9 @@ def cell_statistics(
     """One row per cell with every statistic of this module.
 
     Columns: cell, spatial_information, si_p_value, si_significant (observed SI above
-    the cell's own 95th null percentile), sparsity, selectivity, coherence (on the
+    the cell's own 95th null percentile), si_shuffle_mean (the mean of its shuffles' SI:
+    what sampling alone gives, so spatial_information minus it is the bias-corrected
+    information), sparsity, selectivity, coherence (on the
     unsmoothed map), n_fields, total_field_area_m2, largest_field_area_m2 (fields of the
     smoothed map), largest_field_fraction (of the visited area: the unmasked bins),
     stability (`split_half_stability`), peak_x_m, peak_y_m (the smoothed map's peak bin
@@ -554,6 +560,7 @@ def cell_statistics(
             "spatial_information": si,
             "si_p_value": sig["p_values"],
             "si_significant": sig["significant"],
+            "si_shuffle_mean": sig["null_mean"],
             "sparsity": sparsity(maps, occupancy),
             "selectivity": selectivity(maps, occupancy),
             "coherence": coherence(raw_maps, convention),
