@@ -371,8 +371,10 @@ def test_the_claims_step_without_a_held_out_walk_decodes_the_per_image_split_as_
     for label, clustering in (("6", "kmeans"), ("6-agglomerative", "agglomerative")):
         data = ModelData(poses=poses, features=features, cells=read_cells(files[f"open.cnn.{label}"]))
         model = {"seed": 1, "method": "cnn", "k": 6}
+        split = per_image_split(poses["split"])
+        chance = {split.name: model_rng(model, f"decoding_chance:{split.name}", "open")}
         rows = decoding_with_baselines(
-            data, [per_image_split(poses["split"])], decoder_spec(settings), model_rng(model, "decoding", "open")
+            data, [split], decoder_spec(settings), model_rng(model, "decoding", "open"), chance
         )
         medians = {row["decoder"]: row["median_error_m"] for row in rows}
         mine = claims[claims["clustering"] == clustering]  # CSV numbers have 6 significant digits

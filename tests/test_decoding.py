@@ -513,10 +513,11 @@ def test_a_splits_chance_level_comes_from_its_own_stream_whatever_the_other_spli
     def held_out_chance(n_blocks, own_streams):
         splits = [per_image_split(poses["split"]), stop_blocks_split(poses["stop"], n_blocks)]
         splits.append(held_out_walk_split(n, n_held))
-        streams = {split.name: np.random.default_rng(seed) for seed, split in enumerate(splits)}
-        rows = decoding_with_baselines(
-            data, splits, DecoderSpec(), np.random.default_rng(0), held_out, streams if own_streams else None
-        )
+        shared = np.random.default_rng(0)  # the old scheme: one stream, drawn split after split
+        streams = {
+            split.name: np.random.default_rng(seed) if own_streams else shared for seed, split in enumerate(splits)
+        }
+        rows = decoding_with_baselines(data, splits, DecoderSpec(), np.random.default_rng(0), streams, held_out)
         return next(r for r in rows if r["split"] == "held_out_walk" and r["decoder"] == "shuffled_positions")
 
     assert held_out_chance(3, True) == held_out_chance(5, True)

@@ -457,7 +457,7 @@ def pool_walks(vectors, xy, heading, held_out=None):
 
 
 def decoding_with_baselines(
-    data, splits: list[Split], spec: DecoderSpec, rng, held_out=None, chance_rngs: dict | None = None
+    data, splits: list[Split], spec: DecoderSpec, rng, chance_rngs: dict, held_out=None
 ) -> list[dict]:
     """Pose decoding from a model's activations (`vpce.analysis.model.ModelData`) beside the
     random-centroid and shuffled-position baselines, for every split.
@@ -465,9 +465,9 @@ def decoding_with_baselines(
     The splits index a pool: the model's walk, then the rows of `held_out` (features, xy,
     heading of an independent walk, encoded by the same cells) when given. The
     random-centroid cells are drawn once, from the formation split, by `rng`; a split's
-    chance permutations come from its own stream in `chance_rngs` (by split name), so that
-    no split's chance level depends on which other splits are decoded or how many folds
-    they have; without `chance_rngs`, `rng` draws them in turn.
+    chance permutations come from its stream in `chance_rngs` (by split name): given a
+    stream of its own, no split's chance level depends on which other splits are decoded
+    or how many folds they have.
     """
     features, xy, heading = pool_walks(data.features, *data.train_test()[2:], held_out)
     activations = data.activations
@@ -477,8 +477,7 @@ def decoding_with_baselines(
     random_activations = random_cells.transform(features)
     rows = []
     for split in splits:
-        chance_rng = rng if chance_rngs is None else chance_rngs[split.name]
-        place_cells, chance = evaluate_split_with_chance(activations, xy, heading, split, spec, chance_rng)
+        place_cells, chance = evaluate_split_with_chance(activations, xy, heading, split, spec, chance_rngs[split.name])
         random_centroids = evaluate_split(random_activations, xy, heading, split, spec)
         for decoder, errors in (
             ("place_cells", place_cells),

@@ -121,8 +121,8 @@ def analyse_model(files: dict, model: dict, settings: dict, experiments: dict, s
             splits,
             decoder,
             model_rng(model, "decoding", stream_name),
-            held_out,
             {split.name: model_rng(model, f"decoding_chance:{split.name}", stream_name) for split in splits},
+            held_out,
         )
     )
     write_csv(outputs["decoding"], decoding.assign(**model_columns(model)))
