@@ -11,7 +11,7 @@ import yaml
 from conftest import ROUND_TRIP_TABLES, copy_of_smoke_run, make_workdir, rules_run, run_snakemake, seed_dir
 from vpce.io import read_metadata
 
-pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_b")]
+pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_a")]
 
 
 def recorded_copy(smoke_run, tmp_path, name="open_recorded"):

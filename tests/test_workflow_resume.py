@@ -43,7 +43,12 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     rows, its groups and its arena view) is byte-identical to an uninterrupted run of the
     same files from an empty results/: the proof that a resumed run and a fresh one with
     the same config and seed give the same Parquet, CSV and PNG bytes. (The old separate
-    kill-and-resume run of the whole DAG cost one more smoke DAG.)"""
+    kill-and-resume run of the whole DAG cost one more smoke DAG.)
+
+    The two-seed run has `analysis.enabled: false`: the place-field analysis and its
+    held-out walks (21 of the 56 jobs that adding the second seed runs) are not what a resume proves, and the
+    run then checks the workflow without them, whose claims have no place-cell rows.
+    Nothing of the first seed reruns but its claims."""
     workdir = copy_of_smoke_run(smoke_run, tmp_path / "two_seeds")
     config = smoke_run[1]
     single = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
@@ -51,7 +56,7 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     per_seed = pd.read_csv(seed_dir(workdir, config) / "tables/clustering_quality.csv")
     assert np.allclose(single["silhouette"], per_seed["silhouette"])
     seeds = [config["seeds"][0], config["seeds"][0] + 1]
-    two_seeds = dict(config, seeds=seeds)
+    two_seeds = dict(config, seeds=seeds, analysis=dict(config["analysis"], enabled=False))
     (workdir / "config.yaml").write_text(yaml.safe_dump(two_seeds, sort_keys=False))
     second = workdir / f"results/seed{seeds[1]}"
 
@@ -62,6 +67,7 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     assert not list((workdir / "results").rglob(".*.tmp-*"))
     finished = run_snakemake(workdir, "-n")
     assert "Nothing to be done" in finished.stdout + finished.stderr
+    assert not (second / "open/held_out").exists() and not (second / "tables/place_fields.csv").exists()
 
     arena = killed_log.name.split(".")[0]
     branch = f"results/seed{seeds[1]}/{arena}"
@@ -89,4 +95,8 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     assert (summary["silhouette"] <= summary["silhouette_ci95_high"]).all()
     claims = pd.read_csv(workdir / "results/tables/claims.csv")
     assert (claims["n_seeds"] == 2).all() and (claims["n_reproduced"] <= claims["n_testable"]).all()
+    assert "cells_are_place_cells" not in set(claims["claim"])
+    first_claims = pd.read_csv(seed_dir(workdir, config) / "tables/claims.csv")
+    shared_claims = pd.read_csv(seed_dir(smoke_run[0], config) / "tables/claims.csv")
+    assert set(first_claims["claim"]) == set(shared_claims["claim"]) - {"cells_are_place_cells"}
     assert not np.array_equal(per_seed["silhouette"], other["silhouette"]), "seeds must be independent replicates"

@@ -1,8 +1,7 @@
-"""The opt-in studies added to a finished run: other clusterings, robustness, arena scale."""
+"""The opt-in studies added to a finished run: robustness, arena scale (other clusterings and
+the sensitivity study: `test_workflow_sensitivity.py`)."""
 
 from __future__ import annotations
-
-import re
 
 import numpy as np
 import pandas as pd
@@ -12,100 +11,14 @@ import yaml
 
 from conftest import (
     REPO,
-    ROUND_TRIP_TABLES,
-    copy_of_smoke_run,
     jobs_run,
     newest_log,
     rerun_with,
-    rules_run,
-    run_snakemake,
     seed_dir,
 )
 from vpce.io import read_metadata
 
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_a")]
-
-
-def test_other_clusterings_join_the_tables_and_leave_the_k_means_results_as_they_were(smoke_run, tmp_path):
-    """`cells.clusterings` added to a copy of the smoke run: only the new models' jobs and the
-    tables run; every per-model table gains the clustering column, and its k-means rows equal
-    the run without it; the paper's comparisons and claims stay byte-identical; the
-    comparison table and figure hold every model at the compared k."""
-    from vpce.steps.files import kmeans_rows
-
-    workdir, config = smoke_run
-    k = config["cells"]["k"][-1]
-    others = ["agglomerative", "gmm", "motion"]
-    config = dict(config, cells=dict(config["cells"], clusterings={name: [k] for name in others}))
-    copy = copy_of_smoke_run(smoke_run, tmp_path / "clusterings", config)
-    result = run_snakemake(copy)
-    log = result.stdout + result.stderr
-    fitted = re.findall(
-        r"cells/\w+_k([\w-]+)\.parquet", "\n".join(line for line in log.splitlines() if "output:" in line)
-    )
-    assert fitted and all("-" in label for label in fitted), fitted  # no k-means fit reran
-    assert not rules_run(result) & {"simulate", "extract_features", "render_probes"}
-
-    before, after = seed_dir(workdir, config) / "tables", seed_dir(copy, config) / "tables"
-    n_models = len(config["cells"]["arenas"]) * len(config["features"]["methods"])
-    for name in ROUND_TRIP_TABLES:
-        table = pd.read_csv(after / f"{name}.csv")
-        assert table.columns[table.columns.get_loc("k") + 1] == "clustering", name
-        assert set(table["clustering"].dropna()) == {"kmeans", *others}, name
-        pd.testing.assert_frame_equal(
-            kmeans_rows(table), pd.read_csv(before / f"{name}.csv"), check_dtype=False, obj=name
-        )
-    for name in ("paper_vs_run_table1", "paper_vs_run_table2", "paper_vs_run_wall_tests", "claims"):
-        assert (after / f"{name}.csv").read_bytes() == (before / f"{name}.csv").read_bytes(), name
-
-    comparison = pd.read_csv(after / "clusterings.csv")
-    assert len(comparison) == n_models * (1 + len(others)) and set(comparison["k"]) == {k}
-    assert (
-        comparison.groupby(["arena", "method"])["clustering"]
-        .apply(list)
-        .map(lambda names: names == ["kmeans", *others])
-        .all()
-    )
-    quality = pd.read_csv(after / "clustering_quality.csv")
-    assert np.allclose(
-        comparison["silhouette"],
-        comparison.merge(quality, on=["arena", "method", "k", "clustering"])["silhouette_y"],
-    )
-    controls = comparison.groupby(["arena", "method"])["random_centroids_median_error_m_per_image"].nunique()
-    assert (controls == 1).all(), "the random-centroid control of a k does not depend on the clustering"
-    assert (seed_dir(copy, config) / "figures/clusterings.png").stat().st_size > 0
-    across = pd.read_csv(copy / "results/tables/clusterings.csv")
-    assert (across["n_seeds"] == 1).all() and len(across) == len(comparison)
-
-    # The claims decode the same queries as analyse_model: their medians are the table's.
-    claims = pd.read_csv(after / "clustering_claims.csv")
-    assert len(claims) == n_models * (len(others) + 1 + len(others))
-    assert (
-        set(claims["verdict"]) <= {"better", "worse", "no difference"} and (claims["p_holm"] >= claims["p_value"]).all()
-    )
-    split = claims["split"].iloc[0]
-    merged = claims.merge(comparison, on=["arena", "method", "k", "clustering"])
-    np.testing.assert_allclose(merged["median_error_m"], merged[f"median_error_m_{split}"], rtol=1e-6)
-    control = merged[merged["baseline"] == "random_centroids"]
-    np.testing.assert_allclose(
-        control["baseline_median_error_m"], control[f"random_centroids_median_error_m_{split}"], rtol=1e-6
-    )
-    assert (claims.groupby(["arena", "method"])["n_stops"].nunique() == 1).all()
-    counted = pd.read_csv(copy / "results/tables/clustering_claims.csv")
-    assert len(counted) == len(claims) and (counted["n_seeds"] == 1).all()
-    for verdict in ("better", "worse", "no difference"):
-        np.testing.assert_array_equal(counted[f"n_{verdict.replace(' ', '_')}"], claims["verdict"].eq(verdict))
-
-    arena, method = config["cells"]["arenas"][0], config["features"]["methods"][0]
-    gmm = pq.read_table(seed_dir(copy, config) / f"{arena}/cells/{method}_k{k}-gmm.parquet")
-    assert "variance" in gmm.column_names
-    assert read_metadata(seed_dir(copy, config) / f"{arena}/cells/{method}_k{k}-motion.parquet")["model"] == {
-        "arena": arena,
-        "method": method,
-        "k": k,
-        "clustering": "motion",
-        "seed": config["seeds"][0],
-    }
 
 
 def test_robustness_measures_every_model_under_each_perturbation(smoke_run, tmp_path):
