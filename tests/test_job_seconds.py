@@ -40,3 +40,21 @@ def test_jobs_threads_and_the_seconds_with_a_free_core(tmp_path):
     assert jobs.set_index("rule")["threads"].to_dict() == {"extract_features": 2, "simulate": 1, "all": 1}
     # seconds 0-3: 3 threads busy; 4-9: 1 (a free core); 10: 1 (the target rule).
     assert job_seconds.seconds_with_a_free_core(jobs, wall, cores) == 6 + 1
+
+
+def test_the_suites_jobs_count_a_copied_log_once(tmp_path):
+    """benchmarks/suite_jobs.py: a DAG test's copy of the shared run carries its log, which
+    counts once; the copy's own run counts as a run of its own."""
+    spec = importlib.util.spec_from_file_location("suite_jobs", REPO / "benchmarks/suite_jobs.py")
+    suite_jobs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(suite_jobs)
+    for workdir in ("smoke", "popen-gw0/copy0/run"):
+        logs = tmp_path / workdir / ".snakemake/log"
+        logs.mkdir(parents=True)
+        (logs / "2026-12-13T190000.000000.snakemake.log").write_text(LOG)
+    own = LOG.replace("rule simulate:", "rule fit_cells:").replace("(Rule: simulate)", "(Rule: fit_cells)")
+    (tmp_path / "popen-gw0/copy0/run/.snakemake/log/2026-12-13T190100.000000.snakemake.log").write_text(own)
+    runs, rules, copies = suite_jobs.suite_jobs(tmp_path)
+    assert copies == 1 and runs["jobs"].tolist() == [3, 3]
+    assert rules.set_index("rule")["jobs"].to_dict() == {"all": 2, "extract_features": 2, "fit_cells": 1, "simulate": 1}
+    assert runs["job_seconds"].sum() == 2 * 15.0
