@@ -46,9 +46,9 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     kill-and-resume run of the whole DAG cost one more smoke DAG.)
 
     The two-seed run has `analysis.enabled: false`: the place-field analysis and its
-    held-out walks (21 of the 56 jobs that adding the second seed runs) are not what a resume proves, and the
-    run then checks the workflow without them, whose claims have no place-cell rows.
-    Nothing of the first seed reruns but its claims."""
+    held-out walks (21 of the 56 jobs that adding the second seed runs) are not what a
+    resume proves, and the run then checks the workflow without them: both seeds' claims
+    lose their place-cell rows."""
     workdir = copy_of_smoke_run(smoke_run, tmp_path / "two_seeds")
     config = smoke_run[1]
     single = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
