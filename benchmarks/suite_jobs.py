@@ -5,8 +5,8 @@ Usage: .venv/bin/python benchmarks/suite_jobs.py BASETEMP
 BASETEMP is the run's pytest base directory (`/tmp/pytest-of-$USER/pytest-current` after
 the run). Reads every `.snakemake/log/*.snakemake.log` below it. A DAG test that copies the
 shared smoke run copies its log too (and a copy of a copy its logs again), so a log is
-counted once by its content, at its first path in sorted order; the others are listed as
-copies. Prints one row per log (its working directory, jobs finished, job-seconds from
+counted once by its content, at its shallowest path (the shared run's own); the others are
+counted as copies. Prints one row per log (its working directory, jobs finished, job-seconds from
 `job_seconds.job_times`) and one per rule (module rules keep their `sensitivity_<setting>_`
 names), and the totals.
 """
@@ -26,10 +26,10 @@ SPEC.loader.exec_module(job_seconds)
 
 
 def unique_logs(base: Path) -> tuple[list[Path], int]:
-    """(the Snakemake logs under `base`, each content once, at its first path in sorted
-    order; how many were copies)."""
+    """(the Snakemake logs under `base`, each content once, at its shallowest path (the
+    shared run's own, not a copy's); how many were copies)."""
     seen, unique, copies = set(), [], 0
-    for log in sorted(base.rglob(".snakemake/log/*.snakemake.log")):
+    for log in sorted(base.rglob(".snakemake/log/*.snakemake.log"), key=lambda path: (len(path.parts), path)):
         digest = hashlib.sha256(log.read_bytes()).hexdigest()
         if digest in seen:
             copies += 1

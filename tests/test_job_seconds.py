@@ -44,7 +44,8 @@ def test_jobs_threads_and_the_seconds_with_a_free_core(tmp_path):
 
 def test_the_suites_jobs_count_a_copied_log_once(tmp_path):
     """benchmarks/suite_jobs.py: a DAG test's copy of the shared run carries its log, which
-    counts once; the copy's own run counts as a run of its own."""
+    counts once, under the shared run's path; the copy's own run counts as a run of its own,
+    and so does another run's log of the same name but other content."""
     spec = importlib.util.spec_from_file_location("suite_jobs", REPO / "benchmarks/suite_jobs.py")
     suite_jobs = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(suite_jobs)
@@ -54,7 +55,11 @@ def test_the_suites_jobs_count_a_copied_log_once(tmp_path):
         (logs / "2026-12-13T190000.000000.snakemake.log").write_text(LOG)
     own = LOG.replace("rule simulate:", "rule fit_cells:").replace("(Rule: simulate)", "(Rule: fit_cells)")
     (tmp_path / "popen-gw0/copy0/run/.snakemake/log/2026-12-13T190100.000000.snakemake.log").write_text(own)
+    (tmp_path / "popen-gw0/other/.snakemake/log").mkdir(parents=True)  # another run, the same log name
+    other = own.replace("19:00:", "19:30:")
+    (tmp_path / "popen-gw0/other/.snakemake/log/2026-12-13T190000.000000.snakemake.log").write_text(other)
     runs, rules, copies = suite_jobs.suite_jobs(tmp_path)
-    assert copies == 1 and runs["jobs"].tolist() == [3, 3]
-    assert rules.set_index("rule")["jobs"].to_dict() == {"all": 2, "extract_features": 2, "fit_cells": 1, "simulate": 1}
-    assert runs["job_seconds"].sum() == 2 * 15.0
+    assert copies == 1 and runs["jobs"].tolist() == [3, 3, 3]
+    assert runs["run"].str.startswith("smoke (").sum() == 1, runs["run"]  # the shared run's own path
+    assert rules.set_index("rule")["jobs"].to_dict() == {"all": 3, "extract_features": 3, "fit_cells": 2, "simulate": 1}
+    assert runs["job_seconds"].sum() == 3 * 15.0

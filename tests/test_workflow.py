@@ -209,6 +209,25 @@ def test_beyond_the_paper_tables(smoke_run):
     assert len(versus) == n_models * len(facts) and versus["source"].notna().sum() >= n_models
 
 
+def test_every_across_seed_table_has_its_seeds_rows_each_once(smoke_run):
+    """With one seed, each across-seed table has as many rows as the seed's table, each of
+    one seed: its key columns name every row once (keys that did not would average two rows
+    of one seed as two seeds, n_seeds 2). This is where the place-field analysis tables'
+    keys are checked on the workflow's own tables: the two-seed run of the resume test
+    leaves the analysis out."""
+    workdir, config = smoke_run
+    checked = []
+    for across in sorted((workdir / "results/tables").glob("*.csv")):
+        per_seed = seed_dir(workdir, config) / "tables" / across.name
+        table = pd.read_csv(across)
+        if "n_seeds" not in table.columns or not per_seed.exists():
+            continue
+        assert (table["n_seeds"] == 1).all() and len(table) == len(pd.read_csv(per_seed)), across.name
+        checked.append(across.stem)
+    analysis_tables = {"place_fields", "decoding", "sparsity", "place_cells", "remapping"}
+    assert analysis_tables | {"clustering_quality", "spatial_encoding", "wall_tests", "claims"} <= set(checked), checked
+
+
 def test_every_parquet_file_says_what_it_is(smoke_run):
     """README: every Parquet file carries `vpce` metadata; a per-model one names its model."""
     workdir, config = smoke_run

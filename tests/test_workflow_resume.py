@@ -67,7 +67,7 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     assert not list((workdir / "results").rglob(".*.tmp-*"))
     finished = run_snakemake(workdir, "-n")
     assert "Nothing to be done" in finished.stdout + finished.stderr
-    assert not (second / "open/held_out").exists() and not (second / "tables/place_fields.csv").exists()
+    assert not list(second.glob("*/held_out")) and not (second / "tables/place_fields.csv").exists()
 
     arena = killed_log.name.split(".")[0]
     branch = f"results/seed{seeds[1]}/{arena}"
@@ -88,6 +88,11 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
 
     summary = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (summary["n_seeds"] == 2).all()
+    across = [workdir / "results/tables" / table.name for table in sorted((second / "tables").glob("*.csv"))]
+    summarised = [path for path in across if path.exists() and "n_seeds" in pd.read_csv(path, nrows=0).columns]
+    assert len(summarised) >= 8, summarised
+    for path in summarised:
+        assert (pd.read_csv(path)["n_seeds"] == 2).all(), path.name
     other = pd.read_csv(second / "tables/clustering_quality.csv")
     both = np.vstack([per_seed["silhouette"], other["silhouette"]])
     np.testing.assert_allclose(summary["silhouette"], both.mean(axis=0), rtol=1e-5)
