@@ -89,10 +89,11 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
     summary = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (summary["n_seeds"] == 2).all()
     across = [workdir / "results/tables" / table.name for table in sorted((second / "tables").glob("*.csv"))]
-    summarised = [path for path in across if path.exists() and "n_seeds" in pd.read_csv(path, nrows=0).columns]
-    assert len(summarised) >= 8, summarised
-    for path in summarised:
-        assert (pd.read_csv(path)["n_seeds"] == 2).all(), path.name
+    tables = {path.name: pd.read_csv(path) for path in across if path.exists()}
+    summarised = {name: table for name, table in tables.items() if "n_seeds" in table.columns}
+    assert len(summarised) >= 8, list(summarised)
+    for name, table in summarised.items():
+        assert (table["n_seeds"] == 2).all(), name
     other = pd.read_csv(second / "tables/clustering_quality.csv")
     both = np.vstack([per_seed["silhouette"], other["silhouette"]])
     np.testing.assert_allclose(summary["silhouette"], both.mean(axis=0), rtol=1e-5)

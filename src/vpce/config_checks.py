@@ -11,7 +11,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-import yaml
 from scipy.spatial import ConvexHull, QhullError
 from scipy.spatial.distance import cdist
 
@@ -34,7 +33,7 @@ from vpce.config import (
     source_spatial_encoding,
 )
 from vpce.encoding.variants import DENSE
-from vpce.validation import load_schema, load_yaml, validate_document
+from vpce.validation import load_schema, load_yaml_document, validate_document
 from vpce.world.arena import ArenaError, load_arena
 from vpce.world.free_space import DisconnectedArenaError, check_connected, check_start
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS, heading_difference_deg
@@ -177,11 +176,9 @@ def check_config(config: dict, schema: dict | None = None) -> None:
         if not Path(config["report"][key]).is_file():
             raise ConfigError(f"report.{key}: file {config['report'][key]} does not exist")
     published = config["report"]["published"]
-    try:
-        document = load_yaml(Path(published).read_text())
-    except yaml.YAMLError as error:
-        raise ConfigError(f"report.published: {published}: not valid YAML: {error}") from error
-    validate_document(document, load_schema("published"), f"report.published: {published}", ConfigError)
+    source = f"report.published: {published}"
+    document = load_yaml_document(Path(published).read_text(), source, ConfigError)
+    validate_document(document, load_schema("published"), source, ConfigError)
 
 
 def _check_arena(config: dict, key: str, arena, source: str, table2: bool) -> None:

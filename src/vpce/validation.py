@@ -17,6 +17,14 @@ def load_yaml(text: str | bytes):
     return yaml.load(text, Loader=_SAFE_LOADER)
 
 
+def load_yaml_document(text: str | bytes, source: str, error_type: type[Exception]):
+    """`load_yaml` of a user's file: a parse error is raised as `error_type`, naming `source`."""
+    try:
+        return load_yaml(text)
+    except yaml.YAMLError as error:
+        raise error_type(f"{source}: not valid YAML: {error}") from error
+
+
 def load_schema(name: str) -> dict:
     """A schema shipped in the package (`vpce/schemas/<name>.schema.yaml`)."""
     return load_yaml(resources.files("vpce").joinpath(f"schemas/{name}.schema.yaml").read_text())

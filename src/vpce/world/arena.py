@@ -15,9 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from vpce.validation import load_schema, load_yaml, validate_document
+from vpce.validation import load_schema, load_yaml_document, validate_document
 
 DEFAULT_WALL_RGBA = (0.75, 0.75, 0.75, 1.0)
 DEFAULT_FLOOR_RGBA = (0.55, 0.5, 0.45, 1.0)
@@ -164,10 +163,7 @@ def load_arena(path: str | Path) -> Arena:
     if not path.is_file():
         raise ArenaError(f"arena file {path} does not exist")
     raw_bytes = path.read_bytes()
-    try:
-        document = load_yaml(raw_bytes)
-    except yaml.YAMLError as error:
-        raise ArenaError(f"{path}: not valid YAML: {error}") from error
+    document = load_yaml_document(raw_bytes, str(path), ArenaError)
     arena = arena_from_dict(document, source=str(path))
     return Arena(**{**arena.__dict__, "sha256": hashlib.sha256(raw_bytes).hexdigest()})
 

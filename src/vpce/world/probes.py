@@ -7,9 +7,8 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import yaml
 
-from vpce.validation import load_schema, load_yaml, validate_document
+from vpce.validation import load_schema, load_yaml_document, validate_document
 from vpce.world.arena import Arena
 from vpce.world.headings import HEADING_ANGLES, N_HEADINGS
 
@@ -37,10 +36,7 @@ def load_probe_set(path: str | Path) -> ProbeSet:
     path = Path(path)
     if not path.is_file():
         raise ProbeSetError(f"probe set file {path} does not exist")
-    try:
-        document = load_yaml(path.read_text())
-    except yaml.YAMLError as error:
-        raise ProbeSetError(f"{path}: not valid YAML: {error}") from error
+    document = load_yaml_document(path.read_text(), str(path), ProbeSetError)
     validate_document(document, load_schema("probes"), str(path), ProbeSetError)
     probe_set = ProbeSet(
         name=document["name"],
