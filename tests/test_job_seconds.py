@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib.util
+import tempfile
+from pathlib import Path
 
 from conftest import REPO
 
@@ -42,23 +44,30 @@ def test_jobs_threads_and_the_seconds_with_a_free_core(tmp_path):
     assert job_seconds.seconds_with_a_free_core(jobs, wall, cores) == 6 + 1
 
 
-def test_the_suites_jobs_count_a_copied_log_once(tmp_path):
+def test_the_suites_jobs_count_a_copied_log_once():
     """benchmarks/suite_jobs.py: a DAG test's copy of the shared run carries its log, which
     counts once, under the shared run's path; the copy's own run counts as a run of its own,
-    and so does another run's log of the same name but other content."""
+    and so does another run's log of the same name but other content. The made-up logs lie
+    outside the test run's directory, which the benchmark reads afterwards: in `tmp_path`
+    they counted as 9 of its jobs."""
     spec = importlib.util.spec_from_file_location("suite_jobs", REPO / "benchmarks/suite_jobs.py")
     suite_jobs = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(suite_jobs)
+    with tempfile.TemporaryDirectory() as scratch:
+        _count_made_up_logs(suite_jobs, Path(scratch))
+
+
+def _count_made_up_logs(suite_jobs, root: Path) -> None:
     for workdir in ("smoke", "popen-gw0/copy0/run"):
-        logs = tmp_path / workdir / ".snakemake/log"
+        logs = root / workdir / ".snakemake/log"
         logs.mkdir(parents=True)
         (logs / "2026-12-13T190000.000000.snakemake.log").write_text(LOG)
     own = LOG.replace("rule simulate:", "rule fit_cells:").replace("(Rule: simulate)", "(Rule: fit_cells)")
-    (tmp_path / "popen-gw0/copy0/run/.snakemake/log/2026-12-13T190100.000000.snakemake.log").write_text(own)
-    (tmp_path / "popen-gw0/other/.snakemake/log").mkdir(parents=True)  # another run, the same log name
+    (root / "popen-gw0/copy0/run/.snakemake/log/2026-12-13T190100.000000.snakemake.log").write_text(own)
+    (root / "popen-gw0/other/.snakemake/log").mkdir(parents=True)  # another run, the same log name
     other = own.replace("19:00:", "19:30:")
-    (tmp_path / "popen-gw0/other/.snakemake/log/2026-12-13T190000.000000.snakemake.log").write_text(other)
-    runs, rules, copies = suite_jobs.suite_jobs(tmp_path)
+    (root / "popen-gw0/other/.snakemake/log/2026-12-13T190000.000000.snakemake.log").write_text(other)
+    runs, rules, copies = suite_jobs.suite_jobs(root)
     assert copies == 1 and runs["jobs"].tolist() == [3, 3, 3]
     assert runs["run"].str.startswith("smoke (").sum() == 1, runs["run"]  # the shared run's own path
     assert rules.set_index("rule")["jobs"].to_dict() == {"all": 3, "extract_features": 3, "fit_cells": 2, "simulate": 1}
