@@ -718,3 +718,27 @@ def test_the_dense_codes_active_fraction_is_all_cells_but_the_least_active():
     dense, X = many_cells(n_cells=12)
     fractions = active_fraction(dense.transform(X))
     assert (fractions <= 11 / 12).all() and np.median(fractions) == 11 / 12
+
+
+def test_the_k_means_threads_move_the_cells_by_rounding_only():
+    """`cells.threads` is part of a fit's arithmetic (scikit-learn's OpenMP sums of the
+    centres go by thread), and Snakemake caps a job's threads at `--cores`: 1 and 2 threads
+    give the same members and centres within a few float32 roundings (README,
+    Reproducibility), not necessarily the same bits."""
+    from threadpoolctl import threadpool_limits
+
+    rng = np.random.default_rng(0)
+    centres = 3.0 * rng.normal(size=(30, 256))
+    X = (rng.normal(size=(3000, 256)) + centres[rng.integers(30, size=3000)]).astype(np.float32)
+    fits = {}
+    for threads in (1, 2):
+        with threadpool_limits(threads):
+            fits[threads] = VisualPlaceCells(n_cells=100, random_state=3).fit(X)
+    one, two = fits[1], fits[2]
+    np.testing.assert_array_equal(one.labels_, two.labels_)
+    np.testing.assert_array_equal(one.counts_, two.counts_)
+    scale = np.abs(one.cluster_centers_).max()
+    np.testing.assert_allclose(
+        one.cluster_centers_, two.cluster_centers_, rtol=0, atol=8 * np.finfo(np.float32).eps * scale
+    )
+    np.testing.assert_allclose(one.alpha_, two.alpha_, rtol=1e-5)
