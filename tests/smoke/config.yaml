@@ -34,7 +34,7 @@ cells:
   n_init: 1
   max_iter: 300
   tol: 1.0e-4
-  threads: 2
+  threads: 1
 spatial_encoding:
   n_references: 30
   group_size: 2
