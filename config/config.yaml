@@ -71,7 +71,7 @@ cells:
   n_init: 1
   max_iter: 300
   tol: 1.0e-4
-  threads: 1  # one: the cells do not depend on --cores, and two fits run side by side
+  threads: 1  # one: k-means gives the same bits on any --cores, and two fits run side by side
 
 # Paper 4.3: references from the evaluation split, four groups of `group_size` each.
 # Close: within close_max_m; distant: at least distant_min_m apart; same heading: the

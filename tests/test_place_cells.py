@@ -723,9 +723,9 @@ def test_the_dense_codes_active_fraction_is_all_cells_but_the_least_active():
 def test_the_k_means_threads_move_the_cells_by_rounding_only():
     """`cells.threads` is part of a fit's arithmetic (scikit-learn's OpenMP sums of the
     centres go by thread), and Snakemake caps a job's threads at `--cores`: 1 and 2 threads
-    give the same members and centres within a few float32 roundings (README,
-    Reproducibility), not necessarily the same bits."""
-    from threadpoolctl import threadpool_limits
+    give the same members and centres within 8 float32 epsilons times the largest centre
+    value (README, Reproducibility), not necessarily the same bits."""
+    from threadpoolctl import threadpool_info, threadpool_limits
 
     rng = np.random.default_rng(0)
     centres = 3.0 * rng.normal(size=(30, 256))
@@ -733,6 +733,8 @@ def test_the_k_means_threads_move_the_cells_by_rounding_only():
     fits = {}
     for threads in (1, 2):
         with threadpool_limits(threads):
+            openmp = {pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "openmp"}
+            assert openmp == {threads}, openmp  # the fit runs on the threads it is said to
             fits[threads] = VisualPlaceCells(n_cells=100, random_state=3).fit(X)
     one, two = fits[1], fits[2]
     np.testing.assert_array_equal(one.labels_, two.labels_)
