@@ -116,6 +116,19 @@ def smoke_run(tmp_path_factory):
     return workdir, load_smoke_config()
 
 
+def across_seed_tables(workdir: Path, seed_tables: Path) -> dict:
+    """{name: table} of the across-seed tables (results/tables/, with `n_seeds`) that
+    summarise the CSV tables of one seed's `seed_tables` directory."""
+    import pandas as pd
+
+    tables = {}
+    for per_seed in sorted(seed_tables.glob("*.csv")):
+        across = workdir / "results/tables" / per_seed.name
+        if across.exists() and "n_seeds" in (table := pd.read_csv(across)).columns:
+            tables[per_seed.stem] = table
+    return tables
+
+
 def seed_dir(workdir, config):
     """The branch of the smoke run's (only) seed."""
     return workdir / "results" / f"seed{config['seeds'][0]}"

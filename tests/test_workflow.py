@@ -14,7 +14,16 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
-from conftest import REPO, SNAKEMAKE, copy_of_smoke_run, make_workdir, rules_run, run_snakemake, seed_dir
+from conftest import (
+    REPO,
+    SNAKEMAKE,
+    across_seed_tables,
+    copy_of_smoke_run,
+    make_workdir,
+    rules_run,
+    run_snakemake,
+    seed_dir,
+)
 from vpce.io import column_matrix, decode_depth_png, decode_rgb_png, read_metadata, read_vectors
 
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_a")]
@@ -216,16 +225,14 @@ def test_every_across_seed_table_has_its_seeds_rows_each_once(smoke_run):
     keys are checked on the workflow's own tables: the two-seed run of the resume test
     leaves the analysis out."""
     workdir, config = smoke_run
-    checked = []
-    for across in sorted((workdir / "results/tables").glob("*.csv")):
-        per_seed = seed_dir(workdir, config) / "tables" / across.name
-        table = pd.read_csv(across)
-        if "n_seeds" not in table.columns or not per_seed.exists():
-            continue
-        assert (table["n_seeds"] == 1).all() and len(table) == len(pd.read_csv(per_seed)), across.name
-        checked.append(across.stem)
+    seed_tables = seed_dir(workdir, config) / "tables"
+    checked = across_seed_tables(workdir, seed_tables)
+    for name, table in checked.items():
+        assert (table["n_seeds"] == 1).all() and len(table) == len(pd.read_csv(seed_tables / f"{name}.csv")), name
     analysis_tables = {"place_fields", "decoding", "sparsity", "place_cells", "remapping"}
-    assert analysis_tables | {"clustering_quality", "spatial_encoding", "wall_tests", "claims"} <= set(checked), checked
+    assert analysis_tables | {"clustering_quality", "spatial_encoding", "wall_tests", "claims"} <= set(checked), (
+        checked.keys()
+    )
 
 
 def test_every_parquet_file_says_what_it_is(smoke_run):

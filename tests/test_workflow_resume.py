@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from conftest import copy_of_smoke_run, make_workdir, run_snakemake, seed_dir, snakemake_command
+from conftest import across_seed_tables, copy_of_smoke_run, make_workdir, run_snakemake, seed_dir, snakemake_command
 
 pytestmark = [pytest.mark.workflow, pytest.mark.xdist_group("dag_b")]
 
@@ -88,9 +88,7 @@ def test_a_second_seed_killed_in_a_heavy_rule_resumes_and_joins_the_across_seed_
 
     summary = pd.read_csv(workdir / "results/tables/clustering_quality.csv")
     assert (summary["n_seeds"] == 2).all()
-    across = [workdir / "results/tables" / table.name for table in sorted((second / "tables").glob("*.csv"))]
-    tables = {path.name: pd.read_csv(path) for path in across if path.exists()}
-    summarised = {name: table for name, table in tables.items() if "n_seeds" in table.columns}
+    summarised = across_seed_tables(workdir, second / "tables")
     assert len(summarised) >= 8, list(summarised)
     for name, table in summarised.items():
         assert (table["n_seeds"] == 2).all(), name
